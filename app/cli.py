@@ -1,0 +1,348 @@
+"""texlab's command line: `texlab COMMAND ...` (also `python -m app`).
+
+Exit codes: 0 success; 1 an internal error (a bug: the traceback is printed), and for
+`compare`, a case outside its tolerance; 2 bad input or usage (one line naming the file or
+option and the reason); 3 no OpenGL context could be created (the line names the packages).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import sys
+from pathlib import Path
+
+from app.errors import EXIT_BUG, EXIT_OK, TexlabError, UsageError
+
+EPILOG = """exit codes: 0 success; 1 internal error (a bug) or, for compare, a case outside its
+tolerance; 2 bad input or usage; 3 no OpenGL context (install Mesa's EGL or OSMesa).
+environment: TEXLAB_BACKEND=auto|egl|osmesa|x11 picks the headless OpenGL backend."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line (exit 2), not usage + message."""
+
+    def error(self, message):
+        command = self.prog.removeprefix("texlab").strip()
+        raise UsageError(f"{command}: {message}" if command else message)
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not hasattr(args, "handler"):
+            parser.print_help()
+            return EXIT_OK
+        return args.handler(args) or EXIT_OK
+    except TexlabError as error:
+        print(f"texlab: {error}", file=sys.stderr)
+        return error.exit_code
+    except KeyboardInterrupt:
+        print("texlab: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+# -- argument types ------------------------------------------------------------------------
+
+def size_type(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(part) for part in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x400, not {text!r}")
+    if not (1 <= width <= 8192 and 1 <= height <= 8192):
+        raise argparse.ArgumentTypeError(f"{text}: each side must be 1 to 8192 pixels")
+    return width, height
+
+
+def setting_type(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name or not value:
+        raise argparse.ArgumentTypeError(f"expected OPTION=VALUE such as wrap=REPEAT, not {text!r}")
+    return name.strip(), value.strip()
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="texlab", description="Texture mapping on real GPU hardware, checked "
+                    "pixel by pixel against a CPU reference renderer written from the OpenGL "
+                    "specification.", epilog=EPILOG,
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+
+    def command(name, handler, help_text, example):
+        sub = commands.add_parser(name, help=help_text, description=f"{help_text}\n\nexample:\n"
+                                  f"  {example}", epilog=EPILOG,
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+        sub.set_defaults(handler=handler)
+        return sub
+
+    run = command("run", cmd_run, "open the interactive window (without a display: render the "
+                  "gallery headlessly instead)", "texlab run --technique texture-mapping")
+    _technique_options(run, required=False)
+    run.add_argument("--size", type=size_type, default=(1024, 640), help="window size WxH")
+    run.add_argument("--paused", action="store_true", help="start with the animation paused")
+    run.add_argument("--shots-dir", type=Path, default=Path("shots"),
+                     help="where the screenshot key (P or F12) writes (default: shots/)")
+    _backend_option(run, "for the headless gallery when there is no display")
+
+    shot = command("shot", cmd_shot, "render one state headlessly to a PNG, or an animation to "
+                   "a GIF", "texlab shot --technique texture-mapping --set wrap=CLAMP_TO_EDGE "
+                   "-o clamp.png")
+    _technique_options(shot, required=True)
+    shot.add_argument("--size", type=size_type, default=(960, 600), help="image size WxH")
+    shot.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, or OUT.gif "
+                      "for an animation")
+    shot.add_argument("--frames", type=int, help="frames of a GIF animation (default 48)")
+    shot.add_argument("--fps", type=float, default=24.0, help="GIF frame rate (default 24)")
+    _output_options(shot)
+
+    gallery = command("gallery", cmd_gallery, "render every technique in its showcase states, "
+                      "and a contact sheet", "texlab gallery -o gallery --size 480x300")
+    gallery.add_argument("-o", "--output", type=Path, default=Path("gallery"),
+                         help="folder to write into (default: gallery/)")
+    gallery.add_argument("--size", type=size_type, default=(480, 300), help="picture size WxH")
+    gallery.add_argument("--texture", type=Path, help="your image for the 'image' textures")
+    _output_options(gallery)
+
+    listing = command("list", cmd_list, "list the techniques, their options, values and keys",
+                      "texlab list --json")
+    listing.add_argument("--json", action="store_true", help="machine-readable output")
+
+    compare = command("compare", cmd_compare, "render states with the GPU and the CPU "
+                      "reference and measure the difference against the declared tolerances",
+                      "texlab compare --technique texture-mapping --json")
+    which = compare.add_mutually_exclusive_group()
+    which.add_argument("--technique", help="one technique (default: --all)")
+    which.add_argument("--all", action="store_true", help="every technique")
+    compare.add_argument("--set", dest="settings", action="append", type=setting_type,
+                         default=[], metavar="OPT=VAL", help="only the states with this value "
+                         "(repeatable)")
+    compare.add_argument("--size", type=size_type, default=(128, 128), help="image size WxH")
+    compare.add_argument("--texture", type=Path, help="your image for the 'image' textures")
+    compare.add_argument("--json", action="store_true", help="print the results as JSON")
+    compare.add_argument("--html", type=Path, metavar="DIR", help="write a report page with "
+                         "GPU | CPU | diff per case")
+    compare.add_argument("--force", action="store_true", help="overwrite an existing report")
+    _backend_option(compare)
+    return parser
+
+
+def _technique_options(sub, required: bool) -> None:
+    sub.add_argument("--technique", required=required, default=None,
+                     help="technique name (texlab list shows them)")
+    sub.add_argument("--set", dest="settings", action="append", type=setting_type, default=[],
+                     metavar="OPT=VAL", help="an option's value, e.g. filter=NEAREST (repeatable)")
+    sub.add_argument("--texture", type=Path, help="your image (selects texture=image)")
+    sub.add_argument("--time", type=float, default=0.0, help="animation time in seconds")
+
+
+def _output_options(sub) -> None:
+    sub.add_argument("--force", action="store_true", help="overwrite existing files")
+    _backend_option(sub)
+
+
+def _backend_option(sub, purpose: str = "") -> None:
+    from app.gpu.context import BACKEND_CHOICES
+
+    sub.add_argument("--backend", choices=BACKEND_CHOICES, help="headless OpenGL backend "
+                     f"{purpose} (default: $TEXLAB_BACKEND or auto: EGL, then OSMesa, then X11)")
+
+
+# -- shared steps --------------------------------------------------------------------------
+
+def open_renderer(backend: str | None):
+    from app.gpu.context import create_headless
+    from app.gpu.renderer import GpuRenderer
+
+    gl = create_headless(backend)
+    return GpuRenderer(gl)
+
+
+def load_user_texture(path: Path | None):
+    if path is None:
+        return None
+    from app.imaging.io import load_image
+    from app.scene import ImageTexture
+
+    pixels = load_image(path)
+    stat = path.stat()
+    return ImageTexture(f"file:{path.resolve()}:{stat.st_mtime_ns}:{stat.st_size}", pixels)
+
+
+def chosen_state(technique, settings, user_texture) -> dict:
+    overrides = dict(settings)
+    option_names = {option.name for option in technique.options}
+    if user_texture is not None and "texture" in option_names and "texture" not in overrides:
+        overrides["texture"] = "image"  # --texture FILE alone means: show my image
+    return technique.state(overrides)
+
+
+# -- commands ------------------------------------------------------------------------------
+
+def cmd_shot(args) -> int:
+    from app import techniques
+    from app.imaging.io import write_bytes, write_png
+
+    technique = techniques.get(args.technique)
+    user_texture = load_user_texture(args.texture)
+    state = chosen_state(technique, args.settings, user_texture)
+    suffix = args.output.suffix.lower()
+    if suffix not in (".png", ".gif"):
+        raise UsageError(f"{args.output}: the output must be a .png or, for an animation, .gif")
+    if suffix == ".png" and args.frames not in (None, 1):
+        raise UsageError(f"{args.output}: --frames needs a .gif output")
+    if args.fps <= 0:
+        raise UsageError(f"--fps: must be positive, not {args.fps}")
+    frames = 1 if suffix == ".png" else (args.frames or 48)
+    if frames < 1:
+        raise UsageError(f"--frames: must be at least 1, not {frames}")
+    _refuse_existing(args.output, args.force)
+    renderer = open_renderer(args.backend)
+    pictures = [renderer.render(technique.frame(state, _inputs(args, user_texture, n / args.fps)),
+                                args.size) for n in range(frames)]
+    if suffix == ".png":
+        write_png(args.output, pictures[0], args.force)
+    else:
+        write_bytes(args.output, gif_bytes(pictures, args.fps), args.force)
+    print(args.output)
+    return EXIT_OK
+
+
+def _inputs(args, user_texture, extra_time: float = 0.0):
+    from app.techniques import Inputs
+
+    return Inputs(args.size, args.time + extra_time, user_texture)
+
+
+def _refuse_existing(path: Path, force: bool) -> None:
+    if path.exists() and not force:
+        raise UsageError(f"{path}: already exists (use --force to overwrite)")
+
+
+def gif_bytes(pictures, fps: float) -> bytes:
+    from PIL import Image
+
+    frames = [Image.fromarray(p).convert("RGB") for p in pictures]
+    buffer = io.BytesIO()
+    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:],
+                   duration=round(1000 / fps), loop=0)
+    return buffer.getvalue()
+
+
+def cmd_gallery(args) -> int:
+    from app.gallery import render_gallery
+
+    user_texture = load_user_texture(args.texture)
+    renderer = open_renderer(args.backend)
+    render_gallery(renderer, args.output, args.size, args.force, user_texture=user_texture)
+    return EXIT_OK
+
+
+def cmd_list(args) -> int:
+    from app.techniques import TECHNIQUES
+
+    listing = [{"number": number, "name": t.name, "title": t.title, "summary": t.summary,
+                "options": [{"name": o.name, "key": o.key, "values": list(o.values),
+                             "default": o.default, "doc": o.doc} for o in t.options]}
+               for number, t in enumerate(TECHNIQUES, start=1)]
+    if args.json:
+        print(json.dumps(listing, indent=2))
+        return EXIT_OK
+    for entry in listing:
+        print(f"{entry['number']}  {entry['name']}: {entry['summary']}")
+        for option in entry["options"]:
+            values = " | ".join(f"{v}*" if v == option["default"] else str(v)
+                                for v in option["values"])
+            print(f"   [{option['key']}] {option['name']:<14} {values}")
+            print(f"       {option['doc']}")
+    print("keys: number = technique, letter = next value, Shift+letter = previous value; "
+          "H help, P/F12 screenshot, R reload shaders, Space pause, Esc quit")
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    from app import techniques
+    from app.compare import compare_case, write_report
+    from app.progress import Progress
+
+    chosen = [techniques.get(args.technique)] if args.technique else list(techniques.TECHNIQUES)
+    user_texture = load_user_texture(args.texture)
+    if args.html and (args.html / "index.html").exists() and not args.force:
+        raise UsageError(f"{args.html / 'index.html'}: already exists (use --force to overwrite)")
+    plan = []
+    for technique in chosen:
+        names = {option.name for option in technique.options}
+        if not args.technique and any(name not in names for name, _ in args.settings):
+            continue  # --all --set OPT=VAL: only the techniques that have OPT
+        wanted = {name: technique.option(name).parse(value) for name, value in args.settings}
+        plan += [(technique, state) for state in technique.states()
+                 if all(state[k] == v for k, v in wanted.items())]
+    if not plan:
+        raise UsageError("compare: no state has all the --set values asked for")
+    renderer = open_renderer(args.backend)
+    progress = Progress("compare", len(plan))
+    cases = []
+    for technique, state in plan:
+        cases.append(compare_case(renderer, technique, state, args.size, user_texture))
+        progress.step(f"{technique.name} {cases[-1].label}")
+    failed = [case for case in cases if not case.metrics.passed]
+    progress.done(f"{len(cases) - len(failed)} of {len(cases)} within tolerance")
+    if args.html:
+        page = write_report(args.html, cases, renderer.gl.renderer)
+        print(f"report: {page}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"renderer": renderer.gl.renderer, "backend": renderer.gl.backend,
+                          "size": list(args.size), "cases": [c.summary() for c in cases],
+                          "passed": not failed}, indent=2))
+    else:
+        for case in failed:
+            m = case.metrics
+            print(f"FAIL {case.technique} {case.label}: max {max(m.max_lsb)} LSB over "
+                  f"{m.pixels_over} pixels (tolerance {case.tolerance.max_lsb}), ties "
+                  f"{m.tie_share:.3%}")
+        worst = max(max(c.metrics.max_lsb) for c in cases)
+        ties = max(c.metrics.tie_share for c in cases)
+        print(f"{len(cases)} cases on {renderer.gl.renderer}: {len(cases) - len(failed)} within "
+              f"tolerance; largest difference outside ties {worst} LSB; ties at most {ties:.3%}")
+    return EXIT_OK if not failed else EXIT_BUG
+
+
+def cmd_run(args) -> int:
+    from app import techniques
+
+    technique = techniques.get(args.technique) if args.technique else techniques.TECHNIQUES[0]
+    user_texture = load_user_texture(args.texture)
+    state = chosen_state(technique, args.settings, user_texture)
+    missing = no_display_reason()
+    if missing is None:
+        from app.ui.window import WindowUnavailable, run_window
+
+        try:
+            return run_window(technique, state, args, user_texture)
+        except WindowUnavailable as error:
+            missing = str(error)
+    return headless_fallback(missing, args, user_texture)
+
+
+def no_display_reason() -> str | None:
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                 or os.environ.get("WAYLAND_DISPLAY")):
+        return "no display (DISPLAY and WAYLAND_DISPLAY are not set)"
+    return None
+
+
+def headless_fallback(reason: str, args, user_texture) -> int:
+    from app.gallery import render_gallery
+    from app.imaging.io import unique_path
+
+    folder = Path("gallery")
+    if folder.exists():
+        folder = unique_path(Path("."), "gallery", "")
+    print(f"texlab: {reason}; rendering the gallery headlessly to {folder}/ instead",
+          file=sys.stderr)
+    render_gallery(open_renderer(args.backend), folder, (480, 300), user_texture=user_texture)
+    return EXIT_OK

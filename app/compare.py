@@ -1,0 +1,187 @@
+"""GPU against the CPU reference: per-case metrics, the declared tolerances, diff pictures
+and the HTML report. Tests, `texlab compare` and the report all go through `compare_case`."""
+
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from app.cpu import renderer as cpu
+from app.cpu.renderer import Reference
+from app.imaging.io import write_bytes, write_json, write_png
+from app.techniques import Inputs, Technique
+from app.techniques.base import State, state_label
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Per-channel error allowed on every pixel that is not a tie (in 8-bit steps, LSB), the
+    share of tie pixels allowed (ties hide nothing when they are this rare), and why."""
+
+    max_lsb: int
+    max_tie_share: float
+    reason: str
+
+
+# The one table of tolerances: (technique, the state values a rule applies to, tolerance).
+# The first rule that matches a state wins.
+TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
+    ("texture-mapping", {"texture": "procedural"}, Tolerance(
+        1, 0.02, "the pattern is evaluated in float32 GLSL and in float64 numpy; it is smooth, "
+                 "so they differ by less than one step")),
+    ("texture-mapping", {"filter": "NEAREST"}, Tolerance(
+        0, 0.01, "nearest sampling and the texture environment are exact; samples on a texel "
+                 "edge and results halfway between two steps are ties")),
+    ("texture-mapping", {}, Tolerance(
+        1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point, the reference in "
+                 "float64: at most one step apart; where the texture is minified without "
+                 "mipmaps, more samples sit on steep slopes and are ties")),
+)
+
+
+def tolerance_for(technique: str, state: State) -> Tolerance:
+    for name, when, tolerance in TOLERANCES:
+        if name == technique and all(state.get(k) == v for k, v in when.items()):
+            return tolerance
+    raise KeyError(f"no tolerance declared for {technique}")
+
+
+@dataclass(frozen=True)
+class Metrics:
+    max_lsb: tuple[int, int, int, int]  # per channel R, G, B, A over the non-tie pixels
+    max_lsb_with_ties: int
+    pixels_over: int  # non-tie pixels with a channel over the tolerance
+    share_over: float
+    tie_share: float
+    psnr_db: float  # over every pixel, ties included; inf when identical
+    passed: bool
+
+
+def measure(gpu: np.ndarray, reference: Reference, tolerance: Tolerance) -> Metrics:
+    error = np.abs(gpu.astype(np.int16) - reference.image.astype(np.int16))
+    decided = ~reference.ties
+    per_channel = error[decided].max(axis=0) if decided.any() else np.zeros(4, int)
+    over = (error.max(axis=2) > tolerance.max_lsb) & decided
+    tie_share = float(reference.ties.mean())
+    mse = float(np.mean(error.astype(np.float64) ** 2))
+    psnr = math.inf if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
+    return Metrics(tuple(int(v) for v in per_channel), int(error.max()), int(over.sum()),
+                   float(over.mean()), tie_share, psnr,
+                   passed=not over.any() and tie_share <= tolerance.max_tie_share)
+
+
+def heat_map(gpu: np.ndarray, reference: Reference, tolerance: Tolerance) -> np.ndarray:
+    """Where and how much they differ: black equal, blue 1 step, green within tolerance,
+    red beyond it; ties are grey unless they differ by more than one step (then magenta)."""
+    error = np.abs(gpu.astype(np.int16) - reference.image.astype(np.int16)).max(axis=2)
+    picture = np.zeros((*error.shape, 4), dtype=np.uint8)
+    picture[..., 3] = 255
+    picture[error == 1] = (40, 90, 255, 255)
+    picture[(error > 1) & (error <= tolerance.max_lsb)] = (40, 220, 90, 255)
+    picture[error > tolerance.max_lsb] = (255, 40, 40, 255)
+    picture[reference.ties & (error <= 1)] = (110, 110, 110, 255)
+    picture[reference.ties & (error > 1)] = (230, 60, 230, 255)
+    return picture
+
+
+@dataclass
+class Case:
+    technique: str
+    state: dict
+    size: tuple[int, int]
+    gpu: np.ndarray
+    reference: Reference
+    tolerance: Tolerance
+    metrics: Metrics
+
+    @property
+    def label(self) -> str:
+        return state_label(self.state)
+
+    def summary(self) -> dict:
+        return {"technique": self.technique, "state": self.state, "label": self.label,
+                "size": list(self.size), "tolerance": asdict(self.tolerance),
+                "metrics": _json_safe(asdict(self.metrics)), "passed": self.metrics.passed}
+
+    def write(self, folder: Path, force: bool = True) -> dict[str, Path]:
+        """gpu.png, cpu.png, diff.png and metrics.json for this case in `folder`."""
+        folder.mkdir(parents=True, exist_ok=True)
+        files = {"gpu": write_png(folder / "gpu.png", self.gpu, force),
+                 "cpu": write_png(folder / "cpu.png", self.reference.image, force),
+                 "diff": write_png(folder / "diff.png",
+                                   heat_map(self.gpu, self.reference, self.tolerance), force)}
+        files["metrics"] = write_json(folder / "metrics.json", self.summary(), force)
+        return files
+
+
+def compare_case(renderer, technique: Technique, state: State, size: tuple[int, int],
+                 user_texture=None) -> Case:
+    """Draw one state with both renderers and measure them against its tolerance."""
+    frame = technique.frame(state, Inputs(size, 0.0, user_texture))
+    gpu = renderer.render(frame, size)
+    reference = cpu.render(frame, size)
+    tolerance = tolerance_for(technique.name, state)
+    return Case(technique.name, dict(state), size, gpu, reference, tolerance,
+                measure(gpu, reference, tolerance))
+
+
+def _json_safe(values: dict) -> dict:
+    return {k: (None if isinstance(v, float) and math.isinf(v) else v) for k, v in values.items()}
+
+
+# -- the report page -----------------------------------------------------------------------
+
+_PAGE = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>texlab: GPU vs CPU reference</title>
+<style>
+body {{ font: 14px/1.4 system-ui, sans-serif; margin: 2em; background: #16181d; color: #ddd; }}
+h1 {{ font-size: 1.4em; }} table {{ border-collapse: collapse; }}
+td, th {{ padding: 6px 10px; border-bottom: 1px solid #333; vertical-align: top; }}
+img {{ image-rendering: pixelated; width: {thumb}px; }}
+.pass {{ color: #6c6; }} .fail {{ color: #f55; font-weight: bold; }}
+code {{ color: #9cf; }} .legend span {{ padding: 0 6px; }}
+</style></head><body>
+<h1>GPU vs CPU reference</h1>
+<p>{renderer}. {passed} of {total} cases within tolerance. Size {size}.</p>
+<p class="legend">Diff: <span style="background:#000">equal</span>
+<span style="background:#285aff">1 step</span> <span style="background:#28dc5a">within tolerance</span>
+<span style="background:#ff2828">over</span> <span style="background:#6e6e6e">tie</span>
+<span style="background:#e63ce6">tie, differs</span></p>
+<table><tr><th>case</th><th>GPU</th><th>CPU reference</th><th>diff</th><th>metrics</th></tr>
+{rows}
+</table></body></html>
+"""
+
+_ROW = """<tr><td><b>{technique}</b><br><code>{state}</code></td>
+<td><img src="{gpu}" alt="GPU"></td><td><img src="{cpu}" alt="CPU"></td>
+<td><img src="{diff}" alt="diff"></td>
+<td class="{verdict}">{verdict_text}</td><td>max {max_lsb} LSB (tolerance {tol}),
+ties {ties:.3%}, PSNR {psnr}<br><small>{reason}</small></td></tr>"""
+
+
+def write_report(folder: Path, cases: list[Case], renderer_name: str) -> Path:
+    """folder/index.html with GPU | CPU | diff for every case, and the pictures beside it."""
+    rows = []
+    for case in cases:
+        case_folder = folder / case.technique / case.label
+        files = case.write(case_folder)
+        rel = {k: v.relative_to(folder).as_posix() for k, v in files.items()}
+        metrics = case.metrics
+        rows.append(_ROW.format(
+            technique=html.escape(case.technique),
+            state=html.escape(", ".join(f"{k}={v}" for k, v in case.state.items())),
+            gpu=rel["gpu"], cpu=rel["cpu"], diff=rel["diff"],
+            verdict="pass" if metrics.passed else "fail",
+            verdict_text="pass" if metrics.passed else "FAIL",
+            max_lsb=max(metrics.max_lsb), tol=case.tolerance.max_lsb, ties=metrics.tie_share,
+            psnr="inf" if math.isinf(metrics.psnr_db) else f"{metrics.psnr_db:.1f} dB",
+            reason=html.escape(case.tolerance.reason)))
+    size = f"{cases[0].size[0]}x{cases[0].size[1]}" if cases else "-"
+    page = _PAGE.format(renderer=html.escape(renderer_name), rows="\n".join(rows),
+                        passed=sum(c.metrics.passed for c in cases), total=len(cases),
+                        size=size, thumb=max(128, cases[0].size[0]) if cases else 128)
+    return write_bytes(folder / "index.html", page.encode(), force=True)

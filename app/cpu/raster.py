@@ -1,0 +1,318 @@
+"""Triangle rasterisation as the OpenGL specification describes it, in numpy.
+
+Coordinates here are GL window coordinates: x right, y *up*, pixel (x, y) has its centre at
+(x + 0.5, y + 0.5). The caller flips rows into the image convention once, at the very end.
+
+The stages, in pipeline order:
+1. clipping against the near plane (z_c >= -w_c) in clip space; a triangle that crosses it
+   becomes one or two triangles. Fragments beyond the far plane are dropped per pixel.
+2. the viewport transform to window coordinates, and vertex snapping to 1/256 pixel, the
+   sub-pixel grid llvmpipe rasterises on (the spec asks for at least 4 bits).
+3. coverage from integer edge functions on the snapped vertices: exact, so a pixel centre on
+   an edge shared by two triangles is decided by the fill rule alone and drawn once.
+4. attribute interpolation at pixel centres, perspective-correct (barycentrics divided by w)
+   or linear in window space (`noperspective`), and depth linear in window space.
+5. derivatives per 2x2 quad, as GPUs take them: every quad a triangle touches is evaluated
+   at all four pixels (the uncovered ones are "helper" pixels), and
+   d/dx = f(right) - f(left) along the quad's first row, d/dy = f(top) - f(bottom) along its
+   first column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS
+
+# The fill rule: a pixel centre exactly on an edge belongs to the triangle for which that
+# edge is a left edge, or a horizontal edge on the "top" side. It is the top-left rule of
+# D3D applied in memory order; a framebuffer object stores its bottom row first, so in GL's
+# y-up window coordinates the owned horizontal edges are the *lower* ones (measured on
+# llvmpipe; tests/test_gpu_vs_cpu.py pins it). Set True for y-down framebuffers.
+HORIZONTAL_OWNED_IS_UPPER = False
+# A triangle reaching outside the viewport is clipped by llvmpipe to the viewport's planes;
+# the new vertices are computed in float32 and snapped again, which moves its edges by up to
+# a sub-pixel step. Pixel centres this close to such an edge are ties (measured: all
+# coverage differences over 300 random frames lay within 0.0017 px of a clipped edge).
+CLIPPED_EDGE_TIE_PIXELS = 2.0 / SUBPIXEL
+# How far a float32 GPU's interpolated attribute a may be from the exact value, in units of
+# 2^-23 * (|a| + |da/dx| (x + 1) + |da/dy| (y + 1)), the size of the terms of the plane
+# equation it evaluates at pixel (x, y). Measured on llvmpipe with 600 random triangles
+# (coordinates rendered to a float32 target): at most 2.9 for triangles inside the
+# viewport, 53 for triangles it clipped. These bounds keep a margin of about 2.5.
+INTERPOLATION_ULPS = 8.0
+CLIPPED_INTERPOLATION_ULPS = 128.0
+FLOAT32_EPSILON = 2.0 ** -23
+# A vertex this far outside the viewport (pixels) makes the GPU clip the triangle.
+CLIP_SLACK_PIXELS = 1e-3
+# A window coordinate whose float32 value may lie on either side of a rounding boundary of
+# the sub-pixel grid: within this many float32 ulps of it, it may snap either way.
+SNAP_ULPS = 8.0
+
+
+@dataclass
+class Fragments:
+    """The fragments of one draw: pixel positions (GL window coordinates), window depth, the
+    primitive each came from (draw order), and per varying its value and quad derivatives.
+    `tie_pixels` (x, y) are pixels whose coverage is a tie, covered or not."""
+
+    x: np.ndarray
+    y: np.ndarray
+    depth: np.ndarray
+    primitive: np.ndarray
+    values: dict[str, np.ndarray]
+    ddx: dict[str, np.ndarray]
+    ddy: dict[str, np.ndarray]
+    tie_pixels: tuple[np.ndarray, np.ndarray]
+    ulps: np.ndarray  # per fragment: INTERPOLATION_ULPS, or the clipped bound
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    def error_bound(self, name: str) -> np.ndarray:
+        """How far a float32 GPU's value of varying `name` may lie from these exact values:
+        the interpolation error model above, per fragment and component."""
+        terms = (np.abs(self.values[name]) + np.abs(self.ddx[name]) * (self.x[:, None] + 1)
+                 + np.abs(self.ddy[name]) * (self.y[:, None] + 1))
+        return self.ulps[:, None] * FLOAT32_EPSILON * terms
+
+
+def rasterize(clip: np.ndarray, varyings: dict[str, np.ndarray], indices: np.ndarray,
+              size: tuple[int, int], perspective: bool = True,
+              cull_back_faces: bool = False) -> Fragments:
+    """All fragments of indexed triangles given in clip coordinates (N x 4, float64) with
+    per-vertex varyings (name -> N x k)."""
+    triangles = clip[indices]
+    per_corner = {name: values[indices] for name, values in varyings.items()}
+    primitive = np.arange(len(indices))
+    triangles, per_corner, primitive, cut = clip_near(triangles, per_corner, primitive,
+                                                      perspective)
+    pieces = []
+    window = to_window(triangles, size)
+    for index in range(len(triangles)):
+        corners = {name: values[index] for name, values in per_corner.items()}
+        piece = _triangle(window[index], triangles[index, :, 3], corners, size, perspective,
+                          cull_back_faces, cut[index])
+        if piece is not None:
+            piece.primitive = np.full(len(piece.x), primitive[index])
+            pieces.append(piece)
+    return _concatenate(pieces, varyings)
+
+
+def to_window(clip: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """Clip coordinates (..., 4) to window coordinates (..., 3): x, y in pixels, z in [0, 1]
+    (glViewport(0, 0, width, height), glDepthRange(0, 1))."""
+    ndc = clip[..., :3] / clip[..., 3:4]
+    width, height = size
+    return np.stack([(ndc[..., 0] + 1.0) * 0.5 * width,
+                     (ndc[..., 1] + 1.0) * 0.5 * height,
+                     (ndc[..., 2] + 1.0) * 0.5], axis=-1)
+
+
+# -- 1. near-plane clipping ----------------------------------------------------------------
+
+def clip_near(triangles, per_corner, primitive, perspective):
+    """Clip triangles (T x 3 x 4) against z_c >= -w_c, keeping their winding. The new vertices'
+    varyings are interpolated in clip space, or for `noperspective` varyings at the same
+    point's window-space parameter, so interpolating them linearly on screen stays exact.
+    Also returns which of the resulting triangles were cut."""
+    distance = triangles[..., 2] + triangles[..., 3]
+    inside = distance >= 0.0
+    keep = inside.all(axis=1)
+    if keep.all():
+        return triangles, per_corner, primitive, np.zeros(len(triangles), dtype=bool)
+    out_tri = [triangles[keep]]
+    out_var = {name: [values[keep]] for name, values in per_corner.items()}
+    out_prim = [primitive[keep]]
+    out_cut = [np.zeros(int(keep.sum()), dtype=bool)]
+    for index in np.flatnonzero(~keep & inside.any(axis=1)):
+        for polygon in _clip_polygon(triangles[index], distance[index],
+                                     {n: v[index] for n, v in per_corner.items()}, perspective):
+            positions, values = polygon
+            out_tri.append(positions[None])
+            for name in out_var:
+                out_var[name].append(values[name][None])
+            out_prim.append(np.array([primitive[index]]))
+            out_cut.append(np.array([True]))
+    return (np.concatenate(out_tri), {n: np.concatenate(v) for n, v in out_var.items()},
+            np.concatenate(out_prim), np.concatenate(out_cut))
+
+
+def _clip_polygon(corners, distance, values, perspective):
+    """Sutherland-Hodgman against one plane, then a fan: yields (3 x 4 positions, varyings)."""
+    polygon_positions, polygon_values = [], {name: [] for name in values}
+    for a in range(3):
+        b = (a + 1) % 3
+        if distance[a] >= 0:
+            polygon_positions.append(corners[a])
+            for name in values:
+                polygon_values[name].append(values[name][a])
+        if (distance[a] >= 0) != (distance[b] >= 0):
+            t = distance[a] / (distance[a] - distance[b])
+            polygon_positions.append(corners[a] + t * (corners[b] - corners[a]))
+            w_a, w_b = corners[a][3], corners[b][3]
+            screen_t = t if perspective else t * w_b / ((1 - t) * w_a + t * w_b)
+            for name in values:
+                polygon_values[name].append(values[name][a] + screen_t *
+                                            (values[name][b] - values[name][a]))
+    for k in range(1, len(polygon_positions) - 1):
+        fan = (0, k, k + 1)
+        yield (np.array([polygon_positions[i] for i in fan]),
+               {name: np.array([polygon_values[name][i] for i in fan]) for name in values})
+
+
+# -- 2.-5. one triangle --------------------------------------------------------------------
+
+def _triangle(window, w, corners, size, perspective, cull_back_faces, cut_by_near_plane):
+    fixed = np.round(window[:, :2] * SUBPIXEL).astype(np.int64)
+    area = _edge(fixed[0], fixed[1], fixed[2, 0], fixed[2, 1])
+    if area == 0 or (area < 0 and cull_back_faces):
+        return None
+    order = [0, 1, 2] if area > 0 else [0, 2, 1]  # make it counter-clockwise
+    fixed, window, w = fixed[order], window[order], w[order]
+    corners = {name: values[order] for name, values in corners.items()}
+
+    grid = _quad_grid(fixed, size)
+    if grid is None:
+        return None
+    px, py = grid
+    in_viewport = (px < size[0]) & (py < size[1]) & (px >= 0) & (py >= 0)
+    inside = _coverage(fixed, px, py)
+    covered = inside & in_viewport
+    gpu_clips = cut_by_near_plane or _reaches_outside(window, size)
+    ties = _near_edges(window, px + 0.5, py + 0.5) if gpu_clips else \
+        _snap_ties(window, fixed, px, py, inside)
+    ties &= in_viewport
+    if not covered.any():
+        return _empty(corners, (px[ties], py[ties])) if ties.any() else None
+
+    bary = _barycentrics(window, px + 0.5, py + 0.5)  # h x w x 3, in window space
+    depth = bary @ window[:, 2]
+    weights = bary
+    if perspective:
+        weights = bary / w
+        weights /= weights.sum(axis=-1, keepdims=True)
+    values, ddx, ddy = {}, {}, {}
+    for name, per_vertex in corners.items():
+        at_pixels = weights @ per_vertex  # h x w x k, helper pixels included
+        dx, dy = _quad_derivatives(at_pixels)
+        values[name], ddx[name], ddy[name] = at_pixels[covered], dx[covered], dy[covered]
+    beyond_far = depth[covered] > 1.0
+    keep = ~beyond_far
+    ulps = CLIPPED_INTERPOLATION_ULPS if gpu_clips else INTERPOLATION_ULPS
+    return Fragments(px[covered][keep], py[covered][keep], depth[covered][keep], None,
+                     {n: v[keep] for n, v in values.items()},
+                     {n: v[keep] for n, v in ddx.items()}, {n: v[keep] for n, v in ddy.items()},
+                     (px[ties], py[ties]), np.full(int(keep.sum()), ulps))
+
+
+def _edge(a, b, px, py):
+    """Twice the signed area of (a, b, p): positive when p is left of a->b (y up)."""
+    return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+
+
+def _quad_grid(fixed, size):
+    """Pixel coordinates of the triangle's bounding box, grown to whole 2 x 2 quads (quads
+    start on even x and y), clipped to the viewport's quads."""
+    half = SUBPIXEL // 2
+    low = np.floor((fixed.min(axis=0) - half) / SUBPIXEL).astype(int)
+    high = np.ceil((fixed.max(axis=0) - half) / SUBPIXEL).astype(int)
+    low = np.maximum(low, 0) & ~1
+    high = np.minimum(high, (size[0] - 1, size[1] - 1)) | 1
+    if (high < low).any():
+        return None
+    py, px = np.mgrid[low[1]:high[1] + 1, low[0]:high[0] + 1]
+    return px, py
+
+
+def _coverage(fixed, px, py):
+    """Which pixel centres the triangle covers: inside all three edges, or exactly on an edge
+    that the fill rule gives to this triangle. Integer arithmetic, so ties are real ties."""
+    cx = px.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
+    cy = py.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
+    covered = np.ones(px.shape, dtype=bool)
+    for i in range(3):
+        a, b = fixed[i], fixed[(i + 1) % 3]
+        value = _edge(a, b, cx, cy)
+        covered &= (value > 0) | ((value == 0) & owns_edge(a, b))
+    return covered
+
+
+def owns_edge(a, b) -> bool:
+    """The fill rule for the edge a->b of a counter-clockwise triangle in y-up window space.
+    Going counter-clockwise, a left edge runs downwards, the upper horizontal edge runs right
+    to left and the lower one left to right."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    if dy == 0:
+        return dx < 0 if HORIZONTAL_OWNED_IS_UPPER else dx > 0
+    return dy < 0
+
+
+def _snap_ties(window, fixed, px, py, inside):
+    """Pixels whose coverage changes when a vertex coordinate that float32 could round to
+    either neighbouring sub-pixel step is snapped to the other one."""
+    ties = np.zeros(px.shape, dtype=bool)
+    scaled = window[:, :2] * SUBPIXEL
+    doubt = SNAP_ULPS * FLOAT32_EPSILON * np.abs(scaled) + 1e-9
+    for vertex, axis in zip(*np.nonzero(np.abs(scaled - np.floor(scaled) - 0.5) < doubt),
+                            strict=True):
+        other = fixed.copy()
+        other[vertex, axis] += 1 if scaled[vertex, axis] > fixed[vertex, axis] else -1
+        if _edge(other[0], other[1], other[2, 0], other[2, 1]) > 0:
+            ties |= _coverage(other, px, py) != inside
+    return ties
+
+
+def _reaches_outside(window, size) -> bool:
+    xy = window[:, :2]
+    return bool(((xy < -CLIP_SLACK_PIXELS) | (xy > np.add(size, CLIP_SLACK_PIXELS))).any())
+
+
+def _near_edges(window, x, y):
+    """Pixel centres within CLIPPED_EDGE_TIE_PIXELS of an edge of the triangle."""
+    xy = window[:, :2]
+    near = np.zeros(x.shape, dtype=bool)
+    for i in range(3):
+        a, b = xy[i], xy[(i + 1) % 3]
+        length = np.hypot(*(b - a))
+        near |= np.abs(_edge(a, b, x, y)) < CLIPPED_EDGE_TIE_PIXELS * length
+    return near
+
+
+def _barycentrics(window, x, y):
+    a, b, c = window[0, :2], window[1, :2], window[2, :2]
+    area = _edge(a, b, c[0], c[1])
+    return np.stack([_edge(b, c, x, y), _edge(c, a, x, y), _edge(a, b, x, y)], axis=-1) / area
+
+
+def _quad_derivatives(at_pixels):
+    """d/dx and d/dy of a grid (h x w x k, h and w even) per 2 x 2 quad, spread to its pixels."""
+    h, w, k = at_pixels.shape
+    quads = at_pixels.reshape(h // 2, 2, w // 2, 2, k)
+    dx = quads[:, 0, :, 1] - quads[:, 0, :, 0]
+    dy = quads[:, 1, :, 0] - quads[:, 0, :, 0]
+    spread = (h // 2, 2, w // 2, 2, k)
+    return (np.broadcast_to(dx[:, None, :, None], spread).reshape(h, w, k),
+            np.broadcast_to(dy[:, None, :, None], spread).reshape(h, w, k))
+
+
+def _empty(varyings, tie_pixels=(np.zeros(0, int), np.zeros(0, int))) -> Fragments:
+    """No fragments (but possibly tie pixels), with varyings of the right widths."""
+    empty = {name: np.zeros((0, values.shape[-1])) for name, values in varyings.items()}
+    return Fragments(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0, int),
+                     empty, dict(empty), dict(empty), tie_pixels, np.zeros(0))
+
+
+def _concatenate(pieces, varyings) -> Fragments:
+    if not pieces:
+        return _empty(varyings)
+    return Fragments(
+        np.concatenate([p.x for p in pieces]), np.concatenate([p.y for p in pieces]),
+        np.concatenate([p.depth for p in pieces]), np.concatenate([p.primitive for p in pieces]),
+        *({name: np.concatenate([getattr(p, part)[name] for p in pieces]) for name in varyings}
+          for part in ("values", "ddx", "ddy")),
+        tuple(np.concatenate([p.tie_pixels[k] for p in pieces]) for k in range(2)),
+        np.concatenate([p.ulps for p in pieces]))

@@ -1,0 +1,37 @@
+"""The errors a user can cause or meet, and the exit codes they map to.
+
+Exit codes (documented in README.md and `texlab --help`):
+  0  success
+  1  internal error: a bug in texlab (the traceback is printed)
+  2  bad input or usage: one line naming the file or option and the reason
+  3  no OpenGL context could be created: one line naming the packages that provide one
+"""
+
+EXIT_OK = 0
+EXIT_BUG = 1
+EXIT_USAGE = 2
+EXIT_NO_GL = 3
+
+
+class TexlabError(Exception):
+    """An error with a one-line message meant for the user, and an exit code."""
+
+    exit_code = EXIT_USAGE
+
+
+class UsageError(TexlabError):
+    """Bad input: an unknown option or value, a broken image, an unwritable output."""
+
+    exit_code = EXIT_USAGE
+
+
+class ShaderError(TexlabError):
+    """A GLSL file failed to compile or link; the message is `shaders/file.glsl:LINE: text`."""
+
+    exit_code = EXIT_USAGE
+
+
+class NoContextError(TexlabError):
+    """No OpenGL context could be created with any backend asked for."""
+
+    exit_code = EXIT_NO_GL

@@ -1,0 +1,89 @@
+"""The gallery: every technique in its showcase states, one PNG each, and a contact sheet."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from app.errors import UsageError
+from app.imaging.io import write_json, write_png
+from app.progress import Progress
+from app.techniques import TECHNIQUES, Inputs, Technique
+from app.techniques.base import State
+
+SHEET_COLUMNS = 3
+SHEET_BACKGROUND = (16, 17, 21)
+
+
+def caption(technique: Technique, state: State) -> str:
+    """The technique and what differs from its default state."""
+    default = technique.state()
+    changed = [f"{k}={v}" for k, v in state.items() if v != default[k]]
+    return f"{technique.title}: {', '.join(changed) if changed else 'default'}"
+
+
+def plan(techniques=TECHNIQUES) -> list[tuple[Technique, dict, str]]:
+    """(technique, state, file name) of every picture of the gallery, in order."""
+    return [(technique, state, f"{technique.name}-{index:02d}.png")
+            for technique in techniques
+            for index, state in enumerate(technique.showcase_states(), start=1)]
+
+
+def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = False,
+                   techniques=TECHNIQUES, user_texture=None) -> list[Path]:
+    folder = Path(folder)
+    pictures = plan(techniques)
+    targets = [folder / name for _, _, name in pictures] + [folder / "contact-sheet.png"]
+    if not force:
+        taken = [str(path) for path in targets if path.exists()]
+        if taken:
+            raise UsageError(f"{taken[0]}: already exists (use --force to overwrite, or -o DIR)")
+    folder.mkdir(parents=True, exist_ok=True)
+    progress = Progress("gallery", len(pictures))
+    images, written, index = [], [], []
+    for technique, state, name in pictures:
+        image = renderer.render(technique.frame(state, Inputs(size, 0.0, user_texture)), size)
+        written.append(write_png(folder / name, image, force))
+        images.append((image, caption(technique, state)))
+        index.append({"file": name, "technique": technique.name, "state": state})
+        progress.step(name)
+    written.append(write_png(folder / "contact-sheet.png", contact_sheet(images), force))
+    write_json(folder / "gallery.json", index, force=True)
+    progress.done(f"{len(written)} files in {folder}")
+    return written
+
+
+def contact_sheet(images: list[tuple[np.ndarray, str]], columns: int = SHEET_COLUMNS,
+                  thumb_width: int = 320) -> np.ndarray:
+    """Thumbnails in a grid, each with its caption underneath."""
+    font = _font(13)
+    height, width = images[0][0].shape[:2]
+    thumb = (thumb_width, round(height * thumb_width / width))
+    pad, text_height = 8, 20
+    rows = -(-len(images) // columns)
+    sheet = Image.new("RGB", (pad + columns * (thumb[0] + pad),
+                              pad + rows * (thumb[1] + text_height + pad)), SHEET_BACKGROUND)
+    draw = ImageDraw.Draw(sheet)
+    for number, (image, text) in enumerate(images):
+        x = pad + (number % columns) * (thumb[0] + pad)
+        y = pad + (number // columns) * (thumb[1] + text_height + pad)
+        picture = Image.fromarray(image).convert("RGB").resize(thumb, Image.Resampling.BOX)
+        sheet.paste(picture, (x, y))
+        draw.text((x, y + thumb[1] + 3), _fit(draw, text, font, thumb[0]), fill=(220, 220, 220),
+                  font=font)
+    return np.asarray(sheet.convert("RGBA"))
+
+
+def _font(size: int):
+    try:
+        return ImageFont.load_default(size)
+    except TypeError:  # Pillow built without FreeType: the fixed bitmap font
+        return ImageFont.load_default()
+
+
+def _fit(draw, text: str, font, width: int) -> str:
+    while draw.textlength(text, font=font) > width and len(text) > 4:
+        text = text[:-4] + "..."
+    return text

@@ -1,0 +1,247 @@
+"""The GPU renderer: a Frame drawn with moderngl, sampled and filtered by the hardware.
+
+It owns every GL object it creates (programs, vertex buffers and arrays, textures, sampler
+objects, framebuffers), caches them by the key of what they hold, and releases them all on
+`release_all()`, which the front ends call when the technique changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import glm
+import moderngl
+import numpy as np
+
+from app.errors import UsageError
+from app.gpu.context import GLContext
+from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
+from app.gpu.shaders import ShaderLibrary
+from app.scene import (
+    BASE_FORMATS,
+    MAX_TEXTURE_UNITS,
+    PROCEDURAL_PATTERNS,
+    TEXENV_MODES,
+    WRAP_MODES,
+    Draw,
+    Frame,
+    ImageTexture,
+    Mesh,
+    Sampler,
+    TextureUnit,
+)
+
+# Vertex attributes: shader input name -> Mesh field.
+ATTRIBUTES = (("in_position", "positions"), ("in_normal", "normals"), ("in_uv", "uv"),
+              ("in_uv2", "uv2"), ("in_color", "colors"), ("in_tangent", "tangents"))
+
+
+def gl_rows(image: np.ndarray) -> np.ndarray:
+    """Image rows in OpenGL's order. glTexImage2D's first row is t = 0, the bottom of the
+    picture, and glReadPixels returns the bottom row first; Pillow's first row is the top.
+    The one row flip of the GPU path, used both ways."""
+    return np.ascontiguousarray(image[::-1])
+
+
+@dataclass
+class _MeshBuffers:
+    buffers: dict[str, moderngl.Buffer]
+    index_buffer: moderngl.Buffer
+
+
+class GpuRenderer:
+    def __init__(self, gl: GLContext, shaders: ShaderLibrary | None = None):
+        self.gl = gl
+        self.ctx = gl.ctx
+        self.shaders = shaders or ShaderLibrary(self.ctx)
+        self.max_texture_size = gl.gl.get_integer(GL_MAX_TEXTURE_SIZE)
+        self.max_anisotropy = float(self.ctx.max_anisotropy or 1.0)
+        self._meshes: dict[str, _MeshBuffers] = {}
+        self._vaos: dict[tuple[str, str], moderngl.VertexArray] = {}
+        self._textures: dict[str, moderngl.Texture] = {}
+        self._samplers: dict[Sampler, int] = {}
+        self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
+
+    # -- drawing ---------------------------------------------------------------------------
+
+    def render(self, frame: Frame, size: tuple[int, int]) -> np.ndarray:
+        """Draw `frame` offscreen at `size` (width, height); RGBA8, row 0 on top."""
+        target = self.target(size)
+        self.draw(frame, target, size)
+        return read_rgba(target, size)
+
+    def draw(self, frame: Frame, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        target.use()
+        self.ctx.viewport = (0, 0, *size)
+        target.clear(*frame.clear_color, depth=1.0)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = "<"
+        for draw in frame.draws:
+            self._draw(frame, draw, size)
+
+    def _draw(self, frame: Frame, draw: Draw, size: tuple[int, int]) -> None:
+        material = draw.material
+        program = self.shaders.program(material.shader)
+        if material.cull_back_faces:
+            self.ctx.enable(moderngl.CULL_FACE)
+        else:
+            self.ctx.disable(moderngl.CULL_FACE)
+        _set(program, "u_mvp", frame.mvp(draw, size))
+        _set(program, "u_affine", material.interpolation == "affine")
+        _set(program, "u_alpha_test", -1.0 if material.alpha_test is None else material.alpha_test)
+        self._bind_units(program, material.units)
+        self._vertex_array(material.shader, program, draw.mesh).render(moderngl.TRIANGLES)
+
+    def _bind_units(self, program: moderngl.Program, units: tuple[TextureUnit, ...]) -> None:
+        _set(program, "u_unit_count", len(units))
+        rows = [unit_uniforms(unit) for unit in units]
+        rows += [_UNUSED_UNIT] * (MAX_TEXTURE_UNITS - len(units))
+        for name in _UNUSED_UNIT:
+            _set(program, name, [row[name] for row in rows])
+        for index, unit in enumerate(units):
+            _set(program, f"u_texture{index}", index)
+            if isinstance(unit.texture, ImageTexture):
+                self.texture(unit.texture).use(location=index)
+                self.gl.gl.glBindSampler(index, self.sampler(unit.sampler))
+
+    # -- cached GL objects -----------------------------------------------------------------
+
+    def target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
+        """An RGBA8 + 24-bit depth framebuffer of `size`, single-sampled (compared pixels
+        must not be resolved from several samples)."""
+        if size not in self._targets:
+            color = self.ctx.renderbuffer(size, components=4)
+            depth = self.ctx.depth_renderbuffer(size)
+            self._targets[size] = self.ctx.framebuffer([color], depth)
+        return self._targets[size]
+
+    def texture(self, texture: ImageTexture) -> moderngl.Texture:
+        if texture.key not in self._textures:
+            width, height = texture.size
+            if max(width, height) > self.max_texture_size:
+                raise UsageError(f"{texture.key}: {width}x{height} is larger than this GPU's "
+                                 f"GL_MAX_TEXTURE_SIZE ({self.max_texture_size})")
+            gl_texture = self.ctx.texture((width, height), 4, gl_rows(texture.pixels).tobytes(),
+                                          alignment=1)
+            self._textures[texture.key] = gl_texture
+        return self._textures[texture.key]
+
+    def sampler(self, state: Sampler) -> int:
+        if state not in self._samplers:
+            self._samplers[state] = self.gl.gl.create_sampler(state, self.max_anisotropy)
+        return self._samplers[state]
+
+    def _vertex_array(self, stem: str, program: moderngl.Program,
+                      mesh: Mesh) -> moderngl.VertexArray:
+        key = (stem, mesh.key)
+        if key not in self._vaos:
+            buffers = self._mesh_buffers(mesh)
+            content = [(buffers.buffers[field], _format(getattr(mesh, field)), name)
+                       for name, field in ATTRIBUTES if name in program]
+            self._vaos[key] = self.ctx.vertex_array(program, content, buffers.index_buffer,
+                                                    index_element_size=4)
+        return self._vaos[key]
+
+    def _mesh_buffers(self, mesh: Mesh) -> _MeshBuffers:
+        if mesh.key not in self._meshes:
+            buffers = {field: self.ctx.buffer(getattr(mesh, field).tobytes())
+                       for _, field in ATTRIBUTES}
+            self._meshes[mesh.key] = _MeshBuffers(buffers, self.ctx.buffer(mesh.indices.tobytes()))
+        return self._meshes[mesh.key]
+
+    # -- lifetime --------------------------------------------------------------------------
+
+    def reload_shaders(self) -> list[str]:
+        """Recompile the cached programs; vertex arrays are rebuilt against the new ones.
+        Returns the errors of programs that kept their last good version."""
+        errors = self.shaders.reload()
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        return errors
+
+    def live_objects(self) -> dict[str, int]:
+        """How many GL objects of each kind this renderer holds right now."""
+        return {name: len(names) for name, names in self.gl_names().items()}
+
+    def gl_names(self) -> dict[str, list[int]]:
+        """The GL names this renderer holds, by kind (tests check them with glIs*)."""
+        buffers = [b.glo for m in self._meshes.values() for b in (*m.buffers.values(),
+                                                                    m.index_buffer)]
+        return {
+            "programs": [p.glo for p in self.shaders.programs.values()],
+            "buffers": buffers,
+            "vertex_arrays": [v.glo for v in self._vaos.values()],
+            "textures": [t.glo for t in self._textures.values()],
+            "samplers": list(self._samplers.values()),
+            "framebuffers": [f.glo for f in self._targets.values()],
+        }
+
+    def release_all(self) -> None:
+        """Release everything cached; the next frame creates what it needs again."""
+        for vao in self._vaos.values():
+            vao.release()
+        for mesh in self._meshes.values():
+            for buffer in (*mesh.buffers.values(), mesh.index_buffer):
+                buffer.release()
+        for texture in self._textures.values():
+            texture.release()
+        for glo in self._samplers.values():
+            self.gl.gl.delete_sampler(glo)
+        for target in self._targets.values():
+            for attachment in (*target.color_attachments, target.depth_attachment):
+                attachment.release()
+            target.release()
+        self.shaders.release()
+        self._vaos.clear()
+        self._meshes.clear()
+        self._textures.clear()
+        self._samplers.clear()
+        self._targets.clear()
+
+
+def unit_uniforms(unit: TextureUnit) -> dict:
+    """The fixed_function shader's per-unit uniforms for one texture unit."""
+    texture, sampler = unit.texture, unit.sampler
+    image = isinstance(texture, ImageTexture)
+    return {
+        "u_uv_transform": unit.uv_transform,
+        "u_uv_set": unit.uv_set,
+        "u_source": 0 if image else 1,
+        "u_pattern": 0 if image else PROCEDURAL_PATTERNS.index(texture.pattern),
+        "u_wrap": (WRAP_MODES.index(sampler.wrap_s), WRAP_MODES.index(sampler.wrap_t)),
+        "u_border": sampler.border_color,
+        "u_env_mode": TEXENV_MODES.index(unit.env.mode),
+        "u_base_format": BASE_FORMATS.index(texture.base_format if image else "RGBA"),
+        "u_env_color": unit.env.color,
+    }
+
+
+_UNUSED_UNIT = {"u_uv_transform": (1.0, 1.0, 0.0, 0.0), "u_uv_set": 0, "u_source": 0,
+                "u_pattern": 0, "u_wrap": (0, 0), "u_border": (0.0, 0.0, 0.0, 0.0),
+                "u_env_mode": 0, "u_base_format": BASE_FORMATS.index("RGBA"),
+                "u_env_color": (0.0, 0.0, 0.0, 0.0)}
+
+
+def read_rgba(target: moderngl.Framebuffer, size: tuple[int, int]) -> np.ndarray:
+    data = target.read(viewport=(0, 0, *size), components=4, alignment=1)
+    return gl_rows(np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 4))
+
+
+def _format(array: np.ndarray) -> str:
+    return f"{array.shape[1]}f"
+
+
+def _set(program: moderngl.Program, name: str, value) -> None:
+    """Set a uniform the program uses; the GLSL compiler drops the ones a program ignores."""
+    if name not in program:
+        return
+    uniform = program[name]
+    if isinstance(value, glm.mat4):
+        uniform.write(value.to_bytes())
+    elif isinstance(value, list) and uniform.array_length > 1:
+        uniform.value = value
+    elif isinstance(value, list):
+        uniform.value = value[0]
+    else:
+        uniform.value = value

@@ -1,0 +1,87 @@
+"""Image textures generated from code: the numbered checker, bricks and pebbles that ship in
+assets/textures/ (`make assets` writes them again from these functions). All are 256 x 256
+RGBA8, deterministic, and follow the project's image convention (row 0 on top)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.imaging.font import text_mask
+
+SIZE = 256
+
+
+def checker(cells: int = 8, size: int = SIZE) -> np.ndarray:
+    """A checkerboard whose cells carry their number, counted from the bottom-left like (u, v):
+    cell 0 sits at (0, 0), cell 7 at the bottom-right. Red grows with u and green with v, so
+    orientation, mirroring and wrap modes can be read off any picture of it."""
+    cell = size // cells
+    image = np.zeros((size, size, 4), dtype=np.uint8)
+    for row in range(cells):  # row 0 = bottom of the texture = last rows of the image
+        for col in range(cells):
+            light = (row + col) % 2 == 0
+            tint = np.array([0.35 + 0.6 * col / (cells - 1), 0.35 + 0.6 * row / (cells - 1), 0.6])
+            rgb = tint * (1.0 if light else 0.42)
+            top = size - (row + 1) * cell
+            block = image[top:top + cell, col * cell:(col + 1) * cell]
+            block[..., :3] = np.round(rgb * 255)
+            block[..., 3] = 255
+            digits = text_mask(str(row * cells + col), scale=max(1, cell // 16))
+            dy = (cell - digits.shape[0]) // 2
+            dx = (cell - digits.shape[1]) // 2
+            ink = (40, 40, 48) if light else (235, 235, 225)
+            block[dy:dy + digits.shape[0], dx:dx + digits.shape[1]][digits, :3] = ink
+    return image
+
+
+def bricks(size: int = SIZE, seed: int = 7) -> np.ndarray:
+    """Running-bond bricks with light mortar; tiles seamlessly (whole bricks per tile)."""
+    rng = np.random.default_rng(seed)
+    rows, per_row, mortar = 8, 4, 4
+    brick_h, brick_w = size // rows, size // per_row
+    y, x = np.mgrid[0:size, 0:size]
+    course = y // brick_h
+    shifted = (x + (course % 2) * (brick_w // 2)) % size
+    column = shifted // brick_w
+    in_y, in_x = y % brick_h, shifted % brick_w
+    is_mortar = (in_y < mortar) | (in_x < mortar)
+    brick_tone = rng.uniform(0.8, 1.15, size=(rows, per_row))[course, column]
+    base = np.array([0.62, 0.28, 0.19]) * brick_tone[..., None]
+    # Light from above: the top rim of each brick is brighter, the bottom rim darker.
+    rim = np.clip((in_y - mortar) / 3.0, 0, 1) * np.clip((brick_h - 1 - in_y) / 3.0, 0, 1)
+    shade = 0.8 + 0.2 * rim + 0.08 * (in_y < mortar + 3)
+    rgb = np.where(is_mortar[..., None], np.array([0.74, 0.72, 0.67]), base * shade[..., None])
+    rgb = rgb * rng.uniform(0.92, 1.08, size=(size, size, 1))
+    return _rgba(rgb)
+
+
+def pebbles(size: int = SIZE, count: int = 70, seed: int = 3) -> np.ndarray:
+    """A photo-like picture of pebbles (Voronoi cells shaded as domes); it does not tile,
+    like most photographs, which is what the seams technique needs."""
+    rng = np.random.default_rng(seed)
+    seeds = rng.uniform(0, size, size=(count, 2))
+    colours = rng.choice(np.array([[0.55, 0.52, 0.48], [0.42, 0.36, 0.30], [0.66, 0.62, 0.55],
+                                   [0.35, 0.37, 0.40], [0.58, 0.45, 0.33]]), size=count)
+    colours = colours * rng.uniform(0.85, 1.15, size=(count, 1))
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    distance = np.hypot(x[..., None] - seeds[:, 0], y[..., None] - seeds[:, 1])
+    nearest = np.argsort(distance, axis=2)[..., :2]
+    first = np.take_along_axis(distance, nearest[..., :1], axis=2)[..., 0]
+    second = np.take_along_axis(distance, nearest[..., 1:], axis=2)[..., 0]
+    edge = np.clip((second - first - 2.0) / 9.0, 0.0, 1.0)
+    dome = np.sqrt(edge)
+    owner = nearest[..., 0]
+    toward_light = ((seeds[owner, 0] - x) + (seeds[owner, 1] - y)) / (first + 1.0)
+    shade = 0.25 + 0.75 * dome * (0.85 + 0.15 * np.clip(toward_light, -1, 1))
+    rgb = colours[owner] * shade[..., None] * rng.uniform(0.9, 1.1, size=(size, size, 1))
+    return _rgba(rgb)
+
+
+def _rgba(rgb: np.ndarray) -> np.ndarray:
+    image = np.empty((*rgb.shape[:2], 4), dtype=np.uint8)
+    image[..., :3] = np.round(np.clip(rgb, 0, 1) * 255)
+    image[..., 3] = 255
+    return image
+
+
+GENERATED = {"checker": checker, "bricks": bricks, "pebbles": pebbles}

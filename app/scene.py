@@ -1,0 +1,277 @@
+"""The scene description both renderers read: plain, immutable data.
+
+A technique turns its state into a `Frame`; `app.gpu.renderer` draws it with moderngl and
+`app.cpu.renderer` draws it with numpy from the OpenGL specification. Nothing here touches
+OpenGL.
+
+Conventions, decided once for the whole project:
+- Images are numpy uint8 arrays, H x W x 4 (RGBA), row 0 = the top row as a person sees it
+  (as Pillow gives them).
+- Texture space: (u, v) = (0, 0) is the bottom-left corner of the image as a person sees it
+  and v grows upwards, as in OpenGL. Each renderer flips rows in exactly one place.
+- Colours are plain RGBA8 unorm values (no sRGB decode), so the fixed-function formulas apply
+  to the stored values exactly as in classic OpenGL.
+- Space is right-handed, y up, and the camera looks down -z. Both renderers take their
+  matrices from the same `Camera` methods (pyglm), so they transform identically.
+- Front faces wind counter-clockwise in window space (GL_CCW).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import glm
+import numpy as np
+
+MIN_FILTERS = (
+    "NEAREST",
+    "LINEAR",
+    "NEAREST_MIPMAP_NEAREST",
+    "LINEAR_MIPMAP_NEAREST",
+    "NEAREST_MIPMAP_LINEAR",
+    "LINEAR_MIPMAP_LINEAR",
+)
+MAG_FILTERS = ("NEAREST", "LINEAR")
+WRAP_MODES = ("REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER")
+# The base internal formats of GL 2.1 table 3.15: which of R, G, B, A a texture really holds.
+BASE_FORMATS = ("ALPHA", "LUMINANCE", "LUMINANCE_ALPHA", "INTENSITY", "RGB", "RGBA")
+TEXENV_MODES = ("REPLACE", "MODULATE")
+INTERPOLATIONS = ("perspective", "affine")
+PROCEDURAL_PATTERNS = ("rings",)
+MAX_TEXTURE_UNITS = 2
+
+Color = tuple[float, float, float, float]
+Vec3 = tuple[float, float, float]
+
+
+def _frozen_array(values, dtype, columns: int, name: str) -> np.ndarray:
+    array = np.ascontiguousarray(values, dtype=dtype)
+    if array.ndim != 2 or array.shape[1] != columns:
+        raise ValueError(f"{name} must have shape (n, {columns}), not {array.shape}")
+    array.setflags(write=False)
+    return array
+
+
+def _check(value: str, allowed: tuple[str, ...], what: str) -> None:
+    if value not in allowed:
+        raise ValueError(f"{what} {value!r} is not one of {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class Sampler:
+    """Sampler object state (glSamplerParameter), with OpenGL's names and defaults."""
+
+    min_filter: str = "LINEAR"
+    mag_filter: str = "LINEAR"
+    wrap_s: str = "REPEAT"
+    wrap_t: str = "REPEAT"
+    border_color: Color = (0.0, 0.0, 0.0, 0.0)
+    lod_bias: float = 0.0
+    min_lod: float = -1000.0
+    max_lod: float = 1000.0
+    max_anisotropy: float = 1.0
+
+    def __post_init__(self):
+        _check(self.min_filter, MIN_FILTERS, "min filter")
+        _check(self.mag_filter, MAG_FILTERS, "mag filter")
+        _check(self.wrap_s, WRAP_MODES, "wrap mode")
+        _check(self.wrap_t, WRAP_MODES, "wrap mode")
+        if self.max_anisotropy < 1.0:
+            raise ValueError("max anisotropy must be at least 1")
+
+    @property
+    def uses_mipmaps(self) -> bool:
+        return "MIPMAP" in self.min_filter
+
+
+@dataclass(frozen=True, eq=False)
+class ImageTexture:
+    """A 2D RGBA8 texture image. `key` names its pixels: equal keys mean equal pixels, so
+    renderers cache uploads by key. `base_format` says which channels the texture holds
+    for the texture environment (a LUMINANCE texture keeps L in its red channel)."""
+
+    key: str
+    pixels: np.ndarray
+    base_format: str = "RGBA"
+
+    def __post_init__(self):
+        pixels = np.ascontiguousarray(self.pixels, dtype=np.uint8)
+        if pixels.ndim != 3 or pixels.shape[2] != 4 or min(pixels.shape[:2]) < 1:
+            raise ValueError(f"texture pixels must be H x W x 4 uint8, not {pixels.shape}")
+        pixels.setflags(write=False)
+        object.__setattr__(self, "pixels", pixels)
+        _check(self.base_format, BASE_FORMATS, "base format")
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height) in texels."""
+        return self.pixels.shape[1], self.pixels.shape[0]
+
+
+@dataclass(frozen=True)
+class ProceduralTexture:
+    """A texture computed from (u, v) while shading instead of read from an image. The
+    sampler's wrap modes still apply to (u, v) first; its filters do not (there are no texels)."""
+
+    pattern: str = "rings"
+
+    def __post_init__(self):
+        _check(self.pattern, PROCEDURAL_PATTERNS, "procedural pattern")
+
+    @property
+    def key(self) -> str:
+        return f"procedural:{self.pattern}"
+
+
+@dataclass(frozen=True)
+class TexEnvStage:
+    """One texture environment (glTexEnv): how a unit's texel combines with the incoming
+    fragment colour. `color` is GL_TEXTURE_ENV_COLOR."""
+
+    mode: str = "MODULATE"
+    color: Color = (0.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        _check(self.mode, TEXENV_MODES, "texture environment mode")
+
+
+@dataclass(frozen=True)
+class TextureUnit:
+    """A texture bound to a unit with its sampler and environment. `uv_transform` is the
+    texture matrix, (scale u, scale v, offset u, offset v): coords = uv * scale + offset,
+    applied per vertex (affine maps commute with interpolation)."""
+
+    texture: ImageTexture | ProceduralTexture
+    sampler: Sampler = field(default_factory=Sampler)
+    env: TexEnvStage = field(default_factory=TexEnvStage)
+    uv_set: int = 0
+    uv_transform: tuple[float, float, float, float] = (1.0, 1.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        if self.uv_set not in (0, 1):
+            raise ValueError("uv_set is 0 (uv) or 1 (uv2)")
+
+
+@dataclass(frozen=True)
+class Material:
+    """How a draw is shaded. With no units the fragment colour is the primary colour.
+    `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL)."""
+
+    units: tuple[TextureUnit, ...] = ()
+    interpolation: str = "perspective"
+    alpha_test: float | None = None
+    cull_back_faces: bool = False
+    shader: str = "fixed_function"
+
+    def __post_init__(self):
+        _check(self.interpolation, INTERPOLATIONS, "interpolation")
+        if len(self.units) > MAX_TEXTURE_UNITS:
+            raise ValueError(f"at most {MAX_TEXTURE_UNITS} texture units")
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """Indexed triangles. Per vertex: position, normal, uv, uv2, primary colour (RGBA float)
+    and tangent (xyz, w = handedness of the bitangent). `key` names the geometry for caches."""
+
+    key: str
+    positions: np.ndarray
+    indices: np.ndarray
+    normals: np.ndarray
+    uv: np.ndarray
+    uv2: np.ndarray
+    colors: np.ndarray
+    tangents: np.ndarray
+
+    @classmethod
+    def build(cls, key, positions, indices, uv, normals=None, colors=None, uv2=None) -> Mesh:
+        """A mesh from the arrays a technique has; normals (per face, averaged), white
+        colours, uv2 = uv and tangents are derived when not given."""
+        from app.geometry import face_normals, tangents_from_uv
+
+        positions = _frozen_array(positions, np.float32, 3, "positions")
+        indices = _frozen_array(indices, np.uint32, 3, "indices")
+        uv = _frozen_array(uv, np.float32, 2, "uv")
+        count = len(positions)
+        if normals is None:
+            normals = face_normals(positions, indices)
+        normals = _frozen_array(normals, np.float32, 3, "normals")
+        colors = _frozen_array(np.ones((count, 4)) if colors is None else colors,
+                               np.float32, 4, "colors")
+        uv2 = uv if uv2 is None else _frozen_array(uv2, np.float32, 2, "uv2")
+        tangents = _frozen_array(tangents_from_uv(positions, normals, uv, indices),
+                                 np.float32, 4, "tangents")
+        for name, array in (("normals", normals), ("uv", uv), ("uv2", uv2), ("colors", colors)):
+            if len(array) != count:
+                raise ValueError(f"{name} has {len(array)} rows for {count} vertices")
+        if indices.size and indices.max() >= count:
+            raise ValueError("an index points past the last vertex")
+        return cls(key, positions, indices, normals, uv, uv2, colors, tangents)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A look-at camera with a perspective projection, or an orthographic one when `ortho`
+    gives (left, right, bottom, top) in view space."""
+
+    eye: Vec3 = (0.0, 0.0, 3.0)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov_y_degrees: float = 45.0
+    near: float = 0.1
+    far: float = 100.0
+    ortho: tuple[float, float, float, float] | None = None
+
+    def view_matrix(self) -> glm.mat4:
+        return glm.lookAt(glm.vec3(self.eye), glm.vec3(self.target), glm.vec3(self.up))
+
+    def projection_matrix(self, aspect: float) -> glm.mat4:
+        if self.ortho is not None:
+            return glm.ortho(*self.ortho, self.near, self.far)
+        return glm.perspective(glm.radians(self.fov_y_degrees), aspect, self.near, self.far)
+
+
+@dataclass(frozen=True)
+class Light:
+    """A point light (w = 1) or directional light (w = 0) in world space."""
+
+    position: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)
+    color: Vec3 = (1.0, 1.0, 1.0)
+    ambient: Vec3 = (0.0, 0.0, 0.0)
+
+
+IDENTITY: tuple[float, ...] = tuple(float(x) for x in np.eye(4).flatten())
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One mesh drawn with one material; `model` is the model matrix, 16 floats column-major."""
+
+    mesh: Mesh
+    material: Material = field(default_factory=Material)
+    model: tuple[float, ...] = IDENTITY
+
+    def model_matrix(self) -> glm.mat4:
+        return glm.mat4(*self.model)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Everything needed to draw one picture: the same Frame drawn by the GPU and by the
+    CPU reference must give the same pixels within the technique's declared tolerance."""
+
+    camera: Camera
+    draws: tuple[Draw, ...]
+    lights: tuple[Light, ...] = ()
+    clear_color: Color = (0.0, 0.0, 0.0, 1.0)
+
+    def mvp(self, draw: Draw, size: tuple[int, int]) -> glm.mat4:
+        """Projection x view x model for a draw on a viewport of `size` (width, height)."""
+        camera = self.camera
+        return camera.projection_matrix(size[0] / size[1]) * camera.view_matrix() * \
+            draw.model_matrix()
+
+
+def model_tuple(matrix: glm.mat4) -> tuple[float, ...]:
+    """A pyglm matrix as the 16-float column-major tuple a Draw holds."""
+    return tuple(float(x) for column in matrix.to_tuple() for x in column)

@@ -1,0 +1,20 @@
+"""The registry: every technique, in the order of the lecture (and of the window's number
+keys: 1 is the first)."""
+
+from __future__ import annotations
+
+from app.errors import UsageError
+from app.techniques.base import Inputs, Option, Technique
+from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
+
+TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING,)
+
+__all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
+
+
+def get(name: str) -> Technique:
+    for technique in TECHNIQUES:
+        if technique.name == name:
+            return technique
+    names = ", ".join(technique.name for technique in TECHNIQUES)
+    raise UsageError(f"--technique: unknown technique {name!r} (choose {names})")

@@ -1,0 +1,92 @@
+"""Pixel-exact 2D drawing for diagrams inside a frame (texture-space views, insets): an
+orthographic view of the plane z = 0, strokes as thin quads, and bitmap labels placed on
+whole pixels so that every label pixel samples the centre of its own texel."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from app import textures
+from app.geometry import rectangle, strokes
+from app.scene import Camera, Draw, Material, Sampler, TexEnvStage, TextureUnit
+
+LABEL_SAMPLER = Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
+LABEL_DEPTH = 0.5  # in front of the diagram's plane (z = 0) and of every line layer
+
+
+@dataclass(frozen=True)
+class Canvas:
+    """World rectangle centred on (cx, cy), `half_height` world units from centre to top,
+    shown on a viewport of `size` pixels (the width follows the aspect ratio)."""
+
+    size: tuple[int, int]
+    cx: float
+    cy: float
+    half_height: float
+
+    @property
+    def units_per_pixel(self) -> float:
+        return 2.0 * self.half_height / self.size[1]
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(left, right, bottom, top) in world units."""
+        half_width = self.units_per_pixel * self.size[0] / 2.0
+        return (self.cx - half_width, self.cx + half_width,
+                self.cy - self.half_height, self.cy + self.half_height)
+
+    def camera(self) -> Camera:
+        return Camera(eye=(self.cx, self.cy, 1.0), target=(self.cx, self.cy, 0.0),
+                      near=0.5, far=2.0, ortho=self._ortho())
+
+    def _ortho(self):
+        left, right, bottom, top = self.bounds
+        return (left - self.cx, right - self.cx, bottom - self.cy, top - self.cy)
+
+    def to_pixel(self, x: float, y: float) -> tuple[float, float]:
+        left, _, bottom, _ = self.bounds
+        return (x - left) / self.units_per_pixel, (y - bottom) / self.units_per_pixel
+
+    def to_world(self, px: float, py: float) -> tuple[float, float]:
+        left, _, bottom, _ = self.bounds
+        return left + px * self.units_per_pixel, bottom + py * self.units_per_pixel
+
+    def lines(self, segments, color, width_pixels: float = 2.0, layer: int = 1) -> Draw:
+        """Segments drawn `width_pixels` wide. Each layer (1 to 9) has its own depth, so that
+        crossing lines of two layers never meet at equal depth, where the depth test could
+        go either way."""
+        segments = tuple(tuple(map(tuple, segment)) for segment in segments)
+        width = width_pixels * self.units_per_pixel
+        return Draw(_stroke_mesh(segments, width, tuple(color), 0.05 * layer), Material())
+
+    def inset(self, pixels: float = 1.0) -> tuple[float, float, float, float]:
+        """The bounds moved `pixels` inwards: lines ending there stay inside the viewport,
+        so the GPU never clips (and re-snaps) them."""
+        left, right, bottom, top = self.bounds
+        margin = pixels * self.units_per_pixel
+        return left + margin, right - margin, bottom + margin, top - margin
+
+    def label(self, text: str, anchor, offset=(4, 4), scale: int = 1) -> Draw:
+        """`text` with its bottom-left corner `offset` pixels from `anchor` (world), snapped
+        to whole pixels; a negative offset puts the label left of or below the anchor."""
+        texture = textures.label(text, scale)
+        width, height = texture.size
+        px, py = self.to_pixel(*anchor)
+        left = round(px + (offset[0] if offset[0] >= 0 else offset[0] - width))
+        bottom = round(py + (offset[1] if offset[1] >= 0 else offset[1] - height))
+        x0, y0 = self.to_world(left, bottom)
+        x1, y1 = self.to_world(left + width, bottom + height)
+        unit = TextureUnit(texture, LABEL_SAMPLER, TexEnvStage("REPLACE"))
+        return Draw(_label_mesh(x0, y0, x1, y1), Material((unit,), alpha_test=0.5))
+
+
+@lru_cache(maxsize=512)
+def _stroke_mesh(segments, width, color, depth):
+    key = f"strokes:{hash((segments, width, color, depth))}"
+    return strokes(key, segments, width, color, z=depth)
+
+
+@lru_cache(maxsize=512)
+def _label_mesh(x0, y0, x1, y1):
+    return rectangle(f"label-quad:{x0!r},{y0!r},{x1!r},{y1!r}", x0, y0, x1, y1, z=LABEL_DEPTH)

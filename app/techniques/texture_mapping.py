@@ -1,0 +1,218 @@
+"""Texture mapping: (u, v) per vertex, interpolated while rasterising, and the texel found
+there blended with the fragment's colour.
+
+The scene holds a quad tilted back like a floor (the lecture's glTexCoord/glVertex example,
+with a red, green, blue and white corner) and a cube whose six faces each carry the whole
+texture. The texture-space view shows the other side of the mapping: the (u, v) plane with
+the texture laid out by the wrap mode, and the quad's texture coordinates drawn on it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import glm
+
+from app import textures
+from app.geometry import cube, quad, rectangle
+from app.scene import (
+    IDENTITY,
+    WRAP_MODES,
+    Camera,
+    Draw,
+    Frame,
+    Material,
+    ProceduralTexture,
+    Sampler,
+    TexEnvStage,
+    TextureUnit,
+    model_tuple,
+)
+from app.techniques.base import Inputs, Option, State, Technique
+from app.techniques.canvas import Canvas
+
+BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
+SHIPPED = {"checker": "checker", "bricks": "bricks", "image": "pebbles"}
+FORMULAS = {
+    "MODULATE": "C = Cp * Cs, A = Ap * As",
+    "REPLACE": "C = Cs, A = As",
+}
+
+
+def _image_texture(state: State) -> bool:
+    return state["texture"] != "procedural"
+
+
+def _scene(state: State) -> bool:
+    return state["view"] == "scene"
+
+
+OPTIONS = (
+    Option("texture", ("checker", "bricks", "procedural", "image"), "checker", "t",
+           "what is mapped: a numbered checker, bricks, a pattern computed in GLSL, or an "
+           "image (--texture FILE; pebbles when none is given)",
+           gl=lambda v: "no texels: colour = rings(s, t) in the fragment shader"
+           if v == "procedural" else "glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, ...)"),
+    Option("interpolation", ("perspective", "affine"), "perspective", "i",
+           "perspective-correct (u, v), or affine: linear on screen, which bends the texture "
+           "along each triangle's diagonal",
+           gl=lambda v: "smooth varyings: u/w, v/w and 1/w interpolated, then divided"
+           if v == "perspective" else "noperspective: u = sum of b_i u_i, b_i in screen space",
+           used_when=_scene),
+    Option("filter", ("NEAREST", "LINEAR"), "LINEAR", "f",
+           "texel lookup: the nearest texel, or bilinear between the four around (u, v)",
+           gl=lambda v: f"GL_TEXTURE_MAG_FILTER = GL_TEXTURE_MIN_FILTER = GL_{v}",
+           used_when=_image_texture),
+    Option("wrap", WRAP_MODES, "REPEAT", "w",
+           "what (u, v) outside [0, 1] reads: repeat, mirror, the edge texel, or the border",
+           gl=lambda v: f"GL_TEXTURE_WRAP_S = GL_TEXTURE_WRAP_T = GL_{v}"),
+    Option("scale", (1, 2, 3), 1, "s",
+           "texture coordinates scaled about (0.5, 0.5): 3 maps the quad to [-1, 2]",
+           gl=lambda v: f"texture matrix: (u, v) -> ((u, v) - 0.5) * {v} + 0.5"),
+    Option("env", ("MODULATE", "REPLACE"), "MODULATE", "e",
+           "texture environment: texel times the vertex colour, or the texel alone",
+           gl=lambda v: f"glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_{v}): {FORMULAS[v]}",
+           used_when=_scene),
+    Option("view", ("scene", "texture-space"), "scene", "v",
+           "the textured objects, or the (u, v) plane with the quad's texture coordinates",
+           gl=lambda v: "perspective camera" if v == "scene"
+           else "orthographic view of the (u, v) plane"),
+)
+
+# The quad's corners, bottom-left first and counter-clockwise, as in the lecture's example.
+QUAD_COLORS = ((1.0, 0.35, 0.35, 1.0), (0.35, 1.0, 0.35, 1.0), (0.4, 0.55, 1.0, 1.0),
+               (1.0, 1.0, 1.0, 1.0))
+QUAD_UV = ((0, 0), (1, 0), (1, 1), (0, 1))
+
+
+class TextureMapping(Technique):
+    name = "texture-mapping"
+    title = "Texture mapping"
+    summary = "per-vertex (u, v) interpolated during rasterisation, texels blended with colour"
+    options = OPTIONS
+    showcase = (
+        {},
+        {"interpolation": "affine"},
+        {"texture": "bricks", "scale": 3, "wrap": "MIRRORED_REPEAT"},
+        {"texture": "procedural"},
+        {"view": "texture-space", "scale": 3, "wrap": "CLAMP_TO_EDGE"},
+        {"texture": "image", "filter": "NEAREST", "env": "REPLACE"},
+    )
+
+    def frame(self, state: State, inputs: Inputs) -> Frame:
+        unit = texture_unit(state, inputs)
+        if state["view"] == "texture-space":
+            return texture_space(state, unit, inputs.size)
+        return scene(state, unit, inputs)
+
+
+def texture_unit(state: State, inputs: Inputs) -> TextureUnit:
+    if state["texture"] == "procedural":
+        texture = ProceduralTexture("rings")
+    elif state["texture"] == "image" and inputs.user_texture is not None:
+        texture = inputs.user_texture
+    else:
+        texture = textures.shipped(SHIPPED[state["texture"]])
+    filter_, wrap = state["filter"], state["wrap"]
+    sampler = Sampler(filter_, filter_, wrap, wrap, border_color=(0.95, 0.85, 0.2, 1.0))
+    scale = float(state["scale"])
+    offset = 0.5 - 0.5 * scale
+    return TextureUnit(texture, sampler, TexEnvStage(state["env"]),
+                       uv_transform=(scale, scale, offset, offset))
+
+
+# -- the scene -----------------------------------------------------------------------------
+
+def scene(state: State, unit: TextureUnit, inputs: Inputs) -> Frame:
+    material = Material((unit,), interpolation=state["interpolation"])
+    floor = Draw(_floor_quad(), material, _floor_model())
+    box = Draw(cube(), Material((unit,), interpolation=state["interpolation"],
+                                cull_back_faces=True), _cube_model(inputs.time))
+    return Frame(_scene_camera(inputs.size), (floor, box), clear_color=BACKGROUND)
+
+
+@lru_cache(maxsize=1)
+def _floor_quad():
+    corners = ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))
+    return quad("texture-mapping:floor", corners, uv=QUAD_UV, colors=QUAD_COLORS)
+
+
+@lru_cache(maxsize=1)
+def _floor_model():
+    # Tilted back 62 degrees: far enough from the camera's view direction that affine
+    # interpolation visibly bends the texture along the diagonal.
+    return model_tuple(glm.translate(glm.vec3(-1.15, -0.35, 0.0))
+                       * glm.rotate(glm.radians(-62.0), glm.vec3(1, 0, 0))
+                       * glm.scale(glm.vec3(0.95)))
+
+
+def _cube_model(time: float):
+    spin = glm.radians(35.0) + 0.4 * time
+    return model_tuple(glm.translate(glm.vec3(1.15, 0.05, 0.0))
+                       * glm.rotate(glm.radians(24.0), glm.vec3(1, 0, 0))
+                       * glm.rotate(spin, glm.vec3(0, 1, 0))
+                       * glm.scale(glm.vec3(0.62)))
+
+
+def _scene_camera(size) -> Camera:
+    """A camera that keeps both objects in view at any aspect ratio: the vertical field of
+    view widens when the viewport is narrower than 16:10."""
+    aspect = size[0] / size[1]
+    half_tan = glm.tan(glm.radians(22.5)) * max(1.0, 1.6 / aspect)
+    return Camera(eye=(0.0, 0.35, 4.6), target=(0.0, -0.05, 0.0),
+                  fov_y_degrees=2.0 * glm.degrees(glm.atan(half_tan)), near=0.5, far=20.0)
+
+
+# -- the texture-space view ----------------------------------------------------------------
+
+AXIS_U, AXIS_V = (1.0, 0.4, 0.4, 1.0), (0.45, 1.0, 0.45, 1.0)
+POLYGON, BORDER = (1.0, 0.85, 0.2, 1.0), (1.0, 1.0, 1.0, 1.0)
+
+
+def texture_space(state: State, unit: TextureUnit, size) -> Frame:
+    """The (u, v) plane around the quad's texture coordinates: the texture drawn over it with
+    the chosen wrap mode and filter, the axes, the unit square [0, 1]^2 where the image itself
+    lies, and the quad's two triangles at their (u, v) after the texture matrix."""
+    scale = float(state["scale"])
+    half_height = 0.85 * scale
+    # Centred a fraction of a pixel off (0.5, 0.5): with round view bounds whole columns of
+    # pixel centres would fall exactly on texel edges, where NEAREST may go either way.
+    nudge = 0.618 * 2.0 * half_height / size[1]
+    canvas = Canvas(size, 0.5 + nudge, 0.5 + nudge, half_height)
+    left, right, bottom, top = canvas.bounds
+    plane = rectangle(f"texture-space:{left!r},{right!r},{bottom!r},{top!r}",
+                      left, bottom, right, top, uv=((left, bottom), (right, bottom),
+                                                    (right, top), (left, top)))
+    flat = TextureUnit(unit.texture, unit.sampler, TexEnvStage("REPLACE"))
+    corners = [tuple(scale * (c - 0.5) + 0.5 for c in uv) for uv in QUAD_UV]
+    label_scale = max(1, size[1] // 240)
+    inner_left, inner_right, inner_bottom, inner_top = canvas.inset(4.0)
+    draws = [
+        Draw(plane, Material((flat,)), IDENTITY),
+        canvas.lines([((inner_left, 0), (inner_right, 0))], AXIS_U, layer=1),
+        canvas.lines([((0, inner_bottom), (0, inner_top))], AXIS_V, layer=2),
+        canvas.lines(_outline(((0, 0), (1, 0), (1, 1), (0, 1))), BORDER, layer=3),
+        canvas.lines(_outline(corners) + [(corners[0], corners[2])], POLYGON, 3.0, layer=4),
+        canvas.label("u", (right, 0), (-6, 4), label_scale),
+        canvas.label("v", (0, top), (4, -6), label_scale),
+        canvas.label("(0,0)", (0, 0), (-4, -4), label_scale),
+        canvas.label("(1,1)", (1, 1), (4, 4), label_scale),
+    ]
+    if scale != 1:
+        low, high = corners[0][0], corners[2][0]
+        draws.append(canvas.label(f"({_number(low)},{_number(low)})", corners[0], (-4, -4),
+                                  label_scale))
+        draws.append(canvas.label(f"({_number(high)},{_number(high)})", corners[2], (4, 4),
+                                  label_scale))
+    return Frame(canvas.camera(), tuple(draws), clear_color=BACKGROUND)
+
+
+def _outline(points):
+    return [(points[i], points[(i + 1) % len(points)]) for i in range(len(points))]
+
+
+def _number(value: float) -> str:
+    return f"{value:g}"
+
+
+TECHNIQUE = TextureMapping()

@@ -1,0 +1,21 @@
+"""The textures techniques draw with, built once and shared: the shipped images of
+assets/textures/ and bitmap-font labels."""
+
+from __future__ import annotations
+
+from functools import cache, lru_cache
+
+from app.imaging.font import label_image
+from app.imaging.io import asset_image
+from app.scene import ImageTexture
+
+
+@cache
+def shipped(name: str) -> ImageTexture:
+    """assets/textures/NAME.png (checker, bricks, pebbles; `make assets` regenerates them)."""
+    return ImageTexture(f"asset:{name}", asset_image(name))
+
+
+@lru_cache(maxsize=256)
+def label(text: str, scale: int) -> ImageTexture:
+    return ImageTexture(f"label:{scale}:{text}", label_image(text, scale))
