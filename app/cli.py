@@ -12,6 +12,7 @@ import io
 import json
 import os
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 from app.errors import EXIT_BUG, EXIT_OK, TexlabError, UsageError
@@ -53,7 +54,8 @@ def size_type(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x400, not {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT such as 640x400, not {text!r}") from None
     if not (1 <= width <= 8192 and 1 <= height <= 8192):
         raise argparse.ArgumentTypeError(f"{text}: each side must be 1 to 8192 pixels")
     return width, height
@@ -154,12 +156,19 @@ def _backend_option(sub, purpose: str = "") -> None:
 
 # -- shared steps --------------------------------------------------------------------------
 
+@contextmanager
 def open_renderer(backend: str | None):
+    """A headless GPU renderer for the length of a `with` block; its context is released."""
     from app.gpu.context import create_headless
     from app.gpu.renderer import GpuRenderer
 
     gl = create_headless(backend)
-    return GpuRenderer(gl)
+    renderer = GpuRenderer(gl)
+    try:
+        yield renderer
+    finally:
+        renderer.release_all()
+        gl.release()
 
 
 def load_user_texture(path: Path | None):
@@ -201,9 +210,10 @@ def cmd_shot(args) -> int:
     if frames < 1:
         raise UsageError(f"--frames: must be at least 1, not {frames}")
     _refuse_existing(args.output, args.force)
-    renderer = open_renderer(args.backend)
-    pictures = [renderer.render(technique.frame(state, _inputs(args, user_texture, n / args.fps)),
-                                args.size) for n in range(frames)]
+    with open_renderer(args.backend) as renderer:
+        pictures = [renderer.render(technique.frame(state, _inputs(args, user_texture,
+                                                                   n / args.fps)), args.size)
+                    for n in range(frames)]
     if suffix == ".png":
         write_png(args.output, pictures[0], args.force)
     else:
@@ -237,8 +247,8 @@ def cmd_gallery(args) -> int:
     from app.gallery import render_gallery
 
     user_texture = load_user_texture(args.texture)
-    renderer = open_renderer(args.backend)
-    render_gallery(renderer, args.output, args.size, args.force, user_texture=user_texture)
+    with open_renderer(args.backend) as renderer:
+        render_gallery(renderer, args.output, args.size, args.force, user_texture=user_texture)
     return EXIT_OK
 
 
@@ -283,19 +293,20 @@ def cmd_compare(args) -> int:
                  if all(state[k] == v for k, v in wanted.items())]
     if not plan:
         raise UsageError("compare: no state has all the --set values asked for")
-    renderer = open_renderer(args.backend)
     progress = Progress("compare", len(plan))
     cases = []
-    for technique, state in plan:
-        cases.append(compare_case(renderer, technique, state, args.size, user_texture))
-        progress.step(f"{technique.name} {cases[-1].label}")
+    with open_renderer(args.backend) as renderer:
+        renderer_name, backend = renderer.gl.renderer, renderer.gl.backend
+        for technique, state in plan:
+            cases.append(compare_case(renderer, technique, state, args.size, user_texture))
+            progress.step(f"{technique.name} {cases[-1].label}")
     failed = [case for case in cases if not case.metrics.passed]
     progress.done(f"{len(cases) - len(failed)} of {len(cases)} within tolerance")
     if args.html:
-        page = write_report(args.html, cases, renderer.gl.renderer)
+        page = write_report(args.html, cases, renderer_name)
         print(f"report: {page}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"renderer": renderer.gl.renderer, "backend": renderer.gl.backend,
+        print(json.dumps({"renderer": renderer_name, "backend": backend,
                           "size": list(args.size), "cases": [c.summary() for c in cases],
                           "passed": not failed}, indent=2))
     else:
@@ -306,7 +317,7 @@ def cmd_compare(args) -> int:
                   f"{m.tie_share:.3%}")
         worst = max(max(c.metrics.max_lsb) for c in cases)
         ties = max(c.metrics.tie_share for c in cases)
-        print(f"{len(cases)} cases on {renderer.gl.renderer}: {len(cases) - len(failed)} within "
+        print(f"{len(cases)} cases on {renderer_name}: {len(cases) - len(failed)} within "
               f"tolerance; largest difference outside ties {worst} LSB; ties at most {ties:.3%}")
     return EXIT_OK if not failed else EXIT_BUG
 
@@ -344,5 +355,6 @@ def headless_fallback(reason: str, args, user_texture) -> int:
         folder = unique_path(Path("."), "gallery", "")
     print(f"texlab: {reason}; rendering the gallery headlessly to {folder}/ instead",
           file=sys.stderr)
-    render_gallery(open_renderer(args.backend), folder, (480, 300), user_texture=user_texture)
+    with open_renderer(args.backend) as renderer:
+        render_gallery(renderer, folder, (480, 300), user_texture=user_texture)
     return EXIT_OK

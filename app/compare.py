@@ -148,7 +148,8 @@ code {{ color: #9cf; }} .legend span {{ padding: 0 6px; }}
 <h1>GPU vs CPU reference</h1>
 <p>{renderer}. {passed} of {total} cases within tolerance. Size {size}.</p>
 <p class="legend">Diff: <span style="background:#000">equal</span>
-<span style="background:#285aff">1 step</span> <span style="background:#28dc5a">within tolerance</span>
+<span style="background:#285aff">1 step</span>
+<span style="background:#28dc5a">within tolerance</span>
 <span style="background:#ff2828">over</span> <span style="background:#6e6e6e">tie</span>
 <span style="background:#e63ce6">tie, differs</span></p>
 <table><tr><th>case</th><th>GPU</th><th>CPU reference</th><th>diff</th><th>metrics</th></tr>

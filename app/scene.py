@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import glm
 import numpy as np
+from pyglm import glm
 
 MIN_FILTERS = (
     "NEAREST",
@@ -193,6 +193,10 @@ class Mesh:
         indices = _frozen_array(indices, np.uint32, 3, "indices")
         uv = _frozen_array(uv, np.float32, 2, "uv")
         count = len(positions)
+        if indices.size and indices.max() >= count:
+            raise ValueError("an index points past the last vertex")
+        if len(uv) != count:
+            raise ValueError(f"uv has {len(uv)} rows for {count} vertices")
         if normals is None:
             normals = face_normals(positions, indices)
         normals = _frozen_array(normals, np.float32, 3, "normals")
@@ -204,8 +208,6 @@ class Mesh:
         for name, array in (("normals", normals), ("uv", uv), ("uv2", uv2), ("colors", colors)):
             if len(array) != count:
                 raise ValueError(f"{name} has {len(array)} rows for {count} vertices")
-        if indices.size and indices.max() >= count:
-            raise ValueError("an index points past the last vertex")
         return cls(key, positions, indices, normals, uv, uv2, colors, tangents)
 
 

@@ -299,8 +299,10 @@ def _quad_derivatives(at_pixels):
             np.broadcast_to(dy[:, None, :, None], spread).reshape(h, w, k))
 
 
-def _empty(varyings, tie_pixels=(np.zeros(0, int), np.zeros(0, int))) -> Fragments:
+def _empty(varyings, tie_pixels=None) -> Fragments:
     """No fragments (but possibly tie pixels), with varyings of the right widths."""
+    if tie_pixels is None:
+        tie_pixels = (np.zeros(0, int), np.zeros(0, int))
     empty = {name: np.zeros((0, values.shape[-1])) for name, values in varyings.items()}
     return Fragments(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0, int),
                      empty, dict(empty), dict(empty), tie_pixels, np.zeros(0))

@@ -110,7 +110,8 @@ def shade(material: Material, fragments) -> tuple[np.ndarray, np.ndarray]:
 def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:
     """GL_LESS against a buffer cleared to 1.0, without blending: each pixel keeps its nearest
     fragment, the first drawn among equals, which is what drawing in order leaves behind."""
-    pixel, depth, order, shaded, fragment_ties = (np.concatenate(parts) for parts in zip(*layers))
+    pixel, depth, order, shaded, fragment_ties = (np.concatenate(parts)
+                                                  for parts in zip(*layers, strict=True))
     passes = depth < 1.0
     pixel, depth, order, shaded, fragment_ties = (a[passes] for a in
                                                   (pixel, depth, order, shaded, fragment_ties))

@@ -53,7 +53,8 @@ def chosen_backend(requested: str | None) -> str:
     name = (requested or os.environ.get(BACKEND_VARIABLE) or "auto").lower()
     if name not in BACKEND_CHOICES:
         source = "--backend" if requested else BACKEND_VARIABLE
-        raise UsageError(f"{source}: unknown backend {name!r} (choose {', '.join(BACKEND_CHOICES)})")
+        choices = ", ".join(BACKEND_CHOICES)
+        raise UsageError(f"{source}: unknown backend {name!r} (choose {choices})")
     return name
 
 

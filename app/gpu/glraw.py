@@ -41,6 +41,7 @@ _SIGNATURES = {
     "glSamplerParameterf": (None, _UINT, _UINT, _FLOAT),
     "glSamplerParameterfv": (None, _UINT, _UINT, ctypes.POINTER(_FLOAT)),
     "glGetIntegerv": (None, _UINT, ctypes.POINTER(_INT)),
+    "glUseProgram": (None, _UINT),
     "glIsTexture": (ctypes.c_ubyte, _UINT),
     "glIsBuffer": (ctypes.c_ubyte, _UINT),
     "glIsVertexArray": (ctypes.c_ubyte, _UINT),

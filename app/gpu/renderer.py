@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import glm
 import moderngl
 import numpy as np
+from pyglm import glm
 
 from app.errors import UsageError
 from app.gpu.context import GLContext
@@ -61,6 +61,7 @@ class GpuRenderer:
         self._textures: dict[str, moderngl.Texture] = {}
         self._samplers: dict[Sampler, int] = {}
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
+        self._used: set = set()  # cache keys the current frame has used
 
     # -- drawing ---------------------------------------------------------------------------
 
@@ -76,8 +77,10 @@ class GpuRenderer:
         target.clear(*frame.clear_color, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
+        self._used.clear()
         for draw in frame.draws:
             self._draw(frame, draw, size)
+        self._evict_unused()
 
     def _draw(self, frame: Frame, draw: Draw, size: tuple[int, int]) -> None:
         material = draw.material
@@ -108,14 +111,18 @@ class GpuRenderer:
 
     def target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
         """An RGBA8 + 24-bit depth framebuffer of `size`, single-sampled (compared pixels
-        must not be resolved from several samples)."""
+        must not be resolved from several samples). Only the latest size is kept: a window
+        being resized asks for a new one every frame."""
         if size not in self._targets:
+            for old in list(self._targets):
+                _release_target_objects(self._targets.pop(old))
             color = self.ctx.renderbuffer(size, components=4)
             depth = self.ctx.depth_renderbuffer(size)
             self._targets[size] = self.ctx.framebuffer([color], depth)
         return self._targets[size]
 
     def texture(self, texture: ImageTexture) -> moderngl.Texture:
+        self._used.add(texture.key)
         if texture.key not in self._textures:
             width, height = texture.size
             if max(width, height) > self.max_texture_size:
@@ -134,6 +141,7 @@ class GpuRenderer:
     def _vertex_array(self, stem: str, program: moderngl.Program,
                       mesh: Mesh) -> moderngl.VertexArray:
         key = (stem, mesh.key)
+        self._used.add(mesh.key)
         if key not in self._vaos:
             buffers = self._mesh_buffers(mesh)
             content = [(buffers.buffers[field], _format(getattr(mesh, field)), name)
@@ -150,6 +158,20 @@ class GpuRenderer:
         return self._meshes[mesh.key]
 
     # -- lifetime --------------------------------------------------------------------------
+
+    def _evict_unused(self) -> None:
+        """Past CACHE_LIMIT meshes or textures, drop those this frame did not use (labels and
+        diagrams that depend on the window size leave stale ones behind on every resize)."""
+        if len(self._meshes) > CACHE_LIMIT:
+            for key in [k for k in self._meshes if k not in self._used]:
+                for vao_key in [v for v in self._vaos if v[1] == key]:
+                    self._vaos.pop(vao_key).release()
+                mesh = self._meshes.pop(key)
+                for buffer in (*mesh.buffers.values(), mesh.index_buffer):
+                    buffer.release()
+        if len(self._textures) > CACHE_LIMIT:
+            for key in [k for k in self._textures if k not in self._used]:
+                self._textures.pop(key).release()
 
     def reload_shaders(self) -> list[str]:
         """Recompile the cached programs; vertex arrays are rebuilt against the new ones.
@@ -179,6 +201,11 @@ class GpuRenderer:
 
     def release_all(self) -> None:
         """Release everything cached; the next frame creates what it needs again."""
+        # A program still in use is only flagged for deletion (and glIsProgram still says
+        # yes) until it stops being current: stop using it first.
+        self.gl.gl.glUseProgram(0)
+        for unit in range(MAX_TEXTURE_UNITS):
+            self.gl.gl.glBindSampler(unit, 0)
         for vao in self._vaos.values():
             vao.release()
         for mesh in self._meshes.values():
@@ -189,9 +216,7 @@ class GpuRenderer:
         for glo in self._samplers.values():
             self.gl.gl.delete_sampler(glo)
         for target in self._targets.values():
-            for attachment in (*target.color_attachments, target.depth_attachment):
-                attachment.release()
-            target.release()
+            _release_target_objects(target)
         self.shaders.release()
         self._vaos.clear()
         self._meshes.clear()
@@ -217,10 +242,18 @@ def unit_uniforms(unit: TextureUnit) -> dict:
     }
 
 
+CACHE_LIMIT = 64
+
 _UNUSED_UNIT = {"u_uv_transform": (1.0, 1.0, 0.0, 0.0), "u_uv_set": 0, "u_source": 0,
                 "u_pattern": 0, "u_wrap": (0, 0), "u_border": (0.0, 0.0, 0.0, 0.0),
                 "u_env_mode": 0, "u_base_format": BASE_FORMATS.index("RGBA"),
                 "u_env_color": (0.0, 0.0, 0.0, 0.0)}
+
+
+def _release_target_objects(target: moderngl.Framebuffer) -> None:
+    for attachment in (*target.color_attachments, target.depth_attachment):
+        attachment.release()
+    target.release()
 
 
 def read_rgba(target: moderngl.Framebuffer, size: tuple[int, int]) -> np.ndarray:

@@ -32,6 +32,8 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
         try:
             with Image.open(io.BytesIO(data)) as image:
                 _refuse_bombs(path, image)
+                image.verify()  # checksums: a damaged PNG would otherwise decode to garbage
+            with Image.open(io.BytesIO(data)) as image:
                 image.load()
                 return to_rgba8(ImageOps.exif_transpose(image))
         except (Image.DecompressionBombError, Image.DecompressionBombWarning):

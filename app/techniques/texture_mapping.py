@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import glm
+from pyglm import glm
 
 from app import textures
 from app.geometry import cube, quad, rectangle
@@ -51,27 +51,27 @@ OPTIONS = (
     Option("texture", ("checker", "bricks", "procedural", "image"), "checker", "t",
            "what is mapped: a numbered checker, bricks, a pattern computed in GLSL, or an "
            "image (--texture FILE; pebbles when none is given)",
-           gl=lambda v: "no texels: colour = rings(s, t) in the fragment shader"
+           gl=lambda v: "no texels: rings(s, t) computed per fragment"
            if v == "procedural" else "glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, ...)"),
     Option("interpolation", ("perspective", "affine"), "perspective", "i",
            "perspective-correct (u, v), or affine: linear on screen, which bends the texture "
            "along each triangle's diagonal",
-           gl=lambda v: "smooth varyings: u/w, v/w and 1/w interpolated, then divided"
-           if v == "perspective" else "noperspective: u = sum of b_i u_i, b_i in screen space",
+           gl=lambda v: "smooth: u/w, v/w, 1/w interpolated, then divided"
+           if v == "perspective" else "noperspective: u = sum b_i u_i on screen",
            used_when=_scene),
     Option("filter", ("NEAREST", "LINEAR"), "LINEAR", "f",
            "texel lookup: the nearest texel, or bilinear between the four around (u, v)",
-           gl=lambda v: f"GL_TEXTURE_MAG_FILTER = GL_TEXTURE_MIN_FILTER = GL_{v}",
+           gl=lambda v: f"GL_TEXTURE_MAG_FILTER, GL_TEXTURE_MIN_FILTER = GL_{v}",
            used_when=_image_texture),
     Option("wrap", WRAP_MODES, "REPEAT", "w",
            "what (u, v) outside [0, 1] reads: repeat, mirror, the edge texel, or the border",
-           gl=lambda v: f"GL_TEXTURE_WRAP_S = GL_TEXTURE_WRAP_T = GL_{v}"),
+           gl=lambda v: f"GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T = GL_{v}"),
     Option("scale", (1, 2, 3), 1, "s",
            "texture coordinates scaled about (0.5, 0.5): 3 maps the quad to [-1, 2]",
-           gl=lambda v: f"texture matrix: (u, v) -> ((u, v) - 0.5) * {v} + 0.5"),
+           gl=lambda v: f"GL_TEXTURE matrix: (u, v) -> ((u, v) - 0.5) * {v} + 0.5"),
     Option("env", ("MODULATE", "REPLACE"), "MODULATE", "e",
            "texture environment: texel times the vertex colour, or the texel alone",
-           gl=lambda v: f"glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_{v}): {FORMULAS[v]}",
+           gl=lambda v: f"GL_TEXTURE_ENV_MODE = GL_{v}: {FORMULAS[v]}",
            used_when=_scene),
     Option("view", ("scene", "texture-space"), "scene", "v",
            "the textured objects, or the (u, v) plane with the quad's texture coordinates",

@@ -1,0 +1,40 @@
+# texlab: `make run` opens the window (or, without a display, renders the gallery), `make test`
+# runs the test suite. Both create the virtual environment in .venv on first use.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: setup run test lint gallery assets compare clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/texlab run
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check app tests
+
+# The README's pictures.
+gallery: $(STAMP)
+	$(BIN)/texlab gallery -o docs/gallery --size 480x300 --force
+
+# The shipped textures, regenerated from app/imaging/procedural.py.
+assets: $(STAMP)
+	$(BIN)/python -m app.imaging.assets
+
+# Every technique and state, GPU against the CPU reference, as a report page.
+compare: $(STAMP)
+	$(BIN)/texlab compare --all --html compare-report --force
+
+clean:
+	rm -rf $(VENV) test-artifacts compare-report .pytest_cache

@@ -1,0 +1,222 @@
+"""The interactive window (glfw, OpenGL 3.3 core): the same GPU renderer as the headless
+commands, a HUD, and keys derived from the techniques' options.
+
+Each frame is drawn into an offscreen framebuffer of the window's size and copied to the
+window, and the HUD goes on top. A screenshot reads that framebuffer, so it is the very
+picture `texlab shot` renders for the same state, without the HUD.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from app.errors import EXIT_OK, ShaderError, TexlabError
+from app.gpu.renderer import GpuRenderer, read_rgba
+from app.imaging.io import unique_path, write_png
+from app.techniques import TECHNIQUES, Inputs
+from app.ui.hud import RED, WHITE, Hud, help_lines, hud_lines
+from app.ui.orbit import Orbit
+
+HUD_REFRESH_S = 0.25  # the frame time shown changes 4 times a second, not every frame
+
+
+class WindowUnavailable(Exception):
+    """glfw could not open a window with an OpenGL 3.3 core context here."""
+
+
+def run_window(technique, state, args, user_texture) -> int:
+    import glfw
+
+    glfw.ERROR_REPORTING = "raise"
+    try:
+        if not glfw.init():
+            raise WindowUnavailable("glfw could not initialise (no usable display)")
+    except glfw.GLFWError as error:
+        raise WindowUnavailable(f"glfw could not initialise ({error})") from None
+    try:
+        window = _open(glfw, args.size, technique.title)
+        app = App(glfw, window, technique, state, args, user_texture)
+        try:
+            app.loop()
+        finally:
+            app.release()
+    finally:
+        glfw.terminate()
+    return EXIT_OK
+
+
+def _open(glfw, size, title):
+    glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+    glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+    glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+    glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
+    glfw.window_hint(glfw.SAMPLES, 0)
+    try:
+        window = glfw.create_window(size[0], size[1], f"texlab: {title}", None, None)
+    except glfw.GLFWError as error:
+        raise WindowUnavailable(f"no OpenGL 3.3 core window ({error})") from None
+    if not window:
+        raise WindowUnavailable("no OpenGL 3.3 core window")
+    glfw.make_context_current(window)
+    glfw.swap_interval(1)
+    return window
+
+
+class App:
+    def __init__(self, glfw, window, technique, state, args, user_texture):
+        from app.gpu.context import window_context
+
+        self.glfw, self.window = glfw, window
+        self.gl = window_context()
+        self.renderer = GpuRenderer(self.gl)
+        self.hud = Hud(self.gl)
+        self.technique = technique
+        self.states = {t.name: t.state() for t in TECHNIQUES}
+        self.states[technique.name] = dict(state)
+        self.user_texture = user_texture
+        self.shots_dir = Path(args.shots_dir)
+        self.time = args.time
+        self.paused = args.paused
+        self.show_help = False
+        self.orbit = Orbit()
+        self.drag_from = None
+        self.shot_requested = False
+        self.message = None
+        self.frame_ms, self.hud_updated, self.last_frame = 0.0, 0.0, time.perf_counter()
+        self.ready_said = False
+        self.broken = None  # the shader error that stops the scene from drawing, if any
+        glfw.set_key_callback(window, self.on_key)
+        glfw.set_mouse_button_callback(window, self.on_mouse_button)
+        glfw.set_cursor_pos_callback(window, self.on_cursor)
+        glfw.set_scroll_callback(window, self.on_scroll)
+
+    @property
+    def state(self) -> dict:
+        return self.states[self.technique.name]
+
+    # -- the loop --------------------------------------------------------------------------
+
+    def loop(self) -> None:
+        glfw = self.glfw
+        while not glfw.window_should_close(self.window):
+            glfw.poll_events()
+            size = glfw.get_framebuffer_size(self.window)
+            if size[0] <= 0 or size[1] <= 0:  # minimised: nothing to draw into
+                glfw.wait_events_timeout(0.1)
+                continue
+            try:
+                self.draw(tuple(size))
+            except ShaderError as error:
+                if not self.ready_said:
+                    raise  # broken at start-up: exit 2 with file:line
+                self.broken = str(error)  # e.g. after switching: shown until R fixes it
+                self.message = (f"shader error: {error}", RED)
+            glfw.swap_buffers(self.window)
+
+    def draw(self, size) -> None:
+        now = time.perf_counter()
+        elapsed, self.last_frame = now - self.last_frame, now
+        if not self.paused:
+            self.time += elapsed
+        if now - self.hud_updated > HUD_REFRESH_S:
+            self.frame_ms, self.hud_updated = elapsed * 1000.0, now
+        if self.broken is None:
+            self.draw_scene(size)
+        else:
+            self.gl.ctx.screen.use()
+            self.gl.ctx.clear(0.12, 0.02, 0.02)
+        lines = help_lines(self.technique) if self.show_help else hud_lines(
+            self.technique, self.state, self.frame_ms, self.gl.ctx.info["GL_RENDERER"],
+            self.paused, self.message)
+        self.hud.draw(lines, size)
+        if not self.ready_said:
+            self.ready_said = True
+            print(f"window ready: {size[0]}x{size[1]}", flush=True)
+
+    def draw_scene(self, size) -> None:
+        frame = self.technique.frame(self.state, Inputs(size, self.time, self.user_texture))
+        frame = self.orbit.apply(frame)
+        target = self.renderer.target(size)
+        self.renderer.draw(frame, target, size)
+        if self.shot_requested:
+            self.shot_requested = False
+            self.save_screenshot(read_rgba(target, size))
+        self.gl.ctx.copy_framebuffer(self.gl.ctx.screen, target)
+        self.gl.ctx.screen.use()
+
+    def save_screenshot(self, image) -> None:
+        try:
+            self.shots_dir.mkdir(parents=True, exist_ok=True)
+            path = write_png(unique_path(self.shots_dir, self.technique.name, ".png"), image)
+        except (OSError, TexlabError) as error:
+            self.message = (f"screenshot failed: {error}", RED)
+            print(f"texlab: screenshot failed: {error}", file=sys.stderr, flush=True)
+            return
+        self.message = (f"screenshot: {path}", WHITE)
+        print(f"screenshot: {path}", flush=True)
+
+    # -- input -----------------------------------------------------------------------------
+
+    def on_key(self, window, key, scancode, action, mods) -> None:
+        glfw = self.glfw
+        if action != glfw.PRESS:
+            return
+        backwards = bool(mods & glfw.MOD_SHIFT)
+        if key == glfw.KEY_ESCAPE:
+            glfw.set_window_should_close(window, True)
+        elif key in (glfw.KEY_P, glfw.KEY_F12):
+            self.shot_requested = True
+        elif key == glfw.KEY_H:
+            self.show_help = not self.show_help
+        elif key == glfw.KEY_R:
+            self.reload_shaders()
+        elif key == glfw.KEY_SPACE:
+            self.paused = not self.paused
+        elif glfw.KEY_1 <= key <= glfw.KEY_9:
+            self.switch(key - glfw.KEY_1)
+        elif glfw.KEY_A <= key <= glfw.KEY_Z:
+            self.step_option(chr(ord("a") + key - glfw.KEY_A), -1 if backwards else 1)
+
+    def switch(self, index: int) -> None:
+        if index >= len(TECHNIQUES) or TECHNIQUES[index] is self.technique:
+            return
+        self.renderer.release_all()  # each technique's GL objects live while it is shown
+        self.technique = TECHNIQUES[index]
+        self.orbit = Orbit()
+        self.glfw.set_window_title(self.window, f"texlab: {self.technique.title}")
+
+    def step_option(self, key: str, delta: int) -> None:
+        for option in self.technique.options:
+            if option.key == key:
+                self.state[option.name] = option.step(self.state[option.name], delta)
+                return
+
+    def reload_shaders(self) -> None:
+        if self.broken is not None:  # nothing good to keep: compile afresh on the next frame
+            self.broken = None
+            self.renderer.release_all()
+            self.message = ("shaders reloaded", WHITE)
+            return
+        errors = self.renderer.reload_shaders()
+        self.message = (f"shader error (last good program kept): {errors[0]}", RED) if errors \
+            else ("shaders reloaded", WHITE)
+        print(self.message[0], flush=True)
+
+    def on_mouse_button(self, window, button, action, mods) -> None:
+        if button == self.glfw.MOUSE_BUTTON_LEFT:
+            self.drag_from = self.glfw.get_cursor_pos(window) if action == self.glfw.PRESS \
+                else None
+
+    def on_cursor(self, window, x, y) -> None:
+        if self.drag_from is not None:
+            self.orbit = self.orbit.dragged(x - self.drag_from[0], y - self.drag_from[1])
+            self.drag_from = (x, y)
+
+    def on_scroll(self, window, dx, dy) -> None:
+        self.orbit = self.orbit.scrolled(dy)
+
+    def release(self) -> None:
+        self.renderer.release_all()
+        self.hud.release()

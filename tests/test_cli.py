@@ -1,0 +1,260 @@
+"""The command line as a user meets it: outputs, exit codes, and one-line messages."""
+
+import json
+import os
+import subprocess
+import sys
+import zlib
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.cli import main
+
+from conftest import ROOT
+
+
+def texlab(*args, env=None, cwd=None):
+    """Run texlab in a fresh process, as a user would."""
+    full_env = dict(os.environ, PYTHONPATH=str(ROOT))
+    full_env.update(env or {})
+    return subprocess.run([sys.executable, "-m", "app", *args], capture_output=True, text=True,
+                          env=full_env, cwd=cwd)
+
+
+def one_line_error(result, code):
+    assert result.returncode == code, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("texlab: "), result.stderr
+    return lines[0]
+
+
+def test_shot_writes_the_state_asked_for(gl, tmp_path, capsys):
+    out = tmp_path / "clamp.png"
+    assert main(["shot", "--technique", "texture-mapping", "--set", "wrap=CLAMP_TO_EDGE",
+                 "--set", "scale=3", "--size", "160x100", "-o", str(out)]) == 0
+    picture = np.asarray(Image.open(out))
+    assert picture.shape == (100, 160, 4)
+    default = tmp_path / "default.png"
+    assert main(["shot", "--technique", "texture-mapping", "--size", "160x100",
+                 "-o", str(default)]) == 0
+    assert not np.array_equal(picture, np.asarray(Image.open(default)))
+
+
+def test_values_are_case_insensitive(gl, tmp_path):
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert main(["shot", "--technique", "texture-mapping", "--set", "wrap=mirrored_repeat",
+                 "--size", "64x64", "-o", str(a)]) == 0
+    assert main(["shot", "--technique", "texture-mapping", "--set", "wrap=MIRRORED_REPEAT",
+                 "--size", "64x64", "-o", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, capsys):
+    out = tmp_path / "mine.png"
+    out.write_bytes(b"the user's own file")
+    assert main(["shot", "--technique", "texture-mapping", "-o", str(out)]) == 2
+    assert out.read_bytes() == b"the user's own file"
+    assert "already exists (use --force" in capsys.readouterr().err
+    assert main(["shot", "--technique", "texture-mapping", "--size", "32x32", "-o", str(out),
+                 "--force"]) == 0
+    assert out.read_bytes().startswith(b"\x89PNG")
+    assert [p.name for p in tmp_path.iterdir()] == ["mine.png"]  # no temporary left behind
+
+
+@pytest.mark.parametrize("args, message", [
+    (["shot", "--technique", "texture-mapping", "--set", "wrap=CLAMP", "-o", "x.png"],
+     "option wrap: unknown value 'CLAMP' (choose REPEAT, MIRRORED_REPEAT, CLAMP_TO_EDGE, "
+     "CLAMP_TO_BORDER)"),
+    (["shot", "--technique", "texture-mapping", "--set", "wrp=REPEAT", "-o", "x.png"],
+     "technique texture-mapping has no option 'wrp' (options: texture, interpolation, filter, "
+     "wrap, scale, env, view)"),
+    (["shot", "--technique", "texture-mapping", "--set", "wrap", "-o", "x.png"],
+     "expected OPTION=VALUE"),
+    (["shot", "--technique", "nope", "-o", "x.png"],
+     "--technique: unknown technique 'nope' (choose texture-mapping)"),
+    (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
+     "expected WIDTHxHEIGHT"),
+    (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],
+     "each side must be 1 to 8192 pixels"),
+    (["shot", "--technique", "texture-mapping", "-o", "x.jpg"], "must be a .png"),
+    (["shot", "--technique", "texture-mapping", "--frames", "3", "-o", "x.png"],
+     "--frames needs a .gif output"),
+    (["shot", "--technique", "texture-mapping", "--bogus", "-o", "x.png"],
+     "unrecognized arguments: --bogus"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+    (["shot", "--technique", "texture-mapping", "--backend", "vulkan", "-o", "x.png"],
+     "invalid choice: 'vulkan'"),
+    (["shot", "--technique", "texture-mapping", "-o", "no/such/folder/x.png"],
+     "folder no/such/folder does not exist"),
+])
+def test_bad_usage_is_one_line_and_exit_2(tmp_path, args, message):
+    line = one_line_error(texlab(*args, cwd=tmp_path), 2)
+    assert message in line
+    assert not (tmp_path / "x.png").exists()
+
+
+def _truncated_png(path):
+    data = (ROOT / "assets" / "textures" / "checker.png").read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def _bad_crc_png(path):
+    data = bytearray((ROOT / "assets" / "textures" / "checker.png").read_bytes())
+    data[len(data) // 2] ^= 0xFF  # inside the compressed image data
+    path.write_bytes(bytes(data))
+
+
+BROKEN_IMAGES = {
+    "empty.png": (lambda p: p.write_bytes(b""), "empty file (0 bytes)"),
+    "text.png": (lambda p: p.write_text("not a picture\n"), "not an image file texlab can read"),
+    "truncated.png": (_truncated_png, "broken or truncated image"),
+    "corrupt.png": (_bad_crc_png, "broken or truncated image"),
+    "folder.png": (lambda p: p.mkdir(), "is a directory, not an image"),
+    "missing.png": (lambda p: None, "no such file"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BROKEN_IMAGES))
+def test_a_broken_texture_file_is_one_line_and_exit_2(tmp_path, name):
+    make, reason = BROKEN_IMAGES[name]
+    path = tmp_path / name
+    make(path)
+    line = one_line_error(texlab("shot", "--technique", "texture-mapping", "--texture",
+                                 str(path), "-o", str(tmp_path / "out.png")), 2)
+    assert line == f"texlab: {path}: {reason}" or line.startswith(f"texlab: {path}: {reason}")
+    assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root reads files whatever their permissions")
+def test_an_unreadable_texture_is_one_line_and_exit_2(tmp_path):
+    path = tmp_path / "secret.png"
+    path.write_bytes((ROOT / "assets" / "textures" / "checker.png").read_bytes())
+    path.chmod(0)
+    line = one_line_error(texlab("shot", "--technique", "texture-mapping", "--texture",
+                                 str(path), "-o", str(tmp_path / "out.png")), 2)
+    assert "permission denied" in line
+
+
+def test_a_user_texture_is_shown_when_given(gl, tmp_path):
+    picture = np.zeros((8, 8, 4), dtype=np.uint8)
+    picture[...] = (255, 0, 255, 255)  # pure magenta
+    Image.fromarray(picture).save(tmp_path / "mine.png")
+    out = tmp_path / "out.png"
+    assert main(["shot", "--technique", "texture-mapping", "--texture", str(tmp_path / "mine.png"),
+                 "--set", "env=REPLACE", "--size", "96x60", "-o", str(out)]) == 0
+    pixels = np.asarray(Image.open(out))[..., :3].reshape(-1, 3)
+    assert ((pixels == (255, 0, 255)).all(axis=1)).mean() > 0.2
+
+
+def test_no_opengl_at_all_exits_3_naming_the_packages(tmp_path):
+    env = {"__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json"),
+           "TEXLAB_OSMESA_LIBRARY": str(tmp_path / "libOSMesa.so"), "DISPLAY": ""}
+    line = one_line_error(texlab("shot", "--technique", "texture-mapping",
+                                 "-o", str(tmp_path / "x.png"), env=env), 3)
+    assert "no OpenGL 3.3 context" in line and "libegl1" in line and "libosmesa6" in line
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_backends_can_be_chosen_by_option_and_by_environment(gl, tmp_path):
+    pictures = {}
+    for backend in ("egl", "osmesa"):
+        result = texlab("shot", "--technique", "texture-mapping", "--size", "64x40",
+                        "-o", str(tmp_path / f"{backend}.png"), env={"TEXLAB_BACKEND": backend})
+        if result.returncode == 3:
+            pytest.skip(f"backend {backend} unavailable here: {result.stderr.strip()}")
+        assert result.returncode == 0, result.stderr
+        pictures[backend] = np.asarray(Image.open(tmp_path / f"{backend}.png"))
+    assert np.array_equal(pictures["egl"], pictures["osmesa"])  # the same llvmpipe
+    line = one_line_error(texlab("shot", "--technique", "texture-mapping", "-o",
+                                 str(tmp_path / "x.png"), env={"TEXLAB_BACKEND": "metal"}), 2)
+    assert "TEXLAB_BACKEND: unknown backend 'metal'" in line
+
+
+def test_list_json_describes_every_option(capsys):
+    assert main(["list", "--json"]) == 0
+    listing = json.loads(capsys.readouterr().out)
+    technique = listing[0]
+    assert technique["name"] == "texture-mapping" and technique["number"] == 1
+    wrap = next(o for o in technique["options"] if o["name"] == "wrap")
+    assert wrap == {"name": "wrap", "key": "w", "default": "REPEAT", "doc": wrap["doc"],
+                    "values": ["REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER"]}
+    keys = [o["key"] for o in technique["options"]]
+    assert len(set(keys)) == len(keys)
+
+
+def test_help_explains_each_command_with_an_example():
+    for command in ("run", "shot", "gallery", "list", "compare"):
+        result = texlab(command, "--help")
+        assert result.returncode == 0
+        assert "example:" in result.stdout and "exit codes" in result.stdout
+
+
+def test_compare_json_reports_every_case_within_tolerance(gl, capsys):
+    assert main(["compare", "--technique", "texture-mapping", "--set", "view=texture-space",
+                 "--set", "scale=3", "--size", "96x64", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["passed"] and report["renderer"]
+    # 3 image textures x 2 filters x 4 wraps, and the procedural one (no filter) x 4 wraps
+    assert len(report["cases"]) == 28
+    for case in report["cases"]:
+        assert case["passed"] and case["state"]["view"] == "texture-space"
+        assert max(case["metrics"]["max_lsb"]) <= case["tolerance"]["max_lsb"]
+
+
+def test_compare_html_writes_a_page_with_every_picture(gl, tmp_path, capsys):
+    report = tmp_path / "report"
+    assert main(["compare", "--technique", "texture-mapping", "--set", "texture=bricks",
+                 "--set", "wrap=REPEAT", "--set", "scale=1", "--size", "64x40",
+                 "--html", str(report)]) == 0
+    page = (report / "index.html").read_text()
+    images = [part.split('"')[0] for part in page.split('src="')[1:]]
+    # scene: 2 interpolations x 2 filters x 2 environments; texture space: 2 filters
+    assert len(images) == 3 * 10  # GPU, CPU, diff for each case
+    assert all((report / image).is_file() for image in images)
+    assert main(["compare", "--technique", "texture-mapping", "--set", "texture=bricks",
+                 "--html", str(report)]) == 2  # the page exists: --force to replace it
+
+
+def test_gallery_writes_every_showcase_state_and_a_contact_sheet(gl, tmp_path):
+    out = tmp_path / "gallery"
+    assert main(["gallery", "-o", str(out), "--size", "120x75"]) == 0
+    index = json.loads((out / "gallery.json").read_text())
+    assert [entry["file"] for entry in index] == [f"texture-mapping-{n:02d}.png"
+                                                  for n in range(1, len(index) + 1)]
+    pictures = [np.asarray(Image.open(out / entry["file"])) for entry in index]
+    assert all(p.shape == (75, 120, 4) for p in pictures)
+    assert len({p.tobytes() for p in pictures}) == len(pictures)  # every state differs
+    sheet = Image.open(out / "contact-sheet.png")
+    assert sheet.width > 3 * 120
+    assert main(["gallery", "-o", str(out), "--size", "120x75"]) == 2  # no silent overwrite
+
+
+def test_shot_gif_animates_the_cube(gl, tmp_path):
+    out = tmp_path / "spin.gif"
+    assert main(["shot", "--technique", "texture-mapping", "--size", "80x50", "--frames", "4",
+                 "--fps", "2", "-o", str(out)]) == 0
+    gif = Image.open(out)
+    assert gif.n_frames == 4
+    frames = []
+    for index in range(4):
+        gif.seek(index)
+        frames.append(np.asarray(gif.convert("RGB")))
+    assert not np.array_equal(frames[0], frames[3])
+
+
+def test_run_without_a_display_says_so_and_renders_the_gallery(gl, tmp_path):
+    result = texlab("run", env={"DISPLAY": "", "WAYLAND_DISPLAY": ""}, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "no display" in result.stderr and "gallery" in result.stderr
+    assert (tmp_path / "gallery" / "contact-sheet.png").is_file()
+    again = texlab("run", env={"DISPLAY": "", "WAYLAND_DISPLAY": ""}, cwd=tmp_path)
+    assert again.returncode == 0 and (tmp_path / "gallery-0001" / "contact-sheet.png").is_file()
+
+
+def test_python_dash_m_app_is_texlab():
+    result = texlab("--help")
+    assert result.returncode == 0 and "usage: texlab" in result.stdout
+    assert zlib.crc32(result.stdout.encode()) == zlib.crc32(texlab("--help").stdout.encode())

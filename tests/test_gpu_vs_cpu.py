@@ -1,0 +1,99 @@
+"""The GPU (moderngl) against the CPU reference, pixel by pixel, within declared tolerances.
+A failing case writes gpu.png, cpu.png, diff.png and metrics.json under test-artifacts/."""
+
+import numpy as np
+import pytest
+
+from app.compare import compare_case, tolerance_for
+from app.cpu.renderer import render as reference
+from app.scene import (
+    Camera,
+    Draw,
+    Frame,
+    ImageTexture,
+    Material,
+    Mesh,
+    ProceduralTexture,
+    Sampler,
+    TexEnvStage,
+    TextureUnit,
+)
+from app.techniques import TECHNIQUES
+from app.techniques.base import state_label
+
+from conftest import ARTIFACTS
+
+SIZE = (128, 128)
+GRID = [(technique, state) for technique in TECHNIQUES for state in technique.states()]
+
+
+@pytest.mark.parametrize("technique, state", GRID,
+                         ids=[f"{t.name}-{state_label(s)}" for t, s in GRID])
+def test_every_state_is_within_its_tolerance(renderer, technique, state):
+    case = compare_case(renderer, technique, state, SIZE)
+    if not case.metrics.passed:
+        folder = ARTIFACTS / "gpu_vs_cpu" / technique.name / case.label
+        case.write(folder)
+        pytest.fail(f"{case.metrics} (tolerance {case.tolerance}); pictures in {folder}")
+
+
+def test_the_grid_covers_every_value_of_every_option():
+    for technique in TECHNIQUES:
+        states = list(technique.states())
+        for option in technique.options:
+            seen = {state[option.name] for state in states}
+            assert seen == set(option.values), option.name
+
+
+def test_nearest_states_are_held_to_zero_steps():
+    technique = TECHNIQUES[0]
+    state = technique.state({"filter": "NEAREST"})
+    assert tolerance_for(technique.name, state).max_lsb == 0
+
+
+def _flat_triangles(points, colours, size):
+    camera = Camera(eye=(0, 0, 1), target=(0, 0, 0), ortho=(0, size[0], 0, size[1]),
+                    near=0.1, far=10)
+    draws = tuple(Draw(Mesh.build(f"tri{i}", [(x, y, 0) for x, y in tri], [(0, 1, 2)],
+                                  np.zeros((3, 2)), colors=np.tile(colour, (3, 1))))
+                  for i, (tri, colour) in enumerate(zip(points, colours, strict=True)))
+    return Frame(camera, draws, clear_color=(0, 0, 0, 1))
+
+
+def test_fill_rule_matches_the_gpu_on_edges_through_pixel_centres(renderer):
+    size = (16, 16)
+    frame = _flat_triangles(
+        [[(2.5, 2.5), (12.5, 2.5), (2.5, 12.5)], [(12.5, 2.5), (12.5, 12.5), (2.5, 12.5)],
+         [(1.5, 13.5), (7.5, 13.5), (7.5, 15.5)]],
+        [(1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1)], size)
+    gpu = renderer.render(frame, size)
+    cpu = reference(frame, size)
+    assert not cpu.ties.any()
+    assert (gpu == cpu.image).all()
+
+
+def test_random_triangles_agree_outside_ties(renderer):
+    """Arbitrary triangles, cameras, filters and wraps (seeded): nearest exactly, bilinear
+    within one step, on every pixel that is not a tie."""
+    rng = np.random.default_rng(20261213)
+    image = rng.integers(0, 256, (16, 16, 4)).astype(np.uint8)
+    textures = [ImageTexture("random16", image), ProceduralTexture("rings")]
+    worst = {"NEAREST": 0, "LINEAR": 0}
+    for trial in range(40):
+        positions = rng.uniform(-1.5, 1.5, (12, 3))
+        mesh = Mesh.build(f"random{trial}", positions, np.arange(12).reshape(4, 3),
+                          rng.uniform(-1, 2, (12, 2)), colors=rng.uniform(0, 1, (12, 4)))
+        filter_ = ("NEAREST", "LINEAR")[trial % 2]
+        wrap = ("REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER")[trial % 4]
+        unit = TextureUnit(textures[trial % 5 == 4], Sampler(filter_, filter_, wrap, wrap,
+                                                             border_color=(0.2, 0.4, 0.6, 0.8)),
+                           TexEnvStage(("MODULATE", "REPLACE")[trial % 3 == 0]))
+        material = Material((unit,), interpolation=("perspective", "affine")[trial % 7 == 3])
+        eye = tuple(rng.uniform(-1, 1, 3) + (0, 0, 3.5))
+        frame = Frame(Camera(eye=eye), (Draw(mesh, material),), clear_color=(0, 0, 0, 1))
+        gpu, cpu = renderer.render(frame, (64, 64)), reference(frame, (64, 64))
+        error = np.abs(gpu.astype(int) - cpu.image.astype(int)).max(axis=2)[~cpu.ties]
+        key = "LINEAR" if isinstance(unit.texture, ProceduralTexture) else filter_
+        worst[key] = max(worst[key], int(error.max()))
+        assert cpu.ties.mean() < 0.05
+    assert worst == {"NEAREST": 0, "LINEAR": worst["LINEAR"]} and worst["LINEAR"] <= 1

@@ -1,0 +1,49 @@
+"""What the HUD and help overlay say, without a window."""
+
+from app.scene import Camera
+from app.techniques import get
+from app.ui.hud import GREY, RED, help_lines, hud_lines, render_text
+from app.ui.orbit import Orbit
+
+
+def test_hud_names_technique_values_opengl_state_and_frame_time():
+    technique = get("texture-mapping")
+    state = technique.state({"filter": "NEAREST"})
+    lines = [text for text, _ in hud_lines(technique, state, 16.7, "llvmpipe", False, None)]
+    assert lines[0] == "1  Texture mapping"
+    assert "[f] filter\tNEAREST\tGL_TEXTURE_MAG_FILTER, GL_TEXTURE_MIN_FILTER = GL_NEAREST" in lines
+    assert lines[-1].startswith(" 16.7 ms/frame\tllvmpipe")
+
+
+def test_hud_greys_unused_options_and_shows_messages():
+    technique = get("texture-mapping")
+    state = technique.state({"view": "texture-space"})
+    message = ("shader error: shaders/x.frag:3: oops", RED)
+    lines = hud_lines(technique, state, 1.0, "gpu", True, message)
+    env = next(line for line in lines if line[0].startswith("[e] env"))
+    assert env[1] == GREY and env[0].endswith("unused here")
+    assert lines[-1] == message and "paused" in lines[-2][0]
+
+
+def test_help_lists_every_key():
+    technique = get("texture-mapping")
+    text = "\n".join(line for line, _ in help_lines(technique))
+    for option in technique.options:
+        assert f"{option.key} / Shift+{option.key}" in text
+    for key in ("P or F12", "R\t", "Space", "Esc", "drag / wheel"):
+        assert key in text
+
+
+def test_rendered_text_is_a_translucent_panel():
+    image = render_text((("hello\tworld", (255, 255, 255)),))
+    assert image.shape[2] == 4 and 0 < image[0, 0, 3] < 255
+    assert image[..., :3].max() > 200  # the letters
+
+
+def test_orbit_turns_perspective_cameras_and_zooms_orthographic_ones():
+    camera = Camera(eye=(0, 0, 4), target=(0, 0, 0))
+    turned = Orbit().dragged(157, 0).camera(camera)  # about 90 degrees of yaw
+    assert abs(turned.eye[2]) < 0.1 and abs(abs(turned.eye[0]) - 4) < 0.1
+    zoomed = Orbit().scrolled(1).camera(Camera(ortho=(-1, 1, -1, 1)))
+    assert zoomed.ortho == tuple(0.9 * e for e in (-1, 1, -1, 1))
+    assert Orbit().dragged(0, 10000).pitch <= 1.45

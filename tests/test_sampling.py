@@ -1,0 +1,137 @@
+"""The reference sampler against values worked out by hand from GL 4.6 section 8.14."""
+
+import numpy as np
+import pytest
+
+from app.cpu import sampling
+from app.scene import Sampler
+
+
+@pytest.mark.parametrize("mode, expected", [
+    ("REPEAT", [2, 3, 0, 1, 2, 3, 0, 1]),
+    ("CLAMP_TO_EDGE", [0, 0, 0, 1, 2, 3, 3, 3]),
+    ("CLAMP_TO_BORDER", [-1, -1, 0, 1, 2, 3, 4, 4]),
+    # mirrored: ... 1 0 | 0 1 2 3 | 3 2 1 0 | 0 ...
+    ("MIRRORED_REPEAT", [1, 0, 0, 1, 2, 3, 3, 2]),
+])
+def test_wrap_modes_on_a_four_texel_row(mode, expected):
+    indices = np.array([-2, -1, 0, 1, 2, 3, 4, 5])
+    assert sampling.wrap(indices, 4, mode).tolist() == expected
+
+
+def test_mirrored_repeat_has_period_twice_the_size():
+    indices = np.arange(-16, 16)
+    wrapped = sampling.wrap(indices, 4, "MIRRORED_REPEAT")
+    assert (wrapped[:8] == wrapped[8:16]).all() and (wrapped[:8] == wrapped[16:24]).all()
+    assert wrapped[16:24].tolist() == [0, 1, 2, 3, 3, 2, 1, 0]
+
+
+def _texels(rows_top_first):
+    """A texture from grey levels given top row first, as an image is written down."""
+    grey = np.array(rows_top_first, dtype=np.uint8)
+    image = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
+    return sampling.texel_rows(image)
+
+
+def test_texel_rows_put_the_bottom_of_the_picture_at_t_0():
+    texels = _texels([[10, 20], [30, 40]])  # 30 is the bottom-left texel
+    assert texels[0, 0, 0] * 255 == pytest.approx(30)
+    assert texels[1, 1, 0] * 255 == pytest.approx(20)
+
+
+def test_nearest_picks_the_texel_containing_the_point():
+    texels = _texels([[10, 20], [30, 40]])
+    u = np.array([0.2, 1.7, 0.99, 1.01])
+    v = np.array([0.2, 0.2, 1.5, 1.5])
+    colour, ties = sampling.nearest(texels, u, v, Sampler(), np.zeros(4), np.zeros(4))
+    assert np.round(colour[:, 0] * 255).tolist() == [30, 40, 10, 20]
+    assert not ties.any()
+
+
+def test_nearest_flags_a_sample_within_its_error_bound_of_a_texel_edge():
+    texels = _texels([[10, 20], [30, 40]])
+    _, ties = sampling.nearest(texels, np.array([1.0004, 1.2]), np.array([0.5, 0.5]), Sampler(),
+                               np.full(2, 1e-3), np.full(2, 1e-3))
+    assert ties.tolist() == [True, False]
+
+
+def test_bilinear_weights_the_four_texels_around_the_point_minus_a_half():
+    texels = _texels([[0, 100], [200, 40]])  # bottom row: 200, 40; top row: 0, 100
+    # At (1, 1), the texture's centre, all four weigh 1/4.
+    colour, _ = sampling.bilinear(texels, np.array([1.0]), np.array([1.0]),
+                                  Sampler(wrap_s="CLAMP_TO_EDGE", wrap_t="CLAMP_TO_EDGE"),
+                                  np.zeros(1), np.zeros(1))
+    assert colour[0, 0] * 255 == pytest.approx((0 + 100 + 200 + 40) / 4)
+    # At (0.75, 0.5): alpha = 0.25, beta = 0 -> 0.75 * 200 + 0.25 * 40 = 160.
+    colour, _ = sampling.bilinear(texels, np.array([0.75]), np.array([0.5]),
+                                  Sampler(wrap_s="CLAMP_TO_EDGE", wrap_t="CLAMP_TO_EDGE"),
+                                  np.zeros(1), np.zeros(1))
+    assert colour[0, 0] * 255 == pytest.approx(160)
+
+
+def test_bilinear_at_a_texel_centre_is_that_texel():
+    texels = _texels([[0, 100], [200, 40]])
+    colour, _ = sampling.bilinear(texels, np.array([1.5]), np.array([1.5]), Sampler(),
+                                  np.zeros(1), np.zeros(1))
+    assert colour[0, 0] * 255 == pytest.approx(100)
+
+
+def test_bilinear_repeat_blends_across_the_wrap():
+    texels = _texels([[0, 100], [200, 40]])
+    # u = 0: halfway between texel -1 (= texel 1 under REPEAT) and texel 0, bottom row.
+    colour, _ = sampling.bilinear(texels, np.array([0.0]), np.array([0.5]), Sampler(),
+                                  np.zeros(1), np.zeros(1))
+    assert colour[0, 0] * 255 == pytest.approx((200 + 40) / 2)
+
+
+def test_clamp_to_border_blends_towards_the_border_colour():
+    texels = _texels([[0, 100], [200, 40]])
+    border = (1.0, 0.0, 0.0, 1.0)
+    sampler = Sampler(wrap_s="CLAMP_TO_BORDER", wrap_t="CLAMP_TO_BORDER", border_color=border)
+    colour, _ = sampling.bilinear(texels, np.array([0.0]), np.array([0.5]), sampler,
+                                  np.zeros(1), np.zeros(1))
+    assert colour[0, :3] * 255 == pytest.approx([(255 + 200) / 2, 100, 100])
+    colour, _ = sampling.nearest(texels, np.array([-0.1]), np.array([0.5]), sampler,
+                                 np.zeros(1), np.zeros(1))
+    assert colour[0].tolist() == list(border)
+
+
+def test_level_of_detail_is_log2_of_the_longer_texel_footprint():
+    sampler = Sampler()
+    # d(s, t)/dx = (4/64, 0) and d/dy = (0, 1/64) on a 64 x 64 texture: rho = 4 texels.
+    lod = sampling.level_of_detail(np.array([[4 / 64, 0.0]]), np.array([[0.0, 1 / 64]]),
+                                   (64, 64), sampler)
+    assert lod[0] == pytest.approx(2.0)
+    # diagonal footprint: rho = sqrt(3^2 + 4^2) = 5 texels
+    lod = sampling.level_of_detail(np.array([[3 / 64, 4 / 64]]), np.array([[0.0, 0.0]]),
+                                   (64, 64), sampler)
+    assert lod[0] == pytest.approx(np.log2(5.0))
+
+
+def test_level_of_detail_adds_bias_then_clamps():
+    ddx, ddy = np.array([[4 / 64, 0.0]]), np.array([[0.0, 0.0]])
+    biased = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(lod_bias=-1.5))
+    clamped = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(max_lod=1.0))
+    assert biased[0] == pytest.approx(0.5) and clamped[0] == pytest.approx(1.0)
+
+
+def test_magnification_filter_applies_where_lambda_is_at_most_zero():
+    from app.scene import ImageTexture
+
+    image = np.zeros((2, 2, 4), dtype=np.uint8)
+    image[..., 3] = 255
+    image[1, 0, :3] = 255  # bottom-left texel white
+    texture = ImageTexture("t", image)
+    sampler = Sampler(min_filter="NEAREST", mag_filter="LINEAR")
+    st = np.array([[0.5, 0.25], [0.5, 0.25]])  # on the edge between two texels
+    ddx = np.array([[0.1, 0.0], [2.0, 0.0]])  # magnified (0.2 texel/pixel), minified (4)
+    colour, _ = sampling.sample_image(texture, sampler, st, ddx, np.zeros((2, 2)),
+                                      np.zeros((2, 2)))
+    assert colour[0, 0] == pytest.approx(0.5)  # LINEAR: half white
+    assert colour[1, 0] in (0.0, 1.0)  # NEAREST: one texel or the other
+
+
+def test_procedural_rings_are_continuous_across_the_repeat_seam():
+    left = sampling.rings(np.array([[0.0, 0.3]]))
+    right = sampling.rings(np.array([[1.0, 0.3]]))
+    assert left == pytest.approx(right)

@@ -1,0 +1,113 @@
+"""The scene data model and the technique/option machinery."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from app.errors import UsageError
+from app.geometry import cube, quad
+from app.scene import Camera, Frame, ImageTexture, Material, Mesh, Sampler, TextureUnit
+from app.techniques import TECHNIQUES, get
+from app.techniques.base import Inputs, Option
+
+
+def test_frames_are_immutable():
+    frame = Frame(Camera(), ())
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        frame.camera = Camera(eye=(1, 2, 3))
+    mesh = cube()
+    with pytest.raises(ValueError):
+        mesh.positions[0, 0] = 5.0  # arrays are read-only
+
+
+def test_invalid_state_names_are_rejected():
+    with pytest.raises(ValueError, match="wrap mode 'CLAMP'"):
+        Sampler(wrap_s="CLAMP")
+    with pytest.raises(ValueError, match="interpolation"):
+        Material(interpolation="linear")
+    with pytest.raises(ValueError, match="H x W x 4"):
+        ImageTexture("bad", np.zeros((4, 4, 3), dtype=np.uint8))
+
+
+def test_mesh_build_checks_its_arrays():
+    with pytest.raises(ValueError, match="index points past"):
+        Mesh.build("m", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)], np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="uv has 2 rows for 3 vertices"):
+        Mesh.build("m", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)], np.zeros((2, 2)))
+
+
+def test_quad_normals_and_tangents_follow_u_with_right_handedness():
+    mesh = quad("q", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)))
+    assert mesh.normals == pytest.approx(np.tile([0, 0, 1], (4, 1)))
+    assert mesh.tangents == pytest.approx(np.tile([1, 0, 0, 1], (4, 1)))
+
+
+def test_mirrored_uvs_flip_the_tangent_handedness():
+    mirrored = quad("m", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)),
+                    uv=((1, 0), (0, 0), (0, 1), (1, 1)))
+    assert mirrored.tangents[:, :3] == pytest.approx(np.tile([-1, 0, 0], (4, 1)))
+    assert (mirrored.tangents[:, 3] == -1).all()
+
+
+def test_cube_faces_point_outwards_and_wind_counter_clockwise():
+    mesh = cube()
+    a, b, c = (mesh.positions[mesh.indices[:, k]].astype(float) for k in range(3))
+    face_normal = np.cross(b - a, c - a)
+    centre = (a + b + c) / 3
+    assert (np.sum(face_normal * centre, axis=1) > 0).all()
+    assert len(mesh.positions) == 24 and len(mesh.indices) == 12
+
+
+def test_option_parse_step_and_errors():
+    option = Option("wrap", ("REPEAT", "CLAMP_TO_EDGE"), "REPEAT", "w", "doc")
+    assert option.parse("clamp_to_edge") == "CLAMP_TO_EDGE"
+    assert option.step("CLAMP_TO_EDGE") == "REPEAT" and option.step("REPEAT", -1) == "CLAMP_TO_EDGE"
+    with pytest.raises(UsageError, match=r"unknown value 'x' \(choose REPEAT, CLAMP_TO_EDGE\)"):
+        option.parse("x")
+    with pytest.raises(ValueError, match="reserved"):
+        Option("bad", (1,), 1, "h", "help is the window's key")
+
+
+def test_numeric_option_values_parse_from_text():
+    technique = get("texture-mapping")
+    assert technique.state({"scale": "3"})["scale"] == 3
+
+
+def test_states_skip_options_that_do_not_matter():
+    technique = get("texture-mapping")
+    states = list(technique.states())
+    assert len(states) == len({tuple(s.values()) for s in states})
+    texture_space = [s for s in states if s["view"] == "texture-space"]
+    assert {s["interpolation"] for s in texture_space} == {"perspective"}  # unused there
+    assert {s["env"] for s in texture_space} == {"MODULATE"}
+    procedural = [s for s in states if s["texture"] == "procedural"]
+    assert {s["filter"] for s in procedural} == {"LINEAR"}  # no texels to filter
+
+
+def test_every_state_builds_a_frame_of_valid_draws():
+    for technique in TECHNIQUES:
+        for state in technique.states():
+            frame = technique.frame(state, Inputs((64, 40)))
+            assert frame.draws and all(isinstance(d.material, Material) for d in frame.draws)
+
+
+def test_describe_names_the_opengl_state_and_marks_unused_options():
+    technique = get("texture-mapping")
+    state = technique.state({"filter": "NEAREST", "wrap": "MIRRORED_REPEAT"})
+    meanings = {option.name: meaning for option, _, meaning in technique.describe(state)}
+    assert meanings["filter"] == "GL_TEXTURE_MAG_FILTER, GL_TEXTURE_MIN_FILTER = GL_NEAREST"
+    assert meanings["wrap"] == "GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T = GL_MIRRORED_REPEAT"
+    assert "C = Cp * Cs" in meanings["env"]
+    flat = technique.state({"view": "texture-space"})
+    assert {o.name: m for o, _, m in technique.describe(flat)}["env"] == "unused here"
+
+
+def test_the_texture_unit_follows_the_state():
+    technique = get("texture-mapping")
+    frame = technique.frame(technique.state({"scale": 3, "wrap": "CLAMP_TO_BORDER",
+                                             "filter": "NEAREST"}), Inputs((64, 40)))
+    unit: TextureUnit = frame.draws[0].material.units[0]
+    assert unit.uv_transform == (3.0, 3.0, -1.0, -1.0)  # [0, 1] -> [-1, 2]
+    assert unit.sampler.wrap_s == unit.sampler.wrap_t == "CLAMP_TO_BORDER"
+    assert unit.sampler.min_filter == unit.sampler.mag_filter == "NEAREST"

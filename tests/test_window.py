@@ -1,0 +1,170 @@
+"""The real window: `texlab run` under Xvfb, driven by xdotool's key and mouse events.
+Screenshots taken with the screenshot key must equal the headless render of the same state."""
+
+import os
+import queue
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.techniques import Inputs, get
+
+from conftest import ROOT
+
+SIZE = (320, 200)
+pytestmark = pytest.mark.skipif(
+    not (shutil.which("Xvfb") and shutil.which("xdotool")),
+    reason="the real-window tests need Xvfb and xdotool (apt-get install xvfb xdotool)")
+
+
+@pytest.fixture(scope="module")
+def display():
+    for number in range(91, 140):
+        if not Path(f"/tmp/.X{number}-lock").exists():
+            break
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1280x1024x24",
+                               "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    socket = Path(f"/tmp/.X11-unix/X{number}")
+    for _ in range(100):
+        if socket.exists():
+            break
+        time.sleep(0.05)
+    else:
+        server.kill()
+        pytest.skip("Xvfb did not start")
+    yield f":{number}"
+    server.terminate()
+    server.wait(timeout=10)
+
+
+class Window:
+    """A running `texlab run`: its stdout lines, its X window id, and xdotool."""
+
+    def __init__(self, display, shots_dir, *args):
+        self.env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT))
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "app", "run", "--size", f"{SIZE[0]}x{SIZE[1]}", "--paused",
+             "--shots-dir", str(shots_dir), *args],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=self.env)
+        self.lines = queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+        ready = self.expect("window ready")
+        assert ready == f"window ready: {SIZE[0]}x{SIZE[1]}"
+        self.id = self.xdotool("search", "--sync", "--name", "^texlab: ").split()[0]
+
+    def _read(self):
+        for line in self.process.stdout:
+            self.lines.put(line.strip())
+
+    def expect(self, prefix, timeout=20.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.2)
+            except queue.Empty:
+                if self.process.poll() is not None:
+                    raise AssertionError(f"texlab exited: {self.process.stderr.read()}") from None
+                continue
+            if line.startswith(prefix):
+                return line
+        raise AssertionError(f"no line starting {prefix!r} within {timeout} s")
+
+    def xdotool(self, *args):
+        return subprocess.run(["xdotool", *args], env=self.env, check=True, text=True,
+                              capture_output=True).stdout
+
+    def key(self, *keys):
+        self.xdotool("key", "--window", self.id, *keys)
+
+    def screenshot(self):
+        self.key("p")
+        path = self.expect("screenshot: ").removeprefix("screenshot: ")
+        return np.asarray(Image.open(path))
+
+    def close(self):
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+
+
+@pytest.fixture
+def window(display, tmp_path):
+    opened = Window(display, tmp_path / "shots")
+    yield opened
+    opened.close()
+
+
+def headless(renderer, size=SIZE, **overrides):
+    technique = get("texture-mapping")
+    return renderer.render(technique.frame(technique.state(overrides), Inputs(size)), size)
+
+
+def test_keys_change_the_state_and_screenshots_equal_headless_renders(window, renderer):
+    default = window.screenshot()
+    assert np.array_equal(default, headless(renderer))
+
+    window.key("w")
+    mirrored = window.screenshot()
+    assert np.array_equal(mirrored, headless(renderer, wrap="MIRRORED_REPEAT"))
+    assert not np.array_equal(mirrored, default)
+
+    window.key("shift+w")  # Shift steps backwards
+    assert np.array_equal(window.screenshot(), default)
+
+    window.key("shift+w")  # and wraps around to the last value
+    assert np.array_equal(window.screenshot(), headless(renderer, wrap="CLAMP_TO_BORDER"))
+    window.key("w")
+
+    window.key("v", "s", "s")  # texture-space view at scale 3
+    assert np.array_equal(window.screenshot(), headless(renderer, view="texture-space", scale=3))
+    window.key("v", "s")  # back to the scene, scale back to 1
+
+    window.key("h", "1", "9")  # help overlay; technique 1 is this one; there is no 9th
+    assert np.array_equal(window.screenshot(), default)  # the picture has no HUD in it
+
+
+def test_reload_mouse_resize_and_escape(window, renderer):
+    window.key("r")
+    assert window.expect("shaders reloaded")
+
+    before = window.screenshot()
+    # A drag, one step per frame or so: the window must see the pointer arrive first.
+    for step in (("mousemove", "--window", window.id, "100", "100"), ("mousedown", "1"),
+                 ("mousemove", "--window", window.id, "180", "120"), ("mouseup", "1")):
+        window.xdotool(*step)
+        time.sleep(0.15)
+    turned = window.screenshot()
+    assert turned.shape == before.shape and not np.array_equal(turned, before)
+
+    for width, height in ((1, 1), (640, 10), (2, 300), (400, 240)):
+        window.xdotool("windowsize", window.id, str(width), str(height))
+    window.xdotool("windowunmap", window.id)  # hidden, as when minimised
+    time.sleep(0.3)
+    window.xdotool("windowmap", window.id)
+    # Xvfb has no window manager to give the window its keyboard focus back on restore.
+    window.xdotool("windowfocus", window.id)
+    time.sleep(0.5)
+    resized = window.screenshot()
+    assert resized.shape == (240, 400, 4)
+
+    # The window closes on the key press; xdotool's key release may then find it gone.
+    subprocess.run(["xdotool", "key", "--window", window.id, "Escape"], env=window.env,
+                   capture_output=True)
+    assert window.process.wait(timeout=10) == 0
+    assert "Traceback" not in window.process.stderr.read()
+
+
+def test_screenshots_never_overwrite(window):
+    window.key("p")
+    one = window.expect("screenshot: ")
+    window.key("p")
+    two = window.expect("screenshot: ")
+    assert one != two and Path(one.split(": ")[1]).exists() and Path(two.split(": ")[1]).exists()
