@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup run test lint gallery assets compare clean
+.PHONY: setup run test lint docs assets compare clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,9 +24,12 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check app tests
 
-# The README's pictures.
-gallery: $(STAMP)
+# The README's pictures: the gallery, and a few GPU | CPU | diff cases of the comparison.
+docs: $(STAMP)
 	$(BIN)/texlab gallery -o docs/gallery --size 480x300 --force
+	$(BIN)/texlab shot --technique texture-mapping --size 960x600 -o docs/texture-mapping.png --force
+	$(BIN)/texlab compare --technique texture-mapping --size 240x150 --html docs/compare --force \
+	    --set texture=checker --set wrap=REPEAT --set scale=1 --set env=MODULATE --set view=scene
 
 # The shipped textures, regenerated from app/imaging/procedural.py.
 assets: $(STAMP)

@@ -48,8 +48,8 @@ def display():
 class Window:
     """A running `texlab run`: its stdout lines, its X window id, and xdotool."""
 
-    def __init__(self, display, shots_dir, *args):
-        self.env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT))
+    def __init__(self, display, shots_dir, *args, env=None):
+        self.env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT), **(env or {}))
         self.process = subprocess.Popen(
             [sys.executable, "-m", "app", "run", "--size", f"{SIZE[0]}x{SIZE[1]}", "--paused",
              "--shots-dir", str(shots_dir), *args],
@@ -168,3 +168,39 @@ def test_screenshots_never_overwrite(window):
     window.key("p")
     two = window.expect("screenshot: ")
     assert one != two and Path(one.split(": ")[1]).exists() and Path(two.split(": ")[1]).exists()
+
+
+def test_a_broken_shader_on_reload_keeps_the_last_good_program(display, tmp_path, renderer):
+    shaders = tmp_path / "shaders"
+    shutil.copytree(ROOT / "shaders", shaders)
+    opened = Window(display, tmp_path / "shots", env={"TEXLAB_SHADERS": str(shaders)})
+    try:
+        good = opened.screenshot()
+        texenv = shaders / "include" / "texenv.glsl"
+        texenv.write_text(texenv.read_text().replace("return vec4(color, alpha);",
+                                                     "return vec4(color, alpha) +;"))
+        opened.key("r")
+        line = opened.expect("shader error")
+        assert "shaders/include/texenv.glsl:" in line and "last good program kept" in line
+        assert np.array_equal(opened.screenshot(), good)  # still drawing, with the old one
+    finally:
+        opened.close()
+
+
+def test_the_wheel_zooms(window):
+    before = window.screenshot()
+    window.xdotool("mousemove", "--window", window.id, "160", "100")
+    time.sleep(0.15)
+    window.xdotool("click", "4")  # wheel up
+    time.sleep(0.3)
+    assert not np.array_equal(window.screenshot(), before)
+
+
+def test_x11_is_a_headless_backend_too(display, tmp_path, renderer):
+    out = tmp_path / "x11.png"
+    result = subprocess.run([sys.executable, "-m", "app", "shot", "--technique",
+                             "texture-mapping", "--size", f"{SIZE[0]}x{SIZE[1]}", "--backend",
+                             "x11", "-o", str(out)], capture_output=True, text=True,
+                            env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
+    assert result.returncode == 0, result.stderr
+    assert np.array_equal(np.asarray(Image.open(out)), headless(renderer))

@@ -40,9 +40,10 @@ HORIZONTAL_OWNED_IS_UPPER = False
 CLIPPED_EDGE_TIE_PIXELS = 2.0 / SUBPIXEL
 # How far a float32 GPU's interpolated attribute a may be from the exact value, in units of
 # 2^-23 * (|a| + |da/dx| (x + 1) + |da/dy| (y + 1)), the size of the terms of the plane
-# equation it evaluates at pixel (x, y). Measured on llvmpipe with 600 random triangles
-# (coordinates rendered to a float32 target): at most 2.9 for triangles inside the
-# viewport, 53 for triangles it clipped. These bounds keep a margin of about 2.5.
+# equation it evaluates at pixel (x, y). Measured on llvmpipe with 2,400 random triangles
+# (coordinates rendered to a float32 target), the worst pixel per triangle: 99th percentile
+# 2.6 and worst 16 (a sliver) for triangles inside the viewport; 99th percentile 22 and
+# worst 50 for triangles it clipped. The bounds below cover all but the rarest slivers.
 INTERPOLATION_ULPS = 8.0
 CLIPPED_INTERPOLATION_ULPS = 128.0
 FLOAT32_EPSILON = 2.0 ** -23

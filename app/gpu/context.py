@@ -45,8 +45,7 @@ class GLContext:
         return f"{self.ctx.info['GL_RENDERER']} / OpenGL {self.ctx.info['GL_VERSION']}"
 
     def release(self) -> None:
-        self.ctx.release()
-        self.loader.release()
+        self.ctx.release()  # moderngl calls the loader's release() itself
 
 
 def chosen_backend(requested: str | None) -> str:
@@ -91,9 +90,13 @@ def _glcontext_loader(backend: str):
     import glcontext
 
     def create():
-        if backend == "x11" and not os.environ.get("DISPLAY"):
-            raise RuntimeError("DISPLAY is not set")
-        return glcontext.get_backend_by_name(backend)(mode="standalone", glversion=REQUIRED_GL)
+        if backend == "egl":
+            factory = glcontext.get_backend_by_name("egl")
+        else:  # glcontext's default on Linux is X11/GLX: a hidden window on the display
+            if not os.environ.get("DISPLAY"):
+                raise RuntimeError("DISPLAY is not set")
+            factory = glcontext.default_backend()
+        return factory(mode="standalone", glversion=REQUIRED_GL)
 
     return create
 

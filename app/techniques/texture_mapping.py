@@ -93,7 +93,7 @@ class TextureMapping(Technique):
     showcase = (
         {},
         {"interpolation": "affine"},
-        {"texture": "bricks", "scale": 3, "wrap": "MIRRORED_REPEAT"},
+        {"texture": "bricks", "scale": 2, "wrap": "MIRRORED_REPEAT"},
         {"texture": "procedural"},
         {"view": "texture-space", "scale": 3, "wrap": "CLAMP_TO_EDGE"},
         {"texture": "image", "filter": "NEAREST", "env": "REPLACE"},
@@ -139,11 +139,11 @@ def _floor_quad():
 
 @lru_cache(maxsize=1)
 def _floor_model():
-    # Tilted back 62 degrees: far enough from the camera's view direction that affine
-    # interpolation visibly bends the texture along the diagonal.
-    return model_tuple(glm.translate(glm.vec3(-1.15, -0.35, 0.0))
-                       * glm.rotate(glm.radians(-62.0), glm.vec3(1, 0, 0))
-                       * glm.scale(glm.vec3(0.95)))
+    # Tilted back 70 degrees with its near edge brought towards the camera: w changes by
+    # half across it, so affine interpolation visibly bends the texture along the diagonal.
+    return model_tuple(glm.translate(glm.vec3(-1.0, -0.38, 0.9))
+                       * glm.rotate(glm.radians(-70.0), glm.vec3(1, 0, 0))
+                       * glm.scale(glm.vec3(0.92)))
 
 
 def _cube_model(time: float):
@@ -159,7 +159,7 @@ def _scene_camera(size) -> Camera:
     view widens when the viewport is narrower than 16:10."""
     aspect = size[0] / size[1]
     half_tan = glm.tan(glm.radians(22.5)) * max(1.0, 1.6 / aspect)
-    return Camera(eye=(0.0, 0.35, 4.6), target=(0.0, -0.05, 0.0),
+    return Camera(eye=(0.0, 0.5, 4.6), target=(0.0, 0.12, 0.0),
                   fov_y_degrees=2.0 * glm.degrees(glm.atan(half_tan)), near=0.5, far=20.0)
 
 
