@@ -125,6 +125,9 @@ def build_parser() -> Parser:
                          "(repeatable)")
     compare.add_argument("--size", type=size_type, default=(128, 128), help="image size WxH")
     compare.add_argument("--texture", type=Path, help="your image for the 'image' textures")
+    compare.add_argument("--model", choices=("spec", "llvmpipe"), default="spec",
+                         help="the reference's arithmetic: the specification in float64 "
+                         "(default), or llvmpipe's measured fixed-point filtering and fast log2")
     compare.add_argument("--json", action="store_true", help="print the results as JSON")
     compare.add_argument("--html", type=Path, metavar="DIR", help="write a report page with "
                          "GPU | CPU | diff per case")
@@ -298,7 +301,8 @@ def cmd_compare(args) -> int:
     with open_renderer(args.backend) as renderer:
         renderer_name, backend = renderer.gl.renderer, renderer.gl.backend
         for technique, state in plan:
-            cases.append(compare_case(renderer, technique, state, args.size, user_texture))
+            cases.append(compare_case(renderer, technique, state, args.size, user_texture,
+                                      args.model))
             progress.step(f"{technique.name} {cases[-1].label}")
     failed = [case for case in cases if not case.metrics.passed]
     progress.done(f"{len(cases) - len(failed)} of {len(cases)} within tolerance")
@@ -306,7 +310,7 @@ def cmd_compare(args) -> int:
         page = write_report(args.html, cases, renderer_name)
         print(f"report: {page}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"renderer": renderer_name, "backend": backend,
+        print(json.dumps({"renderer": renderer_name, "backend": backend, "model": args.model,
                           "size": list(args.size), "cases": [c.summary() for c in cases],
                           "passed": not failed}, indent=2))
     else:

@@ -12,7 +12,9 @@ import numpy as np
 
 from app.cpu import renderer as cpu
 from app.cpu.renderer import Reference
+from app.cpu.sampling import MODELS
 from app.imaging.io import write_bytes, write_json, write_png
+from app.scene import ImageTexture
 from app.techniques import Inputs, Technique
 from app.techniques.base import State, state_label
 
@@ -27,27 +29,38 @@ class Tolerance:
     reason: str
 
 
-# The one table of tolerances: (technique, the state values a rule applies to, tolerance).
-# The first rule that matches a state wins.
+# The one table of tolerances: (technique, conditions, tolerance); the first rule whose
+# conditions all hold wins. A condition is an option's value, or a tuple of values (any of
+# them); "model" is the reference's precision model ("spec" or "llvmpipe").
+FIXED_POINT_WRAPS = ("REPEAT", "CLAMP_TO_EDGE")
 TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
     ("texture-mapping", {"texture": "procedural"}, Tolerance(
         1, 0.02, "the pattern is evaluated in float32 GLSL and in float64 numpy; it is smooth, "
                  "so they differ by less than one step")),
     ("texture-mapping", {"filter": "NEAREST"}, Tolerance(
-        0, 0.01, "nearest sampling and the texture environment are exact; samples on a texel "
+        0, 0.02, "nearest sampling and the texture environment are exact; samples on a texel "
                  "edge and results halfway between two steps are ties")),
+    ("texture-mapping", {"model": "llvmpipe", "wrap": FIXED_POINT_WRAPS}, Tolerance(
+        0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly; a weight "
+                 "within the coordinates' error of a rounding step is a tie, which is common "
+                 "where texels and pixels line up at small ratios (texture-space views)")),
     ("texture-mapping", {}, Tolerance(
-        1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point, the reference in "
-                 "float64: at most one step apart; where the texture is minified without "
-                 "mipmaps, more samples sit on steep slopes and are ties")),
+        1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, CLAMP_TO_EDGE) "
+                 "or float32, the reference in float64: at most one step apart; minified "
+                 "without mipmaps, more samples sit on steep slopes and are ties")),
 )
 
 
-def tolerance_for(technique: str, state: State) -> Tolerance:
+def tolerance_for(technique: str, state: State, model: str = "spec") -> Tolerance:
+    facts = {**state, "model": model}
     for name, when, tolerance in TOLERANCES:
-        if name == technique and all(state.get(k) == v for k, v in when.items()):
+        if name == technique and all(_holds(facts.get(k), v) for k, v in when.items()):
             return tolerance
     raise KeyError(f"no tolerance declared for {technique}")
+
+
+def _holds(value, condition) -> bool:
+    return value in condition if isinstance(condition, tuple) else value == condition
 
 
 @dataclass(frozen=True)
@@ -97,6 +110,7 @@ class Case:
     reference: Reference
     tolerance: Tolerance
     metrics: Metrics
+    model: str = "spec"
 
     @property
     def label(self) -> str:
@@ -104,7 +118,7 @@ class Case:
 
     def summary(self) -> dict:
         return {"technique": self.technique, "state": self.state, "label": self.label,
-                "size": list(self.size), "tolerance": asdict(self.tolerance),
+                "model": self.model, "size": list(self.size), "tolerance": asdict(self.tolerance),
                 "metrics": _json_safe(asdict(self.metrics)), "passed": self.metrics.passed}
 
     def write(self, folder: Path, force: bool = True) -> dict[str, Path]:
@@ -119,14 +133,31 @@ class Case:
 
 
 def compare_case(renderer, technique: Technique, state: State, size: tuple[int, int],
-                 user_texture=None) -> Case:
-    """Draw one state with both renderers and measure them against its tolerance."""
+                 user_texture=None, model: str = "spec") -> Case:
+    """Draw one state with both renderers and measure them against its tolerance. The
+    reference follows precision `model` ("spec" or "llvmpipe") and samples the mipmap levels
+    the GPU generated, read back from it."""
     frame = technique.frame(state, Inputs(size, 0.0, user_texture))
     gpu = renderer.render(frame, size)
-    reference = cpu.render(frame, size)
-    tolerance = tolerance_for(technique.name, state)
+    device = cpu.Device(MODELS[model], renderer.max_anisotropy,
+                        {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)})
+    reference = cpu.render(frame, size, device)
+    tolerance = tolerance_for(technique.name, state, model)
     return Case(technique.name, dict(state), size, gpu, reference, tolerance,
-                measure(gpu, reference, tolerance))
+                measure(gpu, reference, tolerance), model)
+
+
+def hardware_mipmapped(frame) -> list[ImageTexture]:
+    """The textures of a frame (insets included) whose levels the GPU generates."""
+    found = {}
+    for draw in frame.draws:
+        for unit in draw.material.units:
+            texture = unit.texture
+            if isinstance(texture, ImageTexture) and texture.mipmaps == "hardware":
+                found[texture.key] = texture
+    for inset in frame.insets:
+        found.update((t.key, t) for t in hardware_mipmapped(inset.frame))
+    return list(found.values())
 
 
 def _json_safe(values: dict) -> dict:

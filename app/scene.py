@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from pyglm import glm
 
+from app.imaging.mipmap import level_sizes
+
 MIN_FILTERS = (
     "NEAREST",
     "LINEAR",
@@ -37,6 +39,10 @@ WRAP_MODES = ("REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER")
 BASE_FORMATS = ("ALPHA", "LUMINANCE", "LUMINANCE_ALPHA", "INTENSITY", "RGB", "RGBA")
 TEXENV_MODES = ("REPLACE", "MODULATE")
 INTERPOLATIONS = ("perspective", "affine")
+SHADERS = ("fixed_function", "lod")
+# Where a texture's mipmap levels come from: none (level 0 only), glGenerateMipmap on the GPU,
+# or a chain built on the CPU (ImageTexture.levels) and uploaded level by level.
+MIP_SOURCES = ("none", "hardware", "chain")
 PROCEDURAL_PATTERNS = ("rings",)
 MAX_TEXTURE_UNITS = 2
 
@@ -86,13 +92,17 @@ class Sampler:
 
 @dataclass(frozen=True, eq=False)
 class ImageTexture:
-    """A 2D RGBA8 texture image. `key` names its pixels: equal keys mean equal pixels, so
-    renderers cache uploads by key. `base_format` says which channels the texture holds
-    for the texture environment (a LUMINANCE texture keeps L in its red channel)."""
+    """A 2D RGBA8 texture image. `key` names its pixels (and levels): equal keys mean equal
+    contents, so renderers cache uploads by key. `base_format` says which channels the
+    texture holds for the texture environment (a LUMINANCE texture keeps L in its red
+    channel). `mipmaps` says where levels 1..q come from; for "chain", `levels` holds them,
+    each H x W x 4 uint8 of the sizes app.imaging.mipmap.level_sizes gives."""
 
     key: str
     pixels: np.ndarray
     base_format: str = "RGBA"
+    mipmaps: str = "none"
+    levels: tuple[np.ndarray, ...] = ()
 
     def __post_init__(self):
         pixels = np.ascontiguousarray(self.pixels, dtype=np.uint8)
@@ -101,6 +111,15 @@ class ImageTexture:
         pixels.setflags(write=False)
         object.__setattr__(self, "pixels", pixels)
         _check(self.base_format, BASE_FORMATS, "base format")
+        _check(self.mipmaps, MIP_SOURCES, "mipmap source")
+        levels = tuple(np.ascontiguousarray(level, dtype=np.uint8) for level in self.levels)
+        expected = level_sizes(*self.size)[1:] if self.mipmaps == "chain" else []
+        if [(level.shape[1], level.shape[0]) for level in levels] != expected or \
+                any(level.shape[2] != 4 for level in levels):
+            raise ValueError(f"texture {self.key}: levels must be {expected} for a chain")
+        for level in levels:
+            level.setflags(write=False)
+        object.__setattr__(self, "levels", levels)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -155,7 +174,9 @@ class TextureUnit:
 @dataclass(frozen=True)
 class Material:
     """How a draw is shaded. With no units the fragment colour is the primary colour.
-    `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL)."""
+    `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL).
+    `shader` names the fragment stage: "fixed_function" (texture units and their
+    environments) or "lod" (unit 0's level of detail as a colour, textureQueryLod)."""
 
     units: tuple[TextureUnit, ...] = ()
     interpolation: str = "perspective"
@@ -165,6 +186,7 @@ class Material:
 
     def __post_init__(self):
         _check(self.interpolation, INTERPOLATIONS, "interpolation")
+        _check(self.shader, SHADERS, "shader")
         if len(self.units) > MAX_TEXTURE_UNITS:
             raise ValueError(f"at most {MAX_TEXTURE_UNITS} texture units")
 
@@ -260,18 +282,35 @@ class Draw:
 @dataclass(frozen=True)
 class Frame:
     """Everything needed to draw one picture: the same Frame drawn by the GPU and by the
-    CPU reference must give the same pixels within the technique's declared tolerance."""
+    CPU reference must give the same pixels within the technique's declared tolerance.
+    `insets` are frames drawn afterwards into rectangles of this one (a magnifier)."""
 
     camera: Camera
     draws: tuple[Draw, ...]
     lights: tuple[Light, ...] = ()
     clear_color: Color = (0.0, 0.0, 0.0, 1.0)
+    insets: tuple[Inset, ...] = ()
 
     def mvp(self, draw: Draw, size: tuple[int, int]) -> glm.mat4:
         """Projection x view x model for a draw on a viewport of `size` (width, height)."""
         camera = self.camera
         return camera.projection_matrix(size[0] / size[1]) * camera.view_matrix() * \
             draw.model_matrix()
+
+
+@dataclass(frozen=True)
+class Inset:
+    """A frame drawn into the pixel rectangle (x, y, width, height) of the picture, x and y
+    from the bottom-left. x and y must be even: GPUs take derivatives over 2 x 2 quads
+    aligned to even pixels, and the inset's quads must be the quads of its own picture."""
+
+    frame: Frame
+    rect: tuple[int, int, int, int]
+
+    def __post_init__(self):
+        x, y, width, height = self.rect
+        if x % 2 or y % 2 or width < 1 or height < 1:
+            raise ValueError(f"inset rectangle {self.rect}: x and y even, sizes positive")
 
 
 def model_tuple(matrix: glm.mat4) -> tuple[float, ...]:

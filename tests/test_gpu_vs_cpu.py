@@ -24,15 +24,16 @@ from app.techniques.base import state_label
 from conftest import ARTIFACTS
 
 SIZE = (128, 128)
-GRID = [(technique, state) for technique in TECHNIQUES for state in technique.states()]
+GRID = [(technique, state, model) for technique in TECHNIQUES for state in technique.states()
+        for model in ("spec", "llvmpipe")]
 
 
-@pytest.mark.parametrize("technique, state", GRID,
-                         ids=[f"{t.name}-{state_label(s)}" for t, s in GRID])
-def test_every_state_is_within_its_tolerance(renderer, technique, state):
-    case = compare_case(renderer, technique, state, SIZE)
+@pytest.mark.parametrize("technique, state, model", GRID,
+                         ids=[f"{t.name}-{state_label(s)}-{m}" for t, s, m in GRID])
+def test_every_state_is_within_its_tolerance(renderer, technique, state, model):
+    case = compare_case(renderer, technique, state, SIZE, model=model)
     if not case.metrics.passed:
-        folder = ARTIFACTS / "gpu_vs_cpu" / technique.name / case.label
+        folder = ARTIFACTS / "gpu_vs_cpu" / technique.name / model / case.label
         case.write(folder)
         pytest.fail(f"{case.metrics} (tolerance {case.tolerance}); pictures in {folder}")
 

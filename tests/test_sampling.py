@@ -116,17 +116,14 @@ def test_level_of_detail_adds_bias_then_clamps():
 
 
 def test_magnification_filter_applies_where_lambda_is_at_most_zero():
-    from app.scene import ImageTexture
-
     image = np.zeros((2, 2, 4), dtype=np.uint8)
     image[..., 3] = 255
     image[1, 0, :3] = 255  # bottom-left texel white
-    texture = ImageTexture("t", image)
     sampler = Sampler(min_filter="NEAREST", mag_filter="LINEAR")
     st = np.array([[0.5, 0.25], [0.5, 0.25]])  # on the edge between two texels
     ddx = np.array([[0.1, 0.0], [2.0, 0.0]])  # magnified (0.2 texel/pixel), minified (4)
-    colour, _ = sampling.sample_image(texture, sampler, st, ddx, np.zeros((2, 2)),
-                                      np.zeros((2, 2)))
+    colour, _ = sampling.sample_image(sampling.Levels([image]), sampler, st, ddx,
+                                      np.zeros((2, 2)), np.zeros((2, 2)))
     assert colour[0, 0] == pytest.approx(0.5)  # LINEAR: half white
     assert colour[1, 0] in (0.0, 1.0)  # NEAREST: one texel or the other
 

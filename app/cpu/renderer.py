@@ -1,20 +1,23 @@
 """The CPU reference renderer: a Frame drawn in numpy from the OpenGL specification.
 
-It reads the same Frame as the GPU renderer and nothing else of the GPU path. Along with the
-picture it returns a *tie mask*: pixels where the reference itself cannot say which of two
-answers a conforming float32 implementation must give (a NEAREST sample on a texel edge, a
-colour exactly between two 8-bit values, two surfaces at the same depth). Comparisons hold
-every other pixel to the technique's tolerance and report how many were ties.
+It reads the same Frame as the GPU renderer and nothing else of the GPU path, except, where
+a texture's mipmaps were built by the hardware, the levels read back from it (`Device`).
+Along with the picture it returns a *tie mask*: pixels where the reference itself cannot say
+which of two answers a conforming float32 implementation must give (a NEAREST sample on a
+texel edge, a colour exactly between two 8-bit values, two surfaces at the same depth).
+Comparisons hold every other pixel to the technique's tolerance and report how many were
+ties.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from app.cpu import sampling, texenv
 from app.cpu.raster import rasterize
+from app.cpu.sampling import SPEC, Levels, PrecisionModel
 from app.scene import Draw, Frame, ImageTexture, Material
 
 # A result this close to the middle between two 8-bit values may round either way on
@@ -26,6 +29,17 @@ ROUNDING_TIE_LSB = 1e-3
 DEPTH_TIE = 4e-7
 
 
+@dataclass(frozen=True)
+class Device:
+    """What the reference knows of the GPU it is compared with: the precision model to
+    follow, GL_MAX_TEXTURE_MAX_ANISOTROPY, and the mipmap levels the hardware generated
+    (texture key -> images, level 0 first)."""
+
+    model: PrecisionModel = SPEC
+    max_anisotropy: float = 16.0
+    read_back: dict = field(default_factory=dict)
+
+
 @dataclass
 class Reference:
     """The reference picture (RGBA8, row 0 on top) and its tie mask (H x W bool)."""
@@ -34,26 +48,41 @@ class Reference:
     ties: np.ndarray
 
 
-def render(frame: Frame, size: tuple[int, int]) -> Reference:
-    width, height = size
-    colour = np.tile(np.asarray(frame.clear_color, dtype=np.float64), (height, width, 1))
-    ties = np.zeros((height, width), dtype=bool)
-    layers = []
-    for index, draw in enumerate(frame.draws):
-        fragments, layer = _draw_fragments(frame, draw, index, size)
-        tie_x, tie_y = fragments.tie_pixels
-        ties[tie_y, tie_x] = True
-        if layer is not None:
-            layers.append(layer)
-    if layers:
-        _resolve_depth(layers, colour, ties)
+def render(frame: Frame, size: tuple[int, int], device: Device | None = None) -> Reference:
+    colour, ties = _render_rows(frame, size, device or Device(), {})
     ties |= _rounding_ties(colour)
     image = np.floor(np.clip(colour, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
     # The one row flip of the reference: window row 0 is the bottom, image row 0 the top.
     return Reference(image[::-1].copy(), ties[::-1].copy())
 
 
-def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size):
+def _render_rows(frame, size, device, levels_cache):
+    """Colour (float) and ties in window rows (row 0 at the bottom), insets included."""
+    width, height = size
+    colour = np.tile(np.asarray(frame.clear_color, dtype=np.float64), (height, width, 1))
+    ties = np.zeros((height, width), dtype=bool)
+    layers = []
+    for index, draw in enumerate(frame.draws):
+        fragments, layer = _draw_fragments(frame, draw, index, size, device, levels_cache)
+        tie_x, tie_y = fragments.tie_pixels
+        ties[tie_y, tie_x] = True
+        if layer is not None:
+            layers.append(layer)
+    if layers:
+        _resolve_depth(layers, colour, ties)
+    for inset in frame.insets:
+        x, y, inset_width, inset_height = inset.rect
+        inner_colour, inner_ties = _render_rows(inset.frame, (inset_width, inset_height),
+                                                device, levels_cache)
+        region = (slice(y, y + inset_height), slice(x, x + inset_width))
+        visible = (slice(0, max(0, min(inset_height, height - y))),
+                   slice(0, max(0, min(inset_width, width - x))))
+        colour[region] = inner_colour[visible]
+        ties[region] = inner_ties[visible]
+    return colour, ties
+
+
+def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, levels_cache):
     """Rasterise and shade one draw: its fragments, and (pixel index, depth, order, colour,
     ties) of those that survive the alpha test, or None when there are none."""
     mesh, material = draw.mesh, draw.material
@@ -65,7 +94,8 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size):
                           cull_back_faces=material.cull_back_faces)
     if not len(fragments):
         return fragments, None
-    colour, ties = shade(material, fragments)
+    shade = FRAGMENT_STAGES[material.shader]
+    colour, ties = shade(material, fragments, device, levels_cache)
     keep = np.ones(len(fragments), dtype=bool)
     if material.alpha_test is not None:
         ties |= np.abs(colour[:, 3] - material.alpha_test) < 1e-6
@@ -87,7 +117,13 @@ def _varyings(draw: Draw) -> dict[str, np.ndarray]:
     return varyings
 
 
-def shade(material: Material, fragments) -> tuple[np.ndarray, np.ndarray]:
+def _levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
+    if texture.key not in cache:
+        cache[texture.key] = sampling.image_levels(texture, device.read_back)
+    return cache[texture.key]
+
+
+def shade_fixed_function(material: Material, fragments, device: Device, levels_cache):
     """The fixed-function fragment stage: primary colour through each unit's environment."""
     colour = np.clip(fragments.values["color"], 0.0, 1.0)
     ties = np.zeros(len(fragments), dtype=bool)
@@ -95,9 +131,10 @@ def shade(material: Material, fragments) -> tuple[np.ndarray, np.ndarray]:
         name = f"coord{index}"
         st, error = fragments.values[name], fragments.error_bound(name)
         if isinstance(unit.texture, ImageTexture):
-            texel, unit_ties = sampling.sample_image(unit.texture, unit.sampler, st,
-                                                     fragments.ddx[name], fragments.ddy[name],
-                                                     error)
+            texel, unit_ties = sampling.sample_image(
+                _levels(unit.texture, device, levels_cache), unit.sampler, st,
+                fragments.ddx[name], fragments.ddy[name], error, device.model,
+                device.max_anisotropy)
             base_format = unit.texture.base_format
         else:
             texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler, st, error)
@@ -105,6 +142,36 @@ def shade(material: Material, fragments) -> tuple[np.ndarray, np.ndarray]:
         colour = texenv.apply(unit.env, base_format, colour, texel)
         ties |= unit_ties
     return np.clip(colour, 0.0, 1.0), ties
+
+
+# lod_colour's range: lambda from -1 (magnified twice) to 9 (a 512-texel footprint).
+LOD_RANGE = (-1.0, 9.0)
+LOD_RAMP = np.array([[0.10, 0.15, 0.60], [0.05, 0.65, 0.85], [0.35, 0.85, 0.25],
+                     [0.98, 0.85, 0.15], [0.90, 0.30, 0.10], [0.55, 0.05, 0.35]])
+
+
+def lod_colour(lod: np.ndarray) -> np.ndarray:
+    """The heat map of shaders/lod.frag: lambda through a ramp of six colours over LOD_RANGE,
+    linear between them (keep the two in step)."""
+    position = np.clip((lod - LOD_RANGE[0]) / (LOD_RANGE[1] - LOD_RANGE[0]), 0.0, 1.0)
+    scaled = position * (len(LOD_RAMP) - 1)
+    low = np.minimum(np.floor(scaled).astype(int), len(LOD_RAMP) - 2)
+    fraction = (scaled - low)[:, None]
+    rgb = LOD_RAMP[low] * (1 - fraction) + LOD_RAMP[low + 1] * fraction
+    return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
+
+
+def shade_lod(material: Material, fragments, device: Device, levels_cache):
+    """textureQueryLod(unit 0, coords).y as a colour: the level of detail the hardware
+    computes, before it is clamped to the levels the texture has."""
+    unit = material.units[0]
+    levels = _levels(unit.texture, device, levels_cache)
+    lod = sampling.unclamped_lod(fragments.ddx["coord0"], fragments.ddy["coord0"],
+                                 levels.size(0), unit.sampler, device.model)
+    return lod_colour(lod), np.zeros(len(fragments), dtype=bool)
+
+
+FRAGMENT_STAGES = {"fixed_function": shade_fixed_function, "lod": shade_lod}
 
 
 def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:

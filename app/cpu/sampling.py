@@ -1,17 +1,29 @@
-"""Texture sampling from the OpenGL 4.6 specification, section 8.14, in float64 numpy.
+"""Texture sampling from the OpenGL 4.6 specification, section 8.14, in numpy.
 
-Texel space: u = s * width, v = t * height; texel (i, j) covers [i, i+1) x [j, j+1) and row
-j = 0 is the bottom row of the picture (the image's last row). The reference flips the image
-rows once, in `texel_rows`.
+Texel space: u = s * width, v = t * height at the level sampled; texel (i, j) covers
+[i, i+1) x [j, j+1) and row j = 0 is the bottom row of the picture (the image's last row).
+The reference flips the image rows once, in `Levels`.
 
 Every function takes arrays of N sample positions and returns N results, so one call samples
 a whole draw. Sampling also reports *ties*: samples so close to a decision boundary (a texel
-edge under NEAREST) that float32 hardware and this float64 reference may rightly disagree.
-How close is close comes with each sample: `error`, the bound on how far the GPU's
-coordinates may lie from these (app.cpu.raster's interpolation error model).
+edge under NEAREST, a level boundary under *_MIPMAP_NEAREST, a weight step of fixed-point
+hardware) that float32 hardware and this reference may rightly disagree. How close is close
+comes with each sample: `error`, the bound on how far the GPU's coordinates may lie from
+these (app.cpu.raster's interpolation error model).
+
+Two precision models:
+- SPEC: the specification's arithmetic in float64: lambda = log2(rho), float weights.
+- LLVMPIPE: what Mesa 22.3's llvmpipe was measured to do (docs in README): lambda =
+  0.5 * fast_log2(rho^2) with fast_log2(x) = exponent + mantissa - 1; under REPEAT and
+  CLAMP_TO_EDGE bilinear weights rounded to 8 bits and each lerp rounded to 8 bits; the
+  weight between two mip levels truncated to 8 bits. (With a border colour that is not a
+  whole 8-bit step, its bilinear blends were seen up to 1 LSB from both models: texlab's
+  scenes use whole steps.)
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -19,24 +31,84 @@ from app.scene import ImageTexture, ProceduralTexture, Sampler
 
 # llvmpipe and the spec: GL_MAX_TEXTURE_LOD_BIAS is at least 2; Mesa reports 16.
 MAX_TEXTURE_LOD_BIAS = 16.0
+# A filtered sample is a tie when the coordinates' error bound, times how fast the colour
+# changes there, could move it by more than this (in 8-bit steps).
+SENSITIVITY_TIE_LSB = 0.5
+FIXED_POINT_WRAPS = ("REPEAT", "CLAMP_TO_EDGE")
+
+
+@dataclass(frozen=True)
+class PrecisionModel:
+    name: str
+    fast_log2: bool  # lambda = 0.5 * fast_log2(rho^2) rather than log2(rho)
+    fixed_point: bool  # 8-bit filter weights and rounded lerps, as measured on llvmpipe
+    lod_margin: float  # lambda this close to a level boundary is a tie
+    doc: str
+
+
+SPEC = PrecisionModel(
+    "spec", fast_log2=False, fixed_point=False, lod_margin=0.045,
+    doc="the specification in float64; the spec lets lambda be approximated, and llvmpipe's "
+        "differs from log2 by up to 0.043, so level choices that close to a boundary are ties")
+LLVMPIPE = PrecisionModel(
+    "llvmpipe", fast_log2=True, fixed_point=True, lod_margin=2e-3,
+    doc="llvmpipe's measured arithmetic: fast log2 of rho squared, 8-bit weights, rounded "
+        "8-bit lerps, 8-bit mip weights")
+MODELS = {model.name: model for model in (SPEC, LLVMPIPE)}
+
+
+class Levels:
+    """A texture's mipmap levels as the sampler reads them: uint8 texels indexed [j, i]
+    with j = 0 at the bottom (the one row flip of the reference), level 0 first."""
+
+    def __init__(self, images: list[np.ndarray]):
+        self.bytes = [np.ascontiguousarray(image[::-1]) for image in images]
+        self.floats = [level.astype(np.float64) / 255.0 for level in self.bytes]
+
+    @property
+    def last(self) -> int:
+        return len(self.bytes) - 1
+
+    def size(self, level: int) -> tuple[int, int]:
+        height, width = self.bytes[level].shape[:2]
+        return width, height
 
 
 def texel_rows(pixels: np.ndarray) -> np.ndarray:
     """RGBA8 image (row 0 on top) to float texels indexed [j, i] with j = 0 at the bottom."""
-    return pixels[::-1].astype(np.float64) / 255.0
+    return Levels([pixels]).floats[0]
+
+
+# -- level of detail -----------------------------------------------------------------------
+
+def fast_log2(x: np.ndarray) -> np.ndarray:
+    """log2 read off the float's bits: exponent + (mantissa - 1), exact at powers of two."""
+    mantissa, exponent = np.frexp(x)
+    return (exponent - 1) + (2.0 * mantissa - 1.0)
 
 
 def level_of_detail(ddx: np.ndarray, ddy: np.ndarray, size: tuple[int, int],
-                    sampler: Sampler, shader_bias: float = 0.0) -> np.ndarray:
-    """lambda of equation 8.6: rho = max(|d(u,v)/dx|, |d(u,v)/dy|) in texels, then the sum
-    of sampler and shader bias (clamped to +-MAX_TEXTURE_LOD_BIAS), then [MIN_LOD, MAX_LOD]."""
+                    sampler: Sampler, model: PrecisionModel = SPEC,
+                    shader_bias: float = 0.0) -> np.ndarray:
+    """lambda of equation 8.6: rho = max(|d(u,v)/dx|, |d(u,v)/dy|) in texels of the base
+    level, then the sum of sampler and shader bias (clamped to +-MAX_TEXTURE_LOD_BIAS),
+    then [MIN_LOD, MAX_LOD]."""
+    return np.clip(unclamped_lod(ddx, ddy, size, sampler, model, shader_bias),
+                   sampler.min_lod, sampler.max_lod)
+
+
+def unclamped_lod(ddx, ddy, size, sampler, model=SPEC, shader_bias=0.0) -> np.ndarray:
+    """lambda' (before the MIN_LOD/MAX_LOD clamp): what textureQueryLod reports as y."""
     scale = np.asarray(size, dtype=np.float64)
-    rho = np.maximum(np.linalg.norm(ddx * scale, axis=-1), np.linalg.norm(ddy * scale, axis=-1))
+    rho2 = np.maximum(np.sum((ddx * scale) ** 2, axis=-1), np.sum((ddy * scale) ** 2, axis=-1))
     bias = np.clip(sampler.lod_bias + shader_bias, -MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS)
     with np.errstate(divide="ignore"):
-        lod = np.log2(rho) + bias
-    return np.clip(lod, sampler.min_lod, sampler.max_lod)
+        base = 0.5 * (fast_log2(rho2) if model.fast_log2 else np.log2(rho2))
+    base = np.where(rho2 > 0, base, -np.inf)
+    return base + bias
 
+
+# -- texel selection -----------------------------------------------------------------------
 
 def wrap(index: np.ndarray, size: int, mode: str) -> np.ndarray:
     """Integer texel coordinates after the wrap mode (table 8.20). CLAMP_TO_BORDER keeps -1
@@ -62,9 +134,9 @@ def fetch(texels: np.ndarray, i: np.ndarray, j: np.ndarray, border) -> np.ndarra
     return np.where(outside[:, None], np.asarray(border, dtype=np.float64), result)
 
 
-def nearest(texels, u, v, sampler: Sampler, error_u, error_v):
-    """GL_NEAREST: the texel containing (u, v). Returns colours, and ties where a texel edge
-    lies within the coordinates' error bounds (in texels)."""
+def nearest(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
+    """GL_NEAREST: the texel containing (u, v). Returns colours (0..1), and ties where a
+    texel edge lies within the coordinates' error bounds (in texels)."""
     height, width = texels.shape[:2]
     i = wrap(np.floor(u).astype(np.int64), width, sampler.wrap_s)
     j = wrap(np.floor(v).astype(np.int64), height, sampler.wrap_t)
@@ -72,15 +144,11 @@ def nearest(texels, u, v, sampler: Sampler, error_u, error_v):
     return fetch(texels, i, j, sampler.border_color), ties
 
 
-# A filtered sample is a tie when the coordinates' error bound, times how fast the colour
-# changes there, could move it by more than this (in 8-bit steps).
-SENSITIVITY_TIE_LSB = 0.5
-
-
-def bilinear(texels, u, v, sampler: Sampler, error_u, error_v):
+def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     """GL_LINEAR: the four texels around (u, v) - 1/2, weighted by the fractional parts.
     Ties where the colour's slope times the coordinates' error bound reaches half a step
-    (on nearly edge-on surfaces, where one pixel spans thousands of texels)."""
+    (on nearly edge-on surfaces, where one pixel spans thousands of texels), and, under the
+    fixed-point model, where a weight sits on a rounding step within the error bound."""
     height, width = texels.shape[:2]
     u0, v0 = np.floor(u - 0.5), np.floor(v - 0.5)
     alpha, beta = (u - 0.5 - u0)[:, None], (v - 0.5 - v0)[:, None]
@@ -94,10 +162,43 @@ def bilinear(texels, u, v, sampler: Sampler, error_u, error_v):
     bottom = (1 - alpha) * t00 + alpha * t10
     top = (1 - alpha) * t01 + alpha * t11
     slope_u = (1 - beta) * (t10 - t00) + beta * (t11 - t01)
-    slope_v = top - bottom
-    drift = np.abs(slope_u) * error_u[:, None] + np.abs(slope_v) * error_v[:, None]
+    drift = np.abs(slope_u) * error_u[:, None] + np.abs(top - bottom) * error_v[:, None]
     ties = np.max(drift, axis=1) * 255.0 >= SENSITIVITY_TIE_LSB
+    if model.fixed_point and _fixed_point_wraps(sampler):
+        texels8 = [t * 255 for t in (t00, t10, t01, t11)]
+        scaled_u, scaled_v = alpha * 256, beta * 256
+        weight_u, weight_v = np.round(scaled_u), np.round(scaled_v)
+        result = _bilinear8(*texels8, weight_u, weight_v)
+        # A weight within the coordinates' error of a rounding step may be the neighbouring
+        # one on the GPU: a tie where that neighbour gives another result.
+        for scaled, error, other in ((scaled_u, error_u, lambda w: (w, weight_v)),
+                                     (scaled_v, error_v, lambda w: (weight_u, w))):
+            near = _on_half_step(scaled[:, 0], error * 256)
+            if near.any():
+                neighbour = np.where(scaled > np.floor(scaled) + 0.5, np.floor(scaled),
+                                     np.floor(scaled) + 1)
+                alternative = _bilinear8(*texels8, *other(neighbour))
+                ties |= near & np.any(alternative != result, axis=1)
+        return result / 255.0, ties
     return (1 - beta) * bottom + beta * top, ties
+
+
+def _bilinear8(t00, t10, t01, t11, weight_u, weight_v):
+    """llvmpipe's 8-bit bilinear on 0..255 texels: two lerps along u, one along v."""
+    return _lerp8(_lerp8(t00, t10, weight_u), _lerp8(t01, t11, weight_u), weight_v)
+
+
+def _lerp8(a, b, weight256):
+    """llvmpipe's 8-bit lerp: a + (b - a) * w / 256, rounded half up, on 0..255 values."""
+    return np.floor(a + (b - a) * weight256 / 256.0 + 0.5)
+
+
+def _fixed_point_wraps(sampler: Sampler) -> bool:
+    return sampler.wrap_s in FIXED_POINT_WRAPS and sampler.wrap_t in FIXED_POINT_WRAPS
+
+
+def _on_half_step(scaled: np.ndarray, error: np.ndarray) -> np.ndarray:
+    return np.abs(scaled - np.floor(scaled) - 0.5) <= error
 
 
 def _distance_to_integer(x: np.ndarray) -> np.ndarray:
@@ -107,26 +208,120 @@ def _distance_to_integer(x: np.ndarray) -> np.ndarray:
 _FILTERS = {"NEAREST": nearest, "LINEAR": bilinear}
 
 
-def sample_image(texture: ImageTexture, sampler: Sampler, st: np.ndarray, ddx: np.ndarray,
-                 ddy: np.ndarray, error: np.ndarray):
+# -- one texture() call --------------------------------------------------------------------
+
+def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarray,
+                 ddy: np.ndarray, error: np.ndarray, model: PrecisionModel = SPEC,
+                 max_anisotropy: float = 16.0):
     """texture(sampler, st) with implicit derivatives: the magnification filter where
-    lambda <= 0, the minification filter elsewhere (the core profile's c = 0). `error` bounds
-    how far the GPU's (s, t) may be from `st`."""
-    if sampler.uses_mipmaps:
-        raise NotImplementedError("the reference renderer samples mipmaps from the "
-                                  "filtering and mipmaps work on (issue 3)")
-    texels = texel_rows(texture.pixels)
-    width, height = texture.size
-    u, v = st[:, 0] * width, st[:, 1] * height
-    error_u, error_v = error[:, 0] * width, error[:, 1] * height
-    lod = level_of_detail(ddx, ddy, texture.size, sampler)
+    lambda <= 0 (the core profile's c = 0), the minification filter elsewhere, with level
+    selection and blending for the *_MIPMAP_* filters and anisotropic probes where the
+    sampler asks for them (and the device allows `max_anisotropy`)."""
+    base = levels.size(0)
+    lod = level_of_detail(ddx, ddy, base, sampler, model)
     magnified = lod <= 0.0
-    colour = np.empty((len(u), 4))
-    ties = np.zeros(len(u), dtype=bool)
-    for chosen, name in ((magnified, sampler.mag_filter), (~magnified, sampler.min_filter)):
-        if chosen.any():
-            colour[chosen], ties[chosen] = _FILTERS[name](texels, u[chosen], v[chosen], sampler,
-                                                          error_u[chosen], error_v[chosen])
+    colour = np.empty((len(st), 4))
+    ties = np.zeros(len(st), dtype=bool)
+    if magnified.any():
+        colour[magnified], ties[magnified] = _filter_level(
+            levels, 0, sampler.mag_filter, sampler, st[magnified], error[magnified], model)
+    minified = ~magnified
+    if minified.any():
+        colour[minified], ties[minified] = _minify(
+            levels, sampler, st[minified], ddx[minified], ddy[minified], error[minified],
+            lod[minified], model, max_anisotropy)
+    if sampler.mag_filter != _level_filter(sampler.min_filter):
+        ties |= np.abs(lod) <= model.lod_margin  # magnified or minified: either filter
+    return colour, ties
+
+
+def _level_filter(min_filter: str) -> str:
+    """The filter within a level: NEAREST_MIPMAP_LINEAR samples each level NEAREST."""
+    return min_filter.split("_")[0]
+
+
+def _minify(levels, sampler, st, ddx, ddy, error, lod, model, max_anisotropy):
+    if not sampler.uses_mipmaps:
+        return _filter_level(levels, 0, sampler.min_filter, sampler, st, error, model)
+    if levels.last == 0:  # mipmap filter on a texture without levels: incomplete, (0,0,0,1)
+        return np.tile([0.0, 0.0, 0.0, 1.0], (len(st), 1)), np.zeros(len(st), dtype=bool)
+    anisotropy = min(sampler.max_anisotropy, max_anisotropy)
+    if anisotropy > 1.0:
+        return _anisotropic(levels, sampler, st, ddx, ddy, error, model, anisotropy)
+    return _mipmapped(levels, sampler, st, error, lod, model)
+
+
+def _mipmapped(levels, sampler, st, error, lod, model):
+    """Level selection: *_MIPMAP_NEAREST takes level ceil(lambda + 1/2) - 1, *_MIPMAP_LINEAR
+    blends levels floor(lambda) and floor(lambda) + 1 by frac(lambda) (8.14.3)."""
+    within = _level_filter(sampler.min_filter)
+    q = levels.last
+    colour = np.empty((len(st), 4))
+    ties = np.zeros(len(st), dtype=bool)
+    if sampler.min_filter.endswith("MIPMAP_NEAREST"):
+        chosen = np.clip(np.ceil(lod + 0.5) - 1, 0, q).astype(int)
+        below = lod < q + 0.5
+        ties |= below & (np.abs(lod - np.floor(lod) - 0.5) <= model.lod_margin)
+        for level in np.unique(chosen):
+            where = chosen == level
+            colour[where], ties_here = _filter_level(levels, level, within, sampler, st[where],
+                                                     error[where], model)
+            ties[where] |= ties_here
+        return colour, ties
+    lower = np.clip(np.floor(lod), 0, q).astype(int)
+    fraction = np.where(lod >= q, 0.0, lod - np.floor(lod))
+    for level in np.unique(lower):
+        where = lower == level
+        first, ties_a = _filter_level(levels, level, within, sampler, st[where], error[where],
+                                      model)
+        second, ties_b = _filter_level(levels, min(level + 1, q), within, sampler, st[where],
+                                       error[where], model)
+        colour[where] = _blend_levels(first, second, fraction[where], sampler, model)
+        ties[where] |= ties_a | ties_b
+    if model.fixed_point:  # a truncation step of the 8-bit weight within the LOD's doubt
+        steps = fraction * 256
+        ties |= (lod < q) & (np.abs(steps - np.round(steps)) <= model.lod_margin * 256)
+    return colour, ties
+
+
+def _blend_levels(first, second, fraction, sampler, model):
+    if model.fixed_point and _fixed_point_wraps(sampler):
+        weight = np.floor(fraction * 256)[:, None]  # llvmpipe truncates the mip weight
+        return _lerp8(first * 255, second * 255, weight) / 255.0
+    return first + (second - first) * fraction[:, None]
+
+
+def _filter_level(levels: Levels, level: int, name: str, sampler, st, error, model):
+    width, height = levels.size(level)
+    return _FILTERS[name](levels.floats[level], st[:, 0] * width, st[:, 1] * height, sampler,
+                          error[:, 0] * width, error[:, 1] * height, model)
+
+
+def _anisotropic(levels, sampler, st, ddx, ddy, error, model, anisotropy):
+    """EXT_texture_filter_anisotropic's example: N = min(ceil(Pmax / Pmin), maxAniso)
+    probes spread along the longer axis of the footprint, each a trilinear sample at
+    lambda' = log2(Pmax / N), averaged. Hardware is free to do otherwise (llvmpipe weighs
+    an elliptical footprint), so anisotropic results are compared statistically."""
+    base = np.asarray(levels.size(0), dtype=np.float64)
+    length_x = np.linalg.norm(ddx * base, axis=1)
+    length_y = np.linalg.norm(ddy * base, axis=1)
+    longer, shorter = np.maximum(length_x, length_y), np.minimum(length_x, length_y)
+    probes = np.minimum(np.ceil(longer / np.maximum(shorter, 1e-12)), anisotropy)
+    probes = np.maximum(probes, 1).astype(int)
+    with np.errstate(divide="ignore"):
+        lod = np.log2(longer / probes) + sampler.lod_bias
+    lod = np.clip(lod, max(sampler.min_lod, 0.0), sampler.max_lod)
+    axis = np.where((length_x >= length_y)[:, None], ddx, ddy)
+    colour = np.zeros((len(st), 4))
+    ties = np.zeros(len(st), dtype=bool)
+    for count in np.unique(probes):
+        where = probes == count
+        for k in range(1, count + 1):
+            offset = (k / (count + 1) - 0.5) * axis[where]
+            sample, sample_ties = _mipmapped(levels, sampler, st[where] + offset, error[where],
+                                             lod[where], model)
+            colour[where] += sample / count
+            ties[where] |= sample_ties
     return colour, ties
 
 
@@ -175,3 +370,15 @@ def sample_procedural(texture: ProceduralTexture, sampler: Sampler, st: np.ndarr
             ties |= edge <= error[:, axis]
     colour[outside] = sampler.border_color
     return colour, ties
+
+
+def image_levels(texture: ImageTexture, read_back: dict | None = None) -> Levels:
+    """The levels the reference samples: read back from the GPU where the hardware built
+    them (`read_back`: key -> images), the texture's own chain, or level 0 alone."""
+    if texture.mipmaps == "hardware":
+        if read_back and texture.key in read_back:
+            return Levels(read_back[texture.key])
+        from app.imaging.mipmap import box_chain  # no GPU to ask: the box filter it follows
+
+        return Levels([texture.pixels, *box_chain(texture.pixels)])
+    return Levels([texture.pixels, *texture.levels])

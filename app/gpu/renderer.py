@@ -71,16 +71,30 @@ class GpuRenderer:
         self.draw(frame, target, size)
         return read_rgba(target, size)
 
-    def draw(self, frame: Frame, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+    def draw(self, frame: Frame, target: moderngl.Framebuffer, size: tuple[int, int],
+             scissor: tuple[int, int, int, int] | None = None) -> None:
+        """Draw `frame` over the whole of `target`, or only inside `scissor` (x, y, width,
+        height): a split screen draws two frames, each into its half."""
         target.use()
-        self.ctx.viewport = (0, 0, *size)
-        target.clear(*frame.clear_color, depth=1.0)
+        self._used.clear()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
-        self._used.clear()
+        self._view(frame, target, (0, 0, *size), scissor or (0, 0, *size))
+        self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
+        self._evict_unused()
+
+    def _view(self, frame: Frame, target, viewport, scissor) -> None:
+        """One frame in a viewport (clear included), then its insets in their rectangles."""
+        self.ctx.viewport = viewport
+        self.ctx.scissor = scissor
+        target.clear(*frame.clear_color, depth=1.0, viewport=scissor)
+        size = viewport[2:]
         for draw in frame.draws:
             self._draw(frame, draw, size)
-        self._evict_unused()
+        for inset in frame.insets:
+            x, y, width, height = inset.rect
+            rect = (viewport[0] + x, viewport[1] + y, width, height)
+            self._view(inset.frame, target, rect, _intersection(rect, scissor))
 
     def _draw(self, frame: Frame, draw: Draw, size: tuple[int, int]) -> None:
         material = draw.material
@@ -130,8 +144,22 @@ class GpuRenderer:
                                  f"GL_MAX_TEXTURE_SIZE ({self.max_texture_size})")
             gl_texture = self.ctx.texture((width, height), 4, gl_rows(texture.pixels).tobytes(),
                                           alignment=1)
+            if texture.mipmaps != "none":
+                gl_texture.build_mipmaps()  # allocates levels 1..q (and fills them)
+            for level, pixels in enumerate(texture.levels, start=1):
+                gl_texture.write(gl_rows(pixels).tobytes(), level=level, alignment=1)
             self._textures[texture.key] = gl_texture
         return self._textures[texture.key]
+
+    def texture_levels(self, texture: ImageTexture) -> list[np.ndarray]:
+        """Every level the GPU holds for `texture`, read back (row 0 on top): what the CPU
+        reference must sample when the hardware built the chain."""
+        from app.imaging.mipmap import level_sizes
+
+        gl_texture = self.texture(texture)
+        sizes = level_sizes(*texture.size) if texture.mipmaps != "none" else [texture.size]
+        return [gl_rows(np.frombuffer(gl_texture.read(level=level, alignment=1), np.uint8)
+                        .reshape(height, width, 4)) for level, (width, height) in enumerate(sizes)]
 
     def sampler(self, state: Sampler) -> int:
         if state not in self._samplers:
@@ -248,6 +276,12 @@ _UNUSED_UNIT = {"u_uv_transform": (1.0, 1.0, 0.0, 0.0), "u_uv_set": 0, "u_source
                 "u_pattern": 0, "u_wrap": (0, 0), "u_border": (0.0, 0.0, 0.0, 0.0),
                 "u_env_mode": 0, "u_base_format": BASE_FORMATS.index("RGBA"),
                 "u_env_color": (0.0, 0.0, 0.0, 0.0)}
+
+
+def _intersection(a, b):
+    x0, y0 = max(a[0], b[0]), max(a[1], b[1])
+    x1, y1 = min(a[0] + a[2], b[0] + b[2]), min(a[1] + a[3], b[1] + b[3])
+    return (x0, y0, max(0, x1 - x0), max(0, y1 - y0))
 
 
 def _release_target_objects(target: moderngl.Framebuffer) -> None:

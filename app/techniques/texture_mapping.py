@@ -32,6 +32,7 @@ from app.techniques.base import Inputs, Option, State, Technique
 from app.techniques.canvas import Canvas
 
 BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
+BORDER_COLOR = (242 / 255, 217 / 255, 51 / 255, 1.0)  # whole steps too (see app.cpu.sampling)
 SHIPPED = {"checker": "checker", "bricks": "bricks", "image": "pebbles"}
 FORMULAS = {
     "MODULATE": "C = Cp * Cs, A = Ap * As",
@@ -114,7 +115,7 @@ def texture_unit(state: State, inputs: Inputs) -> TextureUnit:
     else:
         texture = textures.shipped(SHIPPED[state["texture"]])
     filter_, wrap = state["filter"], state["wrap"]
-    sampler = Sampler(filter_, filter_, wrap, wrap, border_color=(0.95, 0.85, 0.2, 1.0))
+    sampler = Sampler(filter_, filter_, wrap, wrap, border_color=BORDER_COLOR)
     scale = float(state["scale"])
     offset = 0.5 - 0.5 * scale
     return TextureUnit(texture, sampler, TexEnvStage(state["env"]),
