@@ -22,11 +22,17 @@ from app.techniques.base import State, state_label
 @dataclass(frozen=True)
 class Tolerance:
     """Per-channel error allowed on every pixel that is not a tie (in 8-bit steps, LSB), the
-    share of tie pixels allowed (ties hide nothing when they are this rare), and why."""
+    share of tie pixels allowed (ties hide nothing when they are this rare), and why. Where
+    hardware may rightly do otherwise (trilinear weights, anisotropic footprints) the bound
+    is statistical too: the share of non-tie pixels within 1 and within 2 LSB, and PSNR."""
 
     max_lsb: int
     max_tie_share: float
     reason: str
+    min_within_1: float = 0.0
+    min_within_2: float = 0.0
+    min_psnr_db: float = 0.0
+    statistical: bool = False  # measure every pixel, ties too: the algorithms differ anyway
 
 
 # The one table of tolerances: (technique, conditions, tolerance); the first rule whose
@@ -48,6 +54,31 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
         1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, CLAMP_TO_EDGE) "
                  "or float32, the reference in float64: at most one step apart; minified "
                  "without mipmaps, more samples sit on steep slopes and are ties")),
+    # Minification at 128 x 128: near the horizon one pixel covers hundreds of texels, and
+    # without mipmaps the last bits of float32 decide which it reads: those are ties.
+    ("minification", {"anisotropy": (2, 4, 8, 16)}, Tolerance(
+        255, 1.0, "anisotropic filtering is implementation-defined: the reference takes the "
+                  "extension's N probes along the major axis, llvmpipe weighs an elliptical "
+                  "footprint; bounded statistically over every pixel (measured: 15-76% within "
+                  "1 LSB, 24-78% within 2, PSNR 26.6 dB or more)", min_within_1=0.12,
+        min_within_2=0.20, min_psnr_db=25.0,
+        statistical=True)),
+    ("minification", {"filter": ("NEAREST", "NEAREST_MIPMAP_NEAREST")}, Tolerance(
+        0, 0.15, "nearest texels of the level chosen are exact; texel edges and level "
+                 "boundaries within the error bounds are ties (most near the horizon)")),
+    ("minification", {"filter": "LINEAR"}, Tolerance(
+        1, 0.15, "8-bit fixed-point bilinear against float64: one step; modelled, one pixel "
+                 "of the horizon still differs by a step from llvmpipe")),
+    ("minification", {"model": "llvmpipe"}, Tolerance(
+        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                 "modelled exactly; weight steps within the error bounds are ties")),
+    ("minification", {"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
+        1, 0.15, "8-bit fixed-point bilinear against float64: one step")),
+    ("minification", {}, Tolerance(
+        8, 0.10, "between two levels the weight is frac(lambda), and llvmpipe's lambda is up "
+                 "to 0.043 from log2 (the spec allows the approximation): bounded "
+                 "statistically (measured: 88% within 1 LSB, 96% within 2, max 7)",
+        min_within_1=0.85, min_within_2=0.94)),
 )
 
 
@@ -69,6 +100,8 @@ class Metrics:
     max_lsb_with_ties: int
     pixels_over: int  # non-tie pixels with a channel over the tolerance
     share_over: float
+    within_1: float  # share of non-tie pixels whose channels are all within 1 LSB
+    within_2: float
     tie_share: float
     psnr_db: float  # over every pixel, ties included; inf when identical
     passed: bool
@@ -76,15 +109,20 @@ class Metrics:
 
 def measure(gpu: np.ndarray, reference: Reference, tolerance: Tolerance) -> Metrics:
     error = np.abs(gpu.astype(np.int16) - reference.image.astype(np.int16))
-    decided = ~reference.ties
+    decided = np.ones_like(reference.ties) if tolerance.statistical else ~reference.ties
     per_channel = error[decided].max(axis=0) if decided.any() else np.zeros(4, int)
-    over = (error.max(axis=2) > tolerance.max_lsb) & decided
+    worst = error.max(axis=2)
+    over = (worst > tolerance.max_lsb) & decided
+    within_1 = float((worst[decided] <= 1).mean()) if decided.any() else 1.0
+    within_2 = float((worst[decided] <= 2).mean()) if decided.any() else 1.0
     tie_share = float(reference.ties.mean())
     mse = float(np.mean(error.astype(np.float64) ** 2))
     psnr = math.inf if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
+    passed = (not over.any() and tie_share <= tolerance.max_tie_share
+              and within_1 >= tolerance.min_within_1 and within_2 >= tolerance.min_within_2
+              and psnr >= tolerance.min_psnr_db)
     return Metrics(tuple(int(v) for v in per_channel), int(error.max()), int(over.sum()),
-                   float(over.mean()), tie_share, psnr,
-                   passed=not over.any() and tie_share <= tolerance.max_tie_share)
+                   float(over.mean()), within_1, within_2, tie_share, psnr, passed)
 
 
 def heat_map(gpu: np.ndarray, reference: Reference, tolerance: Tolerance) -> np.ndarray:
@@ -192,7 +230,8 @@ _ROW = """<tr><td><b>{technique}</b><br><code>{state}</code></td>
 <td><img src="{gpu}" alt="GPU"></td><td><img src="{cpu}" alt="CPU"></td>
 <td><img src="{diff}" alt="diff"></td>
 <td class="{verdict}">{verdict_text}</td><td>max {max_lsb} LSB (tolerance {tol}),
-ties {ties:.3%}, PSNR {psnr}<br><small>{reason}</small></td></tr>"""
+within 1 LSB {within_1:.1%}, within 2 LSB {within_2:.1%}, ties {ties:.3%}, PSNR {psnr}
+<br><small>{reason}</small></td></tr>"""
 
 
 def write_report(folder: Path, cases: list[Case], renderer_name: str) -> Path:
@@ -210,6 +249,7 @@ def write_report(folder: Path, cases: list[Case], renderer_name: str) -> Path:
             verdict="pass" if metrics.passed else "fail",
             verdict_text="pass" if metrics.passed else "FAIL",
             max_lsb=max(metrics.max_lsb), tol=case.tolerance.max_lsb, ties=metrics.tie_share,
+            within_1=metrics.within_1, within_2=metrics.within_2,
             psnr="inf" if math.isinf(metrics.psnr_db) else f"{metrics.psnr_db:.1f} dB",
             reason=html.escape(case.tolerance.reason)))
     size = f"{cases[0].size[0]}x{cases[0].size[1]}" if cases else "-"

@@ -118,3 +118,70 @@ def rectangle(key: str, left: float, bottom: float, right: float, top: float,
     """An axis-aligned quad, e.g. a label placed on whole pixels of an orthographic view."""
     corners = ((left, bottom, z), (right, bottom, z), (right, top, z), (left, top, z))
     return quad(key, corners, uv=uv)
+
+
+def _tiles(key: str, corners_of, uvs_of, count_u: int, count_v: int) -> Mesh:
+    """A grid of separate quads. Each tile's texture coordinates start near zero (shifted by
+    whole repeats): under REPEAT the picture is the same, and the float32 coordinates the
+    GPU interpolates stay small, so they keep their precision however far the tile is."""
+    positions, uvs, indices = [], [], []
+    for row in range(count_v):
+        for column in range(count_u):
+            base = len(positions)
+            corners = corners_of(column, row)
+            uv = np.asarray(uvs_of(column, row), dtype=np.float64)
+            uv -= np.floor(uv.min(axis=0))
+            positions += list(corners)
+            uvs += list(uv)
+            indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    return Mesh.build(key, positions, indices, uvs)
+
+
+def _receding(near: float, far: float, count: int) -> np.ndarray:
+    """Distances from near to far in geometric steps: far tiles are as big on screen as near
+    ones, so the grid has no needlessly thin triangles."""
+    return near * (far / near) ** (np.arange(count + 1) / count)
+
+
+@cache
+def ground(key: str = "ground", half_width: float = 40.0, near: float = 0.6,
+           far: float = 300.0, repeat: float = 0.5, columns: int = 4, rows: int = 14) -> Mesh:
+    """The plane y = 0 from z = -near to z = -far (the camera looks down -z), `repeat`
+    texture repeats per unit, as tiles (see _tiles)."""
+    xs = np.linspace(-half_width, half_width, columns + 1)
+    zs = -_receding(near, far, rows)
+
+    def corners(column, row):
+        x0, x1, z0, z1 = xs[column], xs[column + 1], zs[row], zs[row + 1]
+        return ((x0, 0, z0), (x1, 0, z0), (x1, 0, z1), (x0, 0, z1))
+
+    def uvs(column, row):
+        x0, x1, z0, z1 = xs[column], xs[column + 1], -zs[row], -zs[row + 1]
+        return np.array(((x0, z0), (x1, z0), (x1, z1), (x0, z1))) * repeat
+
+    return _tiles(key, corners, uvs, columns, rows)
+
+
+@cache
+def tunnel(key: str = "tunnel", radius: float = 1.0, near: float = 0.4, far: float = 120.0,
+           around: int = 12, rings: int = 16, repeats_around: int = 4,
+           repeat_along: float = 1.0) -> Mesh:
+    """The inside of a cylinder along -z, seen from its axis: u runs around it
+    (`repeats_around` times), v along it (`repeat_along` per unit), in tiles."""
+    angles = np.linspace(0.0, 2.0 * np.pi, around + 1)
+    zs = -_receding(near, far, rings)
+
+    def point(index, z):
+        return (radius * np.cos(angles[index]), radius * np.sin(angles[index]), z)
+
+    def corners(column, row):  # counter-clockwise as seen from inside
+        z0, z1 = zs[row], zs[row + 1]
+        return (point(column + 1, z0), point(column, z0), point(column, z1), point(column + 1, z1))
+
+    def uvs(column, row):
+        u0 = column / around * repeats_around
+        u1 = (column + 1) / around * repeats_around
+        v0, v1 = -zs[row] * repeat_along, -zs[row + 1] * repeat_along
+        return ((u1, v0), (u0, v0), (u0, v1), (u1, v1))
+
+    return _tiles(key, corners, uvs, around, rings)

@@ -42,16 +42,17 @@ class PrecisionModel:
     name: str
     fast_log2: bool  # lambda = 0.5 * fast_log2(rho^2) rather than log2(rho)
     fixed_point: bool  # 8-bit filter weights and rounded lerps, as measured on llvmpipe
-    lod_margin: float  # lambda this close to a level boundary is a tie
+    log2_allowance: float  # how far the GPU's lambda may be from this model's, beyond what
+    # the coordinates' error explains
     doc: str
 
 
 SPEC = PrecisionModel(
-    "spec", fast_log2=False, fixed_point=False, lod_margin=0.045,
+    "spec", fast_log2=False, fixed_point=False, log2_allowance=0.045,
     doc="the specification in float64; the spec lets lambda be approximated, and llvmpipe's "
         "differs from log2 by up to 0.043, so level choices that close to a boundary are ties")
 LLVMPIPE = PrecisionModel(
-    "llvmpipe", fast_log2=True, fixed_point=True, lod_margin=2e-3,
+    "llvmpipe", fast_log2=True, fixed_point=True, log2_allowance=1e-6,
     doc="llvmpipe's measured arithmetic: fast log2 of rho squared, 8-bit weights, rounded "
         "8-bit lerps, 8-bit mip weights")
 MODELS = {model.name: model for model in (SPEC, LLVMPIPE)}
@@ -95,6 +96,17 @@ def level_of_detail(ddx: np.ndarray, ddy: np.ndarray, size: tuple[int, int],
     then [MIN_LOD, MAX_LOD]."""
     return np.clip(unclamped_lod(ddx, ddy, size, sampler, model, shader_bias),
                    sampler.min_lod, sampler.max_lod)
+
+
+def lod_doubt(ddx, ddy, error, size, model=SPEC) -> np.ndarray:
+    """How far the GPU's lambda may lie from the reference's: the derivatives are differences
+    of two interpolated coordinates, each within `error`, so rho may be off by twice that,
+    and lambda by that over rho ln 2; plus the model's own allowance."""
+    scale = np.asarray(size, dtype=np.float64)
+    rho = np.maximum(np.linalg.norm(ddx * scale, axis=-1), np.linalg.norm(ddy * scale, axis=-1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        doubt = 2.0 * np.linalg.norm(error * scale, axis=-1) / (rho * np.log(2.0))
+    return np.where(rho > 0, doubt, np.inf) + model.log2_allowance
 
 
 def unclamped_lod(ddx, ddy, size, sampler, model=SPEC, shader_bias=0.0) -> np.ndarray:
@@ -219,6 +231,7 @@ def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarr
     sampler asks for them (and the device allows `max_anisotropy`)."""
     base = levels.size(0)
     lod = level_of_detail(ddx, ddy, base, sampler, model)
+    doubt = lod_doubt(ddx, ddy, error, base, model)
     magnified = lod <= 0.0
     colour = np.empty((len(st), 4))
     ties = np.zeros(len(st), dtype=bool)
@@ -229,9 +242,9 @@ def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarr
     if minified.any():
         colour[minified], ties[minified] = _minify(
             levels, sampler, st[minified], ddx[minified], ddy[minified], error[minified],
-            lod[minified], model, max_anisotropy)
+            lod[minified], doubt[minified], model, max_anisotropy)
     if sampler.mag_filter != _level_filter(sampler.min_filter):
-        ties |= np.abs(lod) <= model.lod_margin  # magnified or minified: either filter
+        ties |= np.abs(lod) <= doubt  # magnified or minified: either filter
     return colour, ties
 
 
@@ -240,18 +253,18 @@ def _level_filter(min_filter: str) -> str:
     return min_filter.split("_")[0]
 
 
-def _minify(levels, sampler, st, ddx, ddy, error, lod, model, max_anisotropy):
+def _minify(levels, sampler, st, ddx, ddy, error, lod, doubt, model, max_anisotropy):
     if not sampler.uses_mipmaps:
         return _filter_level(levels, 0, sampler.min_filter, sampler, st, error, model)
     if levels.last == 0:  # mipmap filter on a texture without levels: incomplete, (0,0,0,1)
         return np.tile([0.0, 0.0, 0.0, 1.0], (len(st), 1)), np.zeros(len(st), dtype=bool)
     anisotropy = min(sampler.max_anisotropy, max_anisotropy)
     if anisotropy > 1.0:
-        return _anisotropic(levels, sampler, st, ddx, ddy, error, model, anisotropy)
-    return _mipmapped(levels, sampler, st, error, lod, model)
+        return _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy)
+    return _mipmapped(levels, sampler, st, error, lod, doubt, model)
 
 
-def _mipmapped(levels, sampler, st, error, lod, model):
+def _mipmapped(levels, sampler, st, error, lod, doubt, model):
     """Level selection: *_MIPMAP_NEAREST takes level ceil(lambda + 1/2) - 1, *_MIPMAP_LINEAR
     blends levels floor(lambda) and floor(lambda) + 1 by frac(lambda) (8.14.3)."""
     within = _level_filter(sampler.min_filter)
@@ -261,7 +274,7 @@ def _mipmapped(levels, sampler, st, error, lod, model):
     if sampler.min_filter.endswith("MIPMAP_NEAREST"):
         chosen = np.clip(np.ceil(lod + 0.5) - 1, 0, q).astype(int)
         below = lod < q + 0.5
-        ties |= below & (np.abs(lod - np.floor(lod) - 0.5) <= model.lod_margin)
+        ties |= below & (np.abs(lod - np.floor(lod) - 0.5) <= doubt)
         for level in np.unique(chosen):
             where = chosen == level
             colour[where], ties_here = _filter_level(levels, level, within, sampler, st[where],
@@ -278,9 +291,8 @@ def _mipmapped(levels, sampler, st, error, lod, model):
                                        error[where], model)
         colour[where] = _blend_levels(first, second, fraction[where], sampler, model)
         ties[where] |= ties_a | ties_b
-    if model.fixed_point:  # a truncation step of the 8-bit weight within the LOD's doubt
-        steps = fraction * 256
-        ties |= (lod < q) & (np.abs(steps - np.round(steps)) <= model.lod_margin * 256)
+        if model.fixed_point and _fixed_point_wraps(sampler):
+            ties[where] |= _weight_step_ties(first, second, fraction[where], doubt[where])
     return colour, ties
 
 
@@ -291,17 +303,33 @@ def _blend_levels(first, second, fraction, sampler, model):
     return first + (second - first) * fraction[:, None]
 
 
+def _weight_step_ties(first, second, fraction, doubt):
+    """Where lambda's doubt reaches over a step of the truncated 8-bit mip weight and the
+    neighbouring weight gives another result."""
+    steps = fraction * 256
+    nearest_step = np.round(steps)
+    near = np.abs(steps - nearest_step) <= doubt * 256
+    if not near.any():
+        return near
+    weight = np.floor(steps)
+    neighbour = np.where(nearest_step > steps, nearest_step, nearest_step - 1)
+    chosen = _lerp8(first * 255, second * 255, weight[:, None])
+    other = _lerp8(first * 255, second * 255, neighbour[:, None])
+    return near & np.any(chosen != other, axis=1)
+
+
 def _filter_level(levels: Levels, level: int, name: str, sampler, st, error, model):
     width, height = levels.size(level)
     return _FILTERS[name](levels.floats[level], st[:, 0] * width, st[:, 1] * height, sampler,
                           error[:, 0] * width, error[:, 1] * height, model)
 
 
-def _anisotropic(levels, sampler, st, ddx, ddy, error, model, anisotropy):
+def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy):
     """EXT_texture_filter_anisotropic's example: N = min(ceil(Pmax / Pmin), maxAniso)
     probes spread along the longer axis of the footprint, each a trilinear sample at
     lambda' = log2(Pmax / N), averaged. Hardware is free to do otherwise (llvmpipe weighs
-    an elliptical footprint), so anisotropic results are compared statistically."""
+    an elliptical footprint), so anisotropic results are compared statistically, and the
+    probes' ties are not reported: they would be ties of another algorithm."""
     base = np.asarray(levels.size(0), dtype=np.float64)
     length_x = np.linalg.norm(ddx * base, axis=1)
     length_y = np.linalg.norm(ddy * base, axis=1)
@@ -318,10 +346,9 @@ def _anisotropic(levels, sampler, st, ddx, ddy, error, model, anisotropy):
         where = probes == count
         for k in range(1, count + 1):
             offset = (k / (count + 1) - 0.5) * axis[where]
-            sample, sample_ties = _mipmapped(levels, sampler, st[where] + offset, error[where],
-                                             lod[where], model)
+            sample, _ = _mipmapped(levels, sampler, st[where] + offset, error[where],
+                                   lod[where], doubt[where], model)
             colour[where] += sample / count
-            ties[where] |= sample_ties
     return colour, ties
 
 

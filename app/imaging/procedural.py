@@ -77,6 +77,57 @@ def pebbles(size: int = SIZE, count: int = 70, seed: int = 3) -> np.ndarray:
     return _rgba(rgb)
 
 
+# A 16 x 16 picture drawn texel by texel, for magnification: every texel is visible.
+_ART = (
+    "................",
+    "......rrrr......",
+    "....rrrrrrrr....",
+    "...rrrrrrrrrr...",
+    "..bbbbbbbbbbbb..",
+    "...wwwwwwwwww...",
+    "...wkkwwwwkkw...",
+    "...wkkwwwwkkw...",
+    "...wwwwwwwwww...",
+    "...wwwwddwwww...",
+    "...wwwwddwwww...",
+    "...wwwwddwwww...",
+    "gggggggddggggggg",
+    "gGgGgGgGgGgGgGgG",
+    "GgGgGgGgGgGgGgGg",
+    "gggggggggggggggg",
+)
+_ART_COLOURS = {".": (120, 180, 235), "r": (200, 50, 40), "b": (120, 40, 30),
+                "w": (240, 225, 190), "k": (60, 110, 200), "d": (110, 70, 40),
+                "g": (70, 160, 60), "G": (40, 110, 40)}
+
+
+def pixel_art() -> np.ndarray:
+    """A 16 x 16 house in the grass: the small texture that magnification enlarges."""
+    image = np.empty((16, 16, 4), dtype=np.uint8)
+    for row, line in enumerate(_ART):
+        for column, char in enumerate(line):
+            image[row, column] = (*_ART_COLOURS[char], 255)
+    return image
+
+
+def tiny_checker(cells: int = 8) -> np.ndarray:
+    """An 8 x 8 checker of two colours with one red texel at (u, v) = (0, 0)."""
+    y, x = np.mgrid[0:cells, 0:cells]
+    light = (x + y) % 2 == 0
+    image = np.where(light[..., None], np.array([235, 230, 215, 255]),
+                     np.array([40, 60, 90, 255])).astype(np.uint8)
+    image[-1, 0] = (220, 40, 40, 255)  # bottom-left: u and v start here
+    return image
+
+
+def fine_checker(width: int = 256, height: int = 256) -> np.ndarray:
+    """Black and white texels in a one-texel checkerboard: its true average is half the
+    light, which only gamma-correct (linear-light) mipmaps keep."""
+    y, x = np.mgrid[0:height, 0:width]
+    grey = np.where((x + y) % 2 == 0, 255, 0).astype(np.uint8)
+    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
+
+
 def _rgba(rgb: np.ndarray) -> np.ndarray:
     image = np.empty((*rgb.shape[:2], 4), dtype=np.uint8)
     image[..., :3] = np.round(np.clip(rgb, 0, 1) * 255)
@@ -84,4 +135,5 @@ def _rgba(rgb: np.ndarray) -> np.ndarray:
     return image
 
 
-GENERATED = {"checker": checker, "bricks": bricks, "pebbles": pebbles}
+GENERATED = {"checker": checker, "bricks": bricks, "pebbles": pebbles, "pixel-art": pixel_art,
+             "tiny-checker": tiny_checker}

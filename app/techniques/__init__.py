@@ -5,9 +5,10 @@ from __future__ import annotations
 
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
+from app.techniques.minification import TECHNIQUE as MINIFICATION
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
-TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING,)
+TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, MINIFICATION)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
 

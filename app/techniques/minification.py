@@ -1,0 +1,112 @@
+"""Minification: pixels bigger than texels. A ground plane receding to the horizon and a
+tunnel, both far more texels than pixels away from the camera. Without mipmaps each pixel
+reads one texel (or four) of the hundreds it covers: the picture aliases, and in motion the
+far texels pop on and off. Mipmaps replace that with the right average, blurred; anisotropic
+filtering takes several samples along the long side of each pixel's footprint.
+
+The camera glides forward (the texture moves towards it), so the shimmer shows in motion.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from app import textures
+from app.geometry import ground, tunnel
+from app.imaging.mipmap import box_chain
+from app.scene import (
+    MIN_FILTERS,
+    Camera,
+    Draw,
+    Frame,
+    ImageTexture,
+    Material,
+    Sampler,
+    TexEnvStage,
+    TextureUnit,
+)
+from app.techniques.base import Inputs, Option, State, Technique
+
+SKY = (154 / 255, 184 / 255, 214 / 255, 1.0)
+TUNNEL_DARK = (8 / 255, 8 / 255, 10 / 255, 1.0)
+SCENES = {"ground": "checker", "tunnel": "bricks"}
+SPEED = {"ground": 0.35, "tunnel": 0.6}  # texture repeats per second towards the camera
+
+
+def _mipmapped(state: State) -> bool:
+    return "MIPMAP" in state["filter"]
+
+
+def _trilinear(state: State) -> bool:
+    return state["filter"] == "LINEAR_MIPMAP_LINEAR"
+
+
+OPTIONS = (
+    Option("scene", tuple(SCENES), "ground", "c",
+           "a checkered ground plane to the horizon, or a brick tunnel",
+           gl=lambda v: f"{SCENES[v]} texture, GL_REPEAT"),
+    Option("filter", MIN_FILTERS, "NEAREST", "f",
+           "the minification filter: one texel, four, or mipmap levels (one by distance, or "
+           "the two closest blended)",
+           gl=lambda v: f"GL_TEXTURE_MIN_FILTER = GL_{v}"),
+    Option("anisotropy", (1, 2, 4, 8, 16), 1, "a",
+           "samples along the long side of a pixel's footprint (trilinear only here)",
+           gl=lambda v: f"GL_TEXTURE_MAX_ANISOTROPY = {v}", used_when=_trilinear),
+    Option("bias", (-1, 0, 1), 0, "b",
+           "LOD bias: -1 picks sharper (aliasing) levels, +1 blurrier ones",
+           gl=lambda v: f"GL_TEXTURE_LOD_BIAS = {v}", used_when=_mipmapped),
+    Option("mips", ("hardware", "cpu"), "hardware", "m",
+           "who builds the mipmap levels: glGenerateMipmap, or texlab's 2 x 2 box filter",
+           gl=lambda v: "glGenerateMipmap(GL_TEXTURE_2D)" if v == "hardware"
+           else "glTexImage2D for each level of the CPU chain", used_when=_mipmapped),
+)
+
+
+class Minification(Technique):
+    name = "minification"
+    title = "Minification"
+    summary = "pixels bigger than texels: aliasing and popping, and mipmaps against them"
+    options = OPTIONS
+    showcase = (
+        {},
+        {"filter": "LINEAR_MIPMAP_LINEAR"},
+        {"filter": "LINEAR_MIPMAP_LINEAR", "anisotropy": 16},
+        {"scene": "tunnel"},
+        {"scene": "tunnel", "filter": "LINEAR_MIPMAP_LINEAR"},
+        {"filter": "NEAREST_MIPMAP_NEAREST", "bias": -1},
+    )
+
+    def frame(self, state: State, inputs: Inputs) -> Frame:
+        scene = state["scene"]
+        texture = scene_texture(SCENES[scene], state["mips"])
+        sampler = Sampler(min_filter=state["filter"], mag_filter="LINEAR",
+                          lod_bias=float(state["bias"]),
+                          max_anisotropy=float(state["anisotropy"]))
+        scroll = SPEED[scene] * inputs.time
+        unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"),
+                           uv_transform=(1.0, 1.0, 0.0, scroll))
+        mesh = ground() if scene == "ground" else tunnel()
+        camera = _camera(scene)
+        background = SKY if scene == "ground" else TUNNEL_DARK
+        return Frame(camera, (Draw(mesh, Material((unit,))),), clear_color=background)
+
+
+@lru_cache(maxsize=8)
+def scene_texture(name: str, mips: str) -> ImageTexture:
+    """A shipped texture with mipmaps from the hardware or from the CPU box filter."""
+    pixels = textures.shipped(name).pixels
+    if mips == "cpu":
+        return ImageTexture(f"asset:{name}:box", pixels, mipmaps="chain",
+                            levels=tuple(box_chain(pixels)))
+    return ImageTexture(f"asset:{name}:hardware", pixels, mipmaps="hardware")
+
+
+def _camera(scene: str) -> Camera:
+    if scene == "ground":
+        return Camera(eye=(0.0, 1.0, 0.0), target=(0.0, 0.55, -6.0), fov_y_degrees=50.0,
+                      near=0.1, far=400.0)
+    return Camera(eye=(0.18, -0.1, 0.0), target=(0.0, 0.0, -8.0), fov_y_degrees=60.0,
+                  near=0.1, far=200.0)
+
+
+TECHNIQUE = Minification()
