@@ -54,6 +54,40 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
         1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, CLAMP_TO_EDGE) "
                  "or float32, the reference in float64: at most one step apart; minified "
                  "without mipmaps, more samples sit on steep slopes and are ties")),
+    ("magnification", {"filter": "NEAREST"}, Tolerance(
+        0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
+    ("magnification", {"model": "llvmpipe"}, Tolerance(
+        0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly")),
+    ("magnification", {}, Tolerance(
+        1, 0.15, "8-bit fixed-point bilinear against float64: one step; at 2 pixels per texel "
+                 "the weights are 1/4 and 3/4, and a quarter of the results fall exactly "
+                 "halfway between two steps: ties")),
+    ("mipmap-levels", {"view": "chain"}, Tolerance(
+        0, 0.02, "each level drawn at its own LOD with NEAREST: exact")),
+    ("mipmap-levels", {"view": "lod", "model": "llvmpipe"}, Tolerance(
+        1, 0.05, "llvmpipe's lambda modelled exactly; the colour ramp is interpolated in "
+                 "float32 and in float64")),
+    ("mipmap-levels", {"view": "lod"}, Tolerance(
+        5, 0.05, "llvmpipe's lambda is within 0.043 of log2 (the spec allows it), and the ramp "
+                 "changes by up to 0.38 per unit of lambda: up to 4 steps")),
+    ("mipmap-levels", {"filter": "NEAREST_MIPMAP_NEAREST"}, Tolerance(
+        0, 0.08, "nearest texel of the level chosen; level boundaries within llvmpipe's log2 "
+                 "approximation are ties")),
+    ("mipmap-levels", {"model": "llvmpipe"}, Tolerance(
+        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                 "modelled exactly; weight steps within the error bounds are ties (many where "
+                 "neighbouring levels are different solid colours)")),
+    ("mipmap-levels", {"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
+        1, 0.08, "8-bit fixed-point bilinear against float64 within the level chosen")),
+    ("mipmap-levels", {"view": "colours"}, Tolerance(
+        12, 0.05, "neighbouring levels are colours up to 255 steps apart, and the blend weight "
+                  "frac(lambda) moves with llvmpipe's log2 approximation (0.043): up to 11 "
+                  "steps; bounded statistically (measured: 55% within 1 LSB, 60% within 2)",
+        min_within_1=0.5, min_within_2=0.55, min_psnr_db=40.0)),
+    ("mipmap-levels", {}, Tolerance(
+        10, 0.08, "the blend weight frac(lambda) moves with llvmpipe's log2 approximation; on "
+                  "the black and white checker that is up to 9 steps (measured: 95% within 1 "
+                  "LSB)", min_within_1=0.93, min_within_2=0.94)),
     # Minification at 128 x 128: near the horizon one pixel covers hundreds of texels, and
     # without mipmaps the last bits of float32 decide which it reads: those are ties.
     ("minification", {"anisotropy": (2, 4, 8, 16)}, Tolerance(

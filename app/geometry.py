@@ -185,3 +185,15 @@ def tunnel(key: str = "tunnel", radius: float = 1.0, near: float = 0.4, far: flo
         return ((u1, v0), (u0, v0), (u0, v1), (u1, v1))
 
     return _tiles(key, corners, uvs, around, rings)
+
+
+def squares(key: str, centres, half: float, color, z: float = 0.0) -> Mesh:
+    """Small axis-aligned squares (dots, markers) in the plane z, one colour."""
+    positions, indices = [], []
+    for x, y in centres:
+        base = len(positions)
+        positions += [(x - half, y - half, z), (x + half, y - half, z),
+                      (x + half, y + half, z), (x - half, y + half, z)]
+        indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    colors = np.tile(np.asarray(color, dtype=np.float32), (len(positions), 1))
+    return Mesh.build(key, positions, indices, np.zeros((len(positions), 2)), colors=colors)

@@ -106,7 +106,7 @@ def test_failed_reload_keeps_the_last_good_program(gl, shader_root):
 
 def test_the_shipped_shaders_compile(gl):
     library = ShaderLibrary(gl.ctx)
-    for stem in sorted({path.stem for path in SHADER_DIR.glob("*.vert")}):
+    for stem in sorted({path.stem for path in SHADER_DIR.glob("*.frag")}):
         library.program(stem)
     library.release()
 

@@ -21,6 +21,8 @@ from app.errors import ShaderError
 SHADER_DIR = Path(os.environ.get("TEXLAB_SHADERS", Path(__file__).resolve().parents[2] / "shaders"))
 LINE_BLOCK = 10000
 STAGES = (("vertex_shader", ".vert"), ("fragment_shader", ".frag"))
+# Programs whose stage comes from another program's file (stem -> {stage: file}).
+SHARED_STAGES = {"lod": {"vertex_shader": "fixed_function.vert"}}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _LOG_FORMATS = (
     re.compile(r"^(?P<src>\d+):(?P<line>\d+)\(\d+\): (?P<msg>.*)$"),  # Mesa: 0:12(5): error: ...
@@ -115,7 +117,9 @@ class ShaderLibrary:
         return self.programs[stem]
 
     def compile(self, stem: str) -> moderngl.Program:
-        sources = {stage: preprocess(self.root / f"{stem}{suffix}", self.root)
+        borrowed = SHARED_STAGES.get(stem, {})
+        sources = {stage: preprocess(self.root / borrowed.get(stage, f"{stem}{suffix}"),
+                                     self.root)
                    for stage, suffix in STAGES}
         try:
             return self.ctx.program(**{stage: s.text for stage, s in sources.items()})

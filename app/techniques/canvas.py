@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from app import textures
-from app.geometry import rectangle, strokes
+from app.geometry import rectangle, squares, strokes
 from app.scene import Camera, Draw, Material, Sampler, TexEnvStage, TextureUnit
 
 LABEL_SAMPLER = Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
@@ -60,6 +60,12 @@ class Canvas:
         width = width_pixels * self.units_per_pixel
         return Draw(_stroke_mesh(segments, width, tuple(color), 0.05 * layer), Material())
 
+    def dots(self, centres, color, size_pixels: float = 3.0, layer: int = 5) -> Draw:
+        """Squares `size_pixels` wide at world positions (sample points, texel centres)."""
+        centres = tuple(tuple(c) for c in centres)
+        half = size_pixels * self.units_per_pixel / 2.0
+        return Draw(_dot_mesh(centres, half, tuple(color), 0.05 * layer), Material())
+
     def inset(self, pixels: float = 1.0) -> tuple[float, float, float, float]:
         """The bounds moved `pixels` inwards: lines ending there stay inside the viewport,
         so the GPU never clips (and re-snaps) them."""
@@ -85,6 +91,11 @@ class Canvas:
 def _stroke_mesh(segments, width, color, depth):
     key = f"strokes:{hash((segments, width, color, depth))}"
     return strokes(key, segments, width, color, z=depth)
+
+
+@lru_cache(maxsize=512)
+def _dot_mesh(centres, half, color, depth):
+    return squares(f"dots:{hash((centres, half, color, depth))}", centres, half, color, z=depth)
 
 
 @lru_cache(maxsize=512)

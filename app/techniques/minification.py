@@ -86,7 +86,7 @@ class Minification(Technique):
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"),
                            uv_transform=(1.0, 1.0, 0.0, scroll))
         mesh = ground() if scene == "ground" else tunnel()
-        camera = _camera(scene)
+        camera = scene_camera(scene)
         background = SKY if scene == "ground" else TUNNEL_DARK
         return Frame(camera, (Draw(mesh, Material((unit,))),), clear_color=background)
 
@@ -101,7 +101,7 @@ def scene_texture(name: str, mips: str) -> ImageTexture:
     return ImageTexture(f"asset:{name}:hardware", pixels, mipmaps="hardware")
 
 
-def _camera(scene: str) -> Camera:
+def scene_camera(scene: str) -> Camera:
     if scene == "ground":
         return Camera(eye=(0.0, 1.0, 0.0), target=(0.0, 0.55, -6.0), fov_y_degrees=50.0,
                       near=0.1, far=400.0)
