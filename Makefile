@@ -28,6 +28,12 @@ lint: $(STAMP)
 docs: $(STAMP)
 	$(BIN)/texlab gallery -o docs/gallery --size 480x300 --force
 	$(BIN)/texlab shot --technique texture-mapping --size 960x600 -o docs/texture-mapping.png --force
+	$(BIN)/texlab shot --technique magnification --set filter=LINEAR --split filter=NEAREST \
+	    --size 480x300 -o docs/magnification-split.png --force
+	$(BIN)/texlab shot --technique minification --set filter=LINEAR_MIPMAP_LINEAR \
+	    --split filter=NEAREST --size 480x300 -o docs/minification-split.png --force
+	$(BIN)/texlab shot --technique minification --set filter=LINEAR_MIPMAP_LINEAR \
+	    --split filter=NEAREST --size 280x176 --frames 16 --fps 8 -o docs/minification.gif --force
 	$(BIN)/texlab compare --technique texture-mapping --size 240x150 --html docs/compare --force \
 	    --set texture=checker --set wrap=REPEAT --set scale=1 --set env=MODULATE --set view=scene
 

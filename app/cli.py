@@ -98,6 +98,8 @@ def build_parser() -> Parser:
     shot.add_argument("--size", type=size_type, default=(960, 600), help="image size WxH")
     shot.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, or OUT.gif "
                       "for an animation")
+    shot.add_argument("--split", type=setting_type, metavar="OPT=VAL", help="split screen: "
+                      "the left half with OPT=VAL, the right half as set")
     shot.add_argument("--frames", type=int, help="frames of a GIF animation (default 48)")
     shot.add_argument("--fps", type=float, default=24.0, help="GIF frame rate (default 24)")
     _output_options(shot)
@@ -113,6 +115,30 @@ def build_parser() -> Parser:
     listing = command("list", cmd_list, "list the techniques, their options, values and keys",
                       "texlab list --json")
     listing.add_argument("--json", action="store_true", help="machine-readable output")
+
+    mipchain = command("mipchain", cmd_mipchain, "write every mipmap level of an image as a "
+                       "PNG, down to 1 x 1, averaging 2 x 2 texels (odd sizes: each new texel "
+                       "averages the exact area it covers, e.g. 2.5 texels when 5 become 2)",
+                       "texlab mipchain photo.png -o levels --srgb --sheet")
+    mipchain.add_argument("input", type=Path, help="the image")
+    mipchain.add_argument("-o", "--output", type=Path, required=True, help="folder to write")
+    averaging = mipchain.add_mutually_exclusive_group()
+    averaging.add_argument("--srgb", action="store_true", help="average in linear light "
+                           "(decode sRGB, average, encode): gamma-correct")
+    averaging.add_argument("--linear", action="store_true", help="average the stored values "
+                           "as they are (the default)")
+    mipchain.add_argument("--filter", choices=("box",), default="box", help="the 2 x 2 box "
+                          "filter (the one there is)")
+    mipchain.add_argument("--sheet", action="store_true", help="also a contact sheet: level 0 "
+                          "with the smaller levels stacked beside it")
+    mipchain.add_argument("--force", action="store_true", help="overwrite existing files")
+
+    bench = command("bench", cmd_bench, "measure the project's performance figures (ratios to "
+                    "baselines measured in the same run)", "texlab bench --json")
+    bench.add_argument("--json", action="store_true", help="print the figures as JSON")
+    bench.add_argument("--markdown", action="store_true", help="print the README's table")
+    bench.add_argument("--only", choices=("mipchain",), help="one item")
+    _backend_option(bench)
 
     compare = command("compare", cmd_compare, "render states with the GPU and the CPU "
                       "reference and measure the difference against the declared tolerances",
@@ -212,11 +238,19 @@ def cmd_shot(args) -> int:
     frames = 1 if suffix == ".png" else (args.frames or 48)
     if frames < 1:
         raise UsageError(f"--frames: must be at least 1, not {frames}")
+    left_state = None
+    if args.split:
+        name, value = args.split
+        left_state = {**state, name: technique.option(name).parse(value)}
     _refuse_existing(args.output, args.force)
     with open_renderer(args.backend) as renderer:
-        pictures = [renderer.render(technique.frame(state, _inputs(args, user_texture,
-                                                                   n / args.fps)), args.size)
-                    for n in range(frames)]
+        pictures = []
+        for n in range(frames):
+            inputs = _inputs(args, user_texture, n / args.fps)
+            right = technique.frame(state, inputs)
+            pictures.append(renderer.render(right, args.size) if left_state is None else
+                            renderer.render_split(technique.frame(left_state, inputs), right,
+                                                  args.size))
     if suffix == ".png":
         write_png(args.output, pictures[0], args.force)
     else:
@@ -274,6 +308,47 @@ def cmd_list(args) -> int:
             print(f"       {option['doc']}")
     print("keys: number = technique, letter = next value, Shift+letter = previous value; "
           "H help, P/F12 screenshot, R reload shaders, Space pause, Esc quit")
+    return EXIT_OK
+
+
+def cmd_mipchain(args) -> int:
+    from app.imaging.io import load_image, write_png
+    from app.imaging.mipmap import box_chain, contact_sheet
+    from app.progress import Progress
+
+    image = load_image(args.input)
+    levels = [image, *box_chain(image, srgb=args.srgb)]
+    names = [f"level-{k:02d}-{level.shape[1]}x{level.shape[0]}.png"
+             for k, level in enumerate(levels)]
+    targets = [args.output / name for name in names]
+    if args.sheet:
+        targets.append(args.output / "contact-sheet.png")
+    taken = [str(path) for path in targets if path.exists()]
+    if taken and not args.force:
+        raise UsageError(f"{taken[0]}: already exists (use --force to overwrite)")
+    args.output.mkdir(parents=True, exist_ok=True)
+    progress = Progress("mipchain", len(targets))
+    for path, level in zip(targets, levels, strict=False):
+        write_png(path, level, args.force)
+        progress.step(path.name)
+    if args.sheet:
+        write_png(targets[-1], contact_sheet(levels), args.force)
+        progress.step(targets[-1].name)
+    progress.done(f"{len(levels)} levels in {args.output}")
+    return EXIT_OK
+
+
+def cmd_bench(args) -> int:
+    from app import bench
+
+    with open_renderer(args.backend) as renderer:
+        report = bench.run(args.only, renderer)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    elif args.markdown:
+        print(bench.markdown(report))
+    else:
+        print(bench.markdown(report))
     return EXIT_OK
 
 

@@ -74,7 +74,8 @@ def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, cap
     (["shot", "--technique", "texture-mapping", "--set", "wrap", "-o", "x.png"],
      "expected OPTION=VALUE"),
     (["shot", "--technique", "nope", "-o", "x.png"],
-     "--technique: unknown technique 'nope' (choose texture-mapping)"),
+     "--technique: unknown technique 'nope' (choose texture-mapping, magnification, "
+     "minification, mipmap-levels)"),
     (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
      "expected WIDTHxHEIGHT"),
     (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],
@@ -222,8 +223,10 @@ def test_gallery_writes_every_showcase_state_and_a_contact_sheet(gl, tmp_path):
     out = tmp_path / "gallery"
     assert main(["gallery", "-o", str(out), "--size", "120x75"]) == 0
     index = json.loads((out / "gallery.json").read_text())
-    assert [entry["file"] for entry in index] == [f"texture-mapping-{n:02d}.png"
-                                                  for n in range(1, len(index) + 1)]
+    from app.techniques import TECHNIQUES
+
+    assert [entry["file"] for entry in index] == [
+        f"{t.name}-{n:02d}.png" for t in TECHNIQUES for n in range(1, len(t.showcase) + 1)]
     pictures = [np.asarray(Image.open(out / entry["file"])) for entry in index]
     assert all(p.shape == (75, 120, 4) for p in pictures)
     assert len({p.tobytes() for p in pictures}) == len(pictures)  # every state differs

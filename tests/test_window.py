@@ -102,8 +102,8 @@ def window(display, tmp_path):
     opened.close()
 
 
-def headless(renderer, size=SIZE, **overrides):
-    technique = get("texture-mapping")
+def headless(renderer, size=SIZE, technique="texture-mapping", **overrides):
+    technique = get(technique)
     return renderer.render(technique.frame(technique.state(overrides), Inputs(size)), size)
 
 
@@ -204,3 +204,18 @@ def test_x11_is_a_headless_backend_too(display, tmp_path, renderer):
                             env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
     assert result.returncode == 0, result.stderr
     assert np.array_equal(np.asarray(Image.open(out)), headless(renderer))
+
+
+def test_number_keys_switch_technique_and_tab_splits_the_last_change(window, renderer):
+    window.key("2")
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="magnification"))
+    window.key("f", "Tab")  # filter NEAREST -> LINEAR, then the split: before | after
+    technique = get("magnification")
+    left = technique.frame(technique.state({"filter": "NEAREST"}), Inputs(SIZE))
+    right = technique.frame(technique.state({"filter": "LINEAR"}), Inputs(SIZE))
+    assert np.array_equal(window.screenshot(), renderer.render_split(left, right, SIZE))
+    window.key("Tab", "3")
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="minification"))
+    window.key("4", "v", "v")  # mipmap-levels, the texture view
+    assert np.array_equal(window.screenshot(),
+                          headless(renderer, technique="mipmap-levels", view="texture"))

@@ -83,6 +83,19 @@ class GpuRenderer:
         self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
         self._evict_unused()
 
+    def draw_split(self, left: Frame, right: Frame, target: moderngl.Framebuffer,
+                   size: tuple[int, int]) -> None:
+        """Two frames side by side, each over the whole viewport but kept to its half (so
+        neither is squeezed): the A/B comparison of a split screen."""
+        half = size[0] // 2
+        self.draw(left, target, size, scissor=(0, 0, half, size[1]))
+        self.draw(right, target, size, scissor=(half, 0, size[0] - half, size[1]))
+
+    def render_split(self, left: Frame, right: Frame, size: tuple[int, int]) -> np.ndarray:
+        target = self.target(size)
+        self.draw_split(left, right, target, size)
+        return read_rgba(target, size)
+
     def _view(self, frame: Frame, target, viewport, scissor) -> None:
         """One frame in a viewport (clear included), then its insets in their rectangles."""
         self.ctx.viewport = viewport

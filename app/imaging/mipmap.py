@@ -127,3 +127,18 @@ def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
 # sRGB byte -> linear light, and linear light at 1/65535 steps -> sRGB byte.
 DECODE_TABLE = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
 ENCODE_TABLE = _round(linear_to_srgb(np.arange(65536) / 65535.0))
+
+
+def contact_sheet(levels: list[np.ndarray]) -> np.ndarray:
+    """The classic layout: level 0, and beside it the smaller levels stacked from the top
+    (they fit: their heights sum to less than level 0's). Transparent elsewhere."""
+    height, width = levels[0].shape[:2]
+    column = levels[1].shape[1] if len(levels) > 1 else 0
+    sheet = np.zeros((height, width + column, 4), dtype=np.uint8)
+    sheet[:, :width] = levels[0]
+    top = 0
+    for level in levels[1:]:
+        h, w = level.shape[:2]
+        sheet[top:top + h, width:width + w] = level
+        top += h
+    return sheet

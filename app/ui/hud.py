@@ -23,13 +23,20 @@ MARGIN = 10
 
 
 def hud_lines(technique: Technique, state: State, frame_ms: float, renderer: str,
-              paused: bool, message: Line | None) -> list[Line]:
+              paused: bool, message: Line | None, split_left: State | None = None,
+              max_anisotropy: float | None = None) -> list[Line]:
     number = TECHNIQUES.index(technique) + 1
     lines = [(f"{number}  {technique.title}", YELLOW)]
     for option, value, meaning in technique.describe(state):
         colour = GREY if meaning == "unused here" else WHITE
         lines.append((f"[{option.key}] {option.name}\t{value}\t{meaning}", colour))
-    status = f"{frame_ms:5.1f} ms/frame\t{renderer}" + ("\tpaused" if paused else "")
+    if split_left is not None:
+        changed = [f"{k}={v}" for k, v in split_left.items() if v != state[k]]
+        lines.append((f"split\tleft: {', '.join(changed)}\tright: as above (Tab: off)", YELLOW))
+    status = f"{frame_ms:5.1f} ms/frame\t{renderer}"
+    if max_anisotropy is not None:
+        status += f", max anisotropy {max_anisotropy:g}"
+    status += "\tpaused" if paused else ""
     lines.append((status + "\tH: help", GREY))
     if message is not None:
         lines.append(message)
@@ -47,6 +54,8 @@ def help_lines(technique: Technique) -> list[Line]:
                WHITE),
               ("R\treload shaders (a broken one keeps the last good program)", WHITE),
               ("Space\tpause the animation", WHITE),
+              ("Tab\tsplit screen: the last changed option, before (left) and now (right)",
+               WHITE),
               ("drag / wheel\torbit / zoom the camera", WHITE),
               ("H\thide this help      Esc  quit", WHITE)]
     return lines

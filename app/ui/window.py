@@ -87,6 +87,8 @@ class App:
         self.frame_ms, self.hud_updated, self.last_frame = 0.0, 0.0, time.perf_counter()
         self.ready_said = False
         self.broken = None  # the shader error that stops the scene from drawing, if any
+        self.last_change = None  # (option name, value before) of the last option key
+        self.split = False
         glfw.set_key_callback(window, self.on_key)
         glfw.set_mouse_button_callback(window, self.on_mouse_button)
         glfw.set_cursor_pos_callback(window, self.on_cursor)
@@ -129,22 +131,34 @@ class App:
             self.gl.ctx.clear(0.12, 0.02, 0.02)
         lines = help_lines(self.technique) if self.show_help else hud_lines(
             self.technique, self.state, self.frame_ms, self.gl.ctx.info["GL_RENDERER"],
-            self.paused, self.message)
+            self.paused, self.message, self.split_state(), self.renderer.max_anisotropy)
         self.hud.draw(lines, size)
         if not self.ready_said:
             self.ready_said = True
             print(f"window ready: {size[0]}x{size[1]}", flush=True)
 
     def draw_scene(self, size) -> None:
-        frame = self.technique.frame(self.state, Inputs(size, self.time, self.user_texture))
-        frame = self.orbit.apply(frame)
+        inputs = Inputs(size, self.time, self.user_texture)
+        frame = self.orbit.apply(self.technique.frame(self.state, inputs))
         target = self.renderer.target(size)
-        self.renderer.draw(frame, target, size)
+        before = self.split_state()
+        if before is None:
+            self.renderer.draw(frame, target, size)
+        else:
+            left = self.orbit.apply(self.technique.frame(before, inputs))
+            self.renderer.draw_split(left, frame, target, size)
         if self.shot_requested:
             self.shot_requested = False
             self.save_screenshot(read_rgba(target, size))
         self.gl.ctx.copy_framebuffer(self.gl.ctx.screen, target)
         self.gl.ctx.screen.use()
+
+    def split_state(self):
+        """With Tab on: the state with the last changed option at its value before."""
+        if not self.split or self.last_change is None:
+            return None
+        name, value = self.last_change
+        return {**self.state, name: value}
 
     def save_screenshot(self, image) -> None:
         try:
@@ -174,6 +188,11 @@ class App:
             self.reload_shaders()
         elif key == glfw.KEY_SPACE:
             self.paused = not self.paused
+        elif key == glfw.KEY_TAB:
+            self.split = not self.split
+            if self.split and self.last_change is None:
+                self.message = ("Tab: change an option first; the split shows it before "
+                                "(left) and after (right)", WHITE)
         elif glfw.KEY_1 <= key <= glfw.KEY_9:
             self.switch(key - glfw.KEY_1)
         elif glfw.KEY_A <= key <= glfw.KEY_Z:
@@ -185,11 +204,13 @@ class App:
         self.renderer.release_all()  # each technique's GL objects live while it is shown
         self.technique = TECHNIQUES[index]
         self.orbit = Orbit()
+        self.last_change = None
         self.glfw.set_window_title(self.window, f"texlab: {self.technique.title}")
 
     def step_option(self, key: str, delta: int) -> None:
         for option in self.technique.options:
             if option.key == key:
+                self.last_change = (option.name, self.state[option.name])
                 self.state[option.name] = option.step(self.state[option.name], delta)
                 return
 

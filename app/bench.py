@@ -1,0 +1,108 @@
+"""`texlab bench`: the performance figures of the project, measured in one run.
+
+Every figure is the min / median / max of several repetitions, and targets are ratios to a
+baseline measured in the same run, because this machine is shared and noisy. Items that are
+not built yet say so in their row.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+from PIL import Image
+
+from app.imaging.mipmap import box_chain
+from app.progress import Progress
+
+REPEATS = 5
+CHAIN_SIZE = 2048
+
+
+def timings(work: Callable[[], object], repeats: int = REPEATS) -> dict:
+    """min / median / max wall time of `work` in milliseconds (after one warm-up run)."""
+    work()
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work()
+        samples.append((time.perf_counter() - start) * 1000.0)
+    return {"min_ms": min(samples), "median_ms": statistics.median(samples),
+            "max_ms": max(samples)}
+
+
+def pillow_chain(image: np.ndarray) -> list[Image.Image]:
+    """The baseline: Pillow's own Image.reduce(2), applied until 1 x 1."""
+    picture, levels = Image.fromarray(image), []
+    while picture.size != (1, 1):
+        picture = picture.reduce((2 if picture.width > 1 else 1, 2 if picture.height > 1 else 1))
+        levels.append(picture)
+    return levels
+
+
+def bench_mipchain(renderer=None) -> dict:
+    """A 2048 x 2048 RGBA chain: the CPU box filter (linear and sRGB) against Pillow's
+    reduce(2) chain, and glGenerateMipmap on the GPU (generation only, synchronised)."""
+    image = np.random.default_rng(0).integers(0, 256, (CHAIN_SIZE, CHAIN_SIZE, 4),
+                                              dtype=np.uint8)
+    result = {
+        "pillow_reduce": timings(lambda: pillow_chain(image)),
+        "cpu_linear": timings(lambda: box_chain(image)),
+        "cpu_srgb": timings(lambda: box_chain(image, srgb=True)),
+    }
+    baseline = result["pillow_reduce"]["median_ms"]
+    result["ratio_linear_to_pillow"] = result["cpu_linear"]["median_ms"] / baseline
+    result["ratio_srgb_to_pillow"] = result["cpu_srgb"]["median_ms"] / baseline
+    result["targets"] = {"ratio_linear_to_pillow": 1.5, "ratio_srgb_to_pillow": 3.0}
+    if renderer is not None:
+        texture = renderer.ctx.texture((CHAIN_SIZE, CHAIN_SIZE), 4, image.tobytes())
+
+        def generate():
+            texture.build_mipmaps()
+            renderer.ctx.finish()
+
+        result["gl_generate_mipmap"] = timings(generate)
+        result["renderer"] = renderer.gl.renderer
+        texture.release()
+    return result
+
+
+NOT_BUILT = ("frame cost per technique", "start-up", "CPU reference per frame",
+             "normal maps", "lightmap bake", "peak memory of the gallery", "test suite")
+ITEMS = {"mipchain": bench_mipchain}
+
+
+def run(only: str | None, renderer) -> dict:
+    chosen = [only] if only else list(ITEMS)
+    progress = Progress("bench", len(chosen))
+    report = {}
+    for name in chosen:
+        report[name] = ITEMS[name](renderer)
+        progress.step(name)
+    progress.done(f"{len(chosen)} items")
+    if not only:
+        report["not_built_yet"] = list(NOT_BUILT)
+    return report
+
+
+def markdown(report: dict) -> str:
+    """The table the README's performance section shows."""
+    rows = ["| item | figure | min / median / max |", "|---|---|---|"]
+    chain = report.get("mipchain")
+    if chain:
+        for key, label in (("pillow_reduce", "Pillow reduce(2) chain, 2048x2048 (baseline)"),
+                           ("cpu_linear", "CPU box chain"), ("cpu_srgb", "CPU sRGB chain"),
+                           ("gl_generate_mipmap", "glGenerateMipmap")):
+            if key in chain:
+                t = chain[key]
+                rows.append(f"| {label} | | {t['min_ms']:.1f} / {t['median_ms']:.1f} / "
+                            f"{t['max_ms']:.1f} ms |")
+        rows.append(f"| CPU box chain / Pillow | {chain['ratio_linear_to_pillow']:.2f}x "
+                    f"(target <= 1.5x) | |")
+        rows.append(f"| CPU sRGB chain / Pillow | {chain['ratio_srgb_to_pillow']:.2f}x "
+                    f"(target <= 3x) | |")
+    for name in report.get("not_built_yet", ()):
+        rows.append(f"| {name} | not built yet | |")
+    return "\n".join(rows)
