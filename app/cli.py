@@ -136,7 +136,8 @@ def build_parser() -> Parser:
     bench = command("bench", cmd_bench, "measure the project's performance figures (ratios to "
                     "baselines measured in the same run)", "texlab bench --json")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
-    bench.add_argument("--markdown", action="store_true", help="print the README's table")
+    bench.add_argument("--markdown", action="store_true", help="print the README's table (the "
+                       "default output)")
     bench.add_argument("--only", choices=("mipchain",), help="one item")
     _backend_option(bench)
 
@@ -343,12 +344,7 @@ def cmd_bench(args) -> int:
 
     with open_renderer(args.backend) as renderer:
         report = bench.run(args.only, renderer)
-    if args.json:
-        print(json.dumps(report, indent=2))
-    elif args.markdown:
-        print(bench.markdown(report))
-    else:
-        print(bench.markdown(report))
+    print(json.dumps(report, indent=2) if args.json else bench.markdown(report))
     return EXIT_OK
 
 

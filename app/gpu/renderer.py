@@ -17,6 +17,7 @@ from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
 from app.gpu.shaders import ShaderLibrary
+from app.imaging.mipmap import level_sizes
 from app.scene import (
     BASE_FORMATS,
     MAX_TEXTURE_UNITS,
@@ -167,8 +168,6 @@ class GpuRenderer:
     def texture_levels(self, texture: ImageTexture) -> list[np.ndarray]:
         """Every level the GPU holds for `texture`, read back (row 0 on top): what the CPU
         reference must sample when the hardware built the chain."""
-        from app.imaging.mipmap import level_sizes
-
         gl_texture = self.texture(texture)
         sizes = level_sizes(*texture.size) if texture.mipmaps != "none" else [texture.size]
         return [gl_rows(np.frombuffer(gl_texture.read(level=level, alignment=1), np.uint8)
