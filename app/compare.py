@@ -250,6 +250,7 @@ code {{ color: #9cf; }} .legend span {{ padding: 0 6px; }}
 </style></head><body>
 <h1>GPU vs CPU reference</h1>
 <p>{renderer}. {passed} of {total} cases within tolerance. Size {size}.</p>
+<p>Reference: {models}.</p>
 <p class="legend">Diff: <span style="background:#000">equal</span>
 <span style="background:#285aff">1 step</span>
 <span style="background:#28dc5a">within tolerance</span>
@@ -287,7 +288,10 @@ def write_report(folder: Path, cases: list[Case], renderer_name: str) -> Path:
             psnr="inf" if math.isinf(metrics.psnr_db) else f"{metrics.psnr_db:.1f} dB",
             reason=html.escape(case.tolerance.reason)))
     size = f"{cases[0].size[0]}x{cases[0].size[1]}" if cases else "-"
+    models = "; ".join(f"<b>{name}</b>, {html.escape(MODELS[name].doc)}"
+                       for name in sorted({case.model for case in cases}))
     page = _PAGE.format(renderer=html.escape(renderer_name), rows="\n".join(rows),
+                        models=models,
                         passed=sum(c.metrics.passed for c in cases), total=len(cases),
                         size=size, thumb=max(128, cases[0].size[0]) if cases else 128)
     return write_bytes(folder / "index.html", page.encode(), force=True)
