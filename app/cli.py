@@ -224,7 +224,7 @@ def chosen_state(technique, settings, user_texture) -> dict:
 
 def cmd_shot(args) -> int:
     from app import techniques
-    from app.imaging.io import write_bytes, write_png
+    from app.imaging.io import write_bytes, write_picture
 
     technique = techniques.get(args.technique)
     user_texture = load_user_texture(args.texture)
@@ -253,7 +253,7 @@ def cmd_shot(args) -> int:
                             renderer.render_split(technique.frame(left_state, inputs), right,
                                                   args.size))
     if suffix == ".png":
-        write_png(args.output, pictures[0], args.force)
+        write_picture(args.output, pictures[0], args.force)
     else:
         write_bytes(args.output, gif_bytes(pictures, args.fps), args.force)
     print(args.output)

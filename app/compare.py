@@ -13,7 +13,7 @@ import numpy as np
 from app.cpu import renderer as cpu
 from app.cpu.renderer import Reference
 from app.cpu.sampling import MODELS
-from app.imaging.io import write_bytes, write_json, write_png
+from app.imaging.io import write_bytes, write_json, write_picture, write_png
 from app.scene import ImageTexture
 from app.techniques import Inputs, Technique
 from app.techniques.base import State, state_label
@@ -54,6 +54,17 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
         1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, CLAMP_TO_EDGE) "
                  "or float32, the reference in float64: at most one step apart; minified "
                  "without mipmaps, more samples sit on steep slopes and are ties")),
+    ("blend-modes", {"rgb": ("DOT3_RGB", "DOT3_RGBA")}, Tolerance(
+        2, 0.08, "texels read unfiltered; DOT3's 4 * (a - 1/2)(b - 1/2) quadruples float32's "
+                 "last bits (measured: 0 LSB outside ties)")),
+    ("blend-modes", {"recipe": "dot3"}, Tolerance(
+        2, 0.08, "texels read unfiltered; DOT3 quadruples float32's last bits (measured: 0 LSB "
+                 "outside ties)")),
+    ("blend-modes", {}, Tolerance(
+        1, 0.08, "texels read unfiltered (NEAREST), so only the texture environment's float32 "
+                 "arithmetic differs; ADD_SIGNED of two 8-bit values lands exactly halfway "
+                 "between two steps, where float32 may round either way: ties (measured: 0 LSB "
+                 "outside ties)")),
     ("magnification", {"filter": "NEAREST"}, Tolerance(
         0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
     ("magnification", {"model": "llvmpipe"}, Tolerance(
@@ -196,8 +207,8 @@ class Case:
     def write(self, folder: Path, force: bool = True) -> dict[str, Path]:
         """gpu.png, cpu.png, diff.png and metrics.json for this case in `folder`."""
         folder.mkdir(parents=True, exist_ok=True)
-        files = {"gpu": write_png(folder / "gpu.png", self.gpu, force),
-                 "cpu": write_png(folder / "cpu.png", self.reference.image, force),
+        files = {"gpu": write_picture(folder / "gpu.png", self.gpu, force),
+                 "cpu": write_picture(folder / "cpu.png", self.reference.image, force),
                  "diff": write_png(folder / "diff.png",
                                    heat_map(self.gpu, self.reference, self.tolerance), force)}
         files["metrics"] = write_json(folder / "metrics.json", self.summary(), force)

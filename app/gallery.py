@@ -8,7 +8,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from app.errors import UsageError
-from app.imaging.io import write_json, write_png
+from app.imaging.io import write_json, write_picture, write_png
 from app.progress import Progress
 from app.techniques import TECHNIQUES, Inputs, Technique
 from app.techniques.base import State
@@ -45,7 +45,7 @@ def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = 
     images, written, index = [], [], []
     for technique, state, name in pictures:
         image = renderer.render(technique.frame(state, Inputs(size, 0.0, user_texture)), size)
-        written.append(write_png(folder / name, image, force))
+        written.append(write_picture(folder / name, image, force))
         images.append((image, caption(technique, state)))
         index.append({"file": name, "technique": technique.name, "state": state})
         progress.step(name)

@@ -197,3 +197,28 @@ def squares(key: str, centres, half: float, color, z: float = 0.0) -> Mesh:
         indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
     colors = np.tile(np.asarray(color, dtype=np.float32), (len(positions), 1))
     return Mesh.build(key, positions, indices, np.zeros((len(positions), 2)), colors=colors)
+
+
+@cache
+def sphere(key: str = "sphere", around: int = 16, rings: int = 8) -> Mesh:
+    """A unit sphere: u runs once around it, v from the south pole (0) to the north (1).
+    Its seam at u = 0 / 1 has its own vertices, so uv is continuous on every triangle."""
+    positions, uvs, indices = [], [], []
+    for ring in range(rings + 1):
+        theta = np.pi * ring / rings  # from the south pole
+        for step in range(around + 1):
+            phi = 2 * np.pi * step / around
+            positions.append((np.sin(theta) * np.cos(phi), -np.cos(theta),
+                              -np.sin(theta) * np.sin(phi)))
+            uvs.append((step / around, ring / rings))
+    row = around + 1
+    for ring in range(rings):
+        for step in range(around):
+            a, b = ring * row + step, ring * row + step + 1
+            c, d = a + row, b + row
+            if ring > 0:
+                indices.append((a, b, d))
+            if ring < rings - 1:
+                indices.append((a, d, c))
+    positions = np.array(positions)
+    return Mesh.build(key, positions, indices, uvs, normals=positions)

@@ -37,7 +37,15 @@ MAG_FILTERS = ("NEAREST", "LINEAR")
 WRAP_MODES = ("REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER")
 # The base internal formats of GL 2.1 table 3.15: which of R, G, B, A a texture really holds.
 BASE_FORMATS = ("ALPHA", "LUMINANCE", "LUMINANCE_ALPHA", "INTENSITY", "RGB", "RGBA")
-TEXENV_MODES = ("REPLACE", "MODULATE")
+TEXENV_MODES = ("REPLACE", "MODULATE", "DECAL", "BLEND", "ADD", "COMBINE")
+COMBINE_RGB_FUNCTIONS = ("REPLACE", "MODULATE", "ADD", "ADD_SIGNED", "INTERPOLATE", "SUBTRACT",
+                         "DOT3_RGB", "DOT3_RGBA")
+COMBINE_ALPHA_FUNCTIONS = COMBINE_RGB_FUNCTIONS[:6]
+# GL_TEXTURE is the stage's own unit; GL_TEXTUREn any unit's texel (ARB_texture_env_crossbar).
+COMBINE_SOURCES = ("TEXTURE", "TEXTURE0", "TEXTURE1", "CONSTANT", "PRIMARY_COLOR", "PREVIOUS")
+RGB_OPERANDS = ("SRC_COLOR", "ONE_MINUS_SRC_COLOR", "SRC_ALPHA", "ONE_MINUS_SRC_ALPHA")
+ALPHA_OPERANDS = ("SRC_ALPHA", "ONE_MINUS_SRC_ALPHA")
+SCALES = (1.0, 2.0, 4.0)
 INTERPOLATIONS = ("perspective", "affine")
 SHADERS = ("fixed_function", "lod")
 # Where a texture's mipmap levels come from: none (level 0 only), glGenerateMipmap on the GPU,
@@ -143,12 +151,54 @@ class ProceduralTexture:
 
 
 @dataclass(frozen=True)
+class CombineArg:
+    """One argument of a COMBINE function: GL_SRCn_RGB/ALPHA and GL_OPERANDn_RGB/ALPHA."""
+
+    source: str
+    operand: str
+
+    def __post_init__(self):
+        _check(self.source, COMBINE_SOURCES, "combine source")
+        _check(self.operand, RGB_OPERANDS, "combine operand")
+
+
+DEFAULT_RGB_ARGS = (CombineArg("TEXTURE", "SRC_COLOR"), CombineArg("PREVIOUS", "SRC_COLOR"),
+                    CombineArg("CONSTANT", "SRC_ALPHA"))
+DEFAULT_ALPHA_ARGS = (CombineArg("TEXTURE", "SRC_ALPHA"), CombineArg("PREVIOUS", "SRC_ALPHA"),
+                      CombineArg("CONSTANT", "SRC_ALPHA"))
+
+
+@dataclass(frozen=True)
+class Combine:
+    """GL_COMBINE's state, with OpenGL's defaults: GL_COMBINE_RGB/ALPHA, three arguments for
+    each, GL_RGB_SCALE and GL_ALPHA_SCALE."""
+
+    rgb: str = "MODULATE"
+    alpha: str = "MODULATE"
+    rgb_args: tuple[CombineArg, CombineArg, CombineArg] = DEFAULT_RGB_ARGS
+    alpha_args: tuple[CombineArg, CombineArg, CombineArg] = DEFAULT_ALPHA_ARGS
+    rgb_scale: float = 1.0
+    alpha_scale: float = 1.0
+
+    def __post_init__(self):
+        _check(self.rgb, COMBINE_RGB_FUNCTIONS, "combine RGB function")
+        _check(self.alpha, COMBINE_ALPHA_FUNCTIONS, "combine alpha function")
+        if len(self.rgb_args) != 3 or len(self.alpha_args) != 3:
+            raise ValueError("COMBINE takes three arguments for RGB and three for alpha")
+        for arg in self.alpha_args:
+            _check(arg.operand, ALPHA_OPERANDS, "combine alpha operand")
+        if self.rgb_scale not in SCALES or self.alpha_scale not in SCALES:
+            raise ValueError("GL_RGB_SCALE and GL_ALPHA_SCALE are 1, 2 or 4")
+
+
+@dataclass(frozen=True)
 class TexEnvStage:
     """One texture environment (glTexEnv): how a unit's texel combines with the incoming
-    fragment colour. `color` is GL_TEXTURE_ENV_COLOR."""
+    fragment colour. `color` is GL_TEXTURE_ENV_COLOR; `combine` applies in mode COMBINE."""
 
     mode: str = "MODULATE"
     color: Color = (0.0, 0.0, 0.0, 0.0)
+    combine: Combine = field(default_factory=Combine)
 
     def __post_init__(self):
         _check(self.mode, TEXENV_MODES, "texture environment mode")

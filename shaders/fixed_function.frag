@@ -1,7 +1,8 @@
 #version 330 core
-// The fixed-function fragment stage: each enabled unit samples its texture (or computes its
-// procedural pattern) and combines it with the previous stage's colour through its texture
-// environment; stage 0's previous colour is the interpolated primary colour.
+// The fixed-function fragment stage: every enabled unit samples its texture (or computes its
+// procedural pattern) first, since a COMBINE stage may read any unit; then each stage combines
+// its texel with the previous stage's colour through its texture environment. Stage 0's
+// previous colour is the interpolated primary colour.
 #include "include/units.glsl"
 #include "include/procedural.glsl"
 #include "include/texenv.glsl"
@@ -20,6 +21,13 @@ uniform vec4 u_border[MAX_UNITS];
 uniform int u_env_mode[MAX_UNITS];
 uniform int u_base_format[MAX_UNITS];
 uniform vec4 u_env_color[MAX_UNITS];
+uniform int u_combine_rgb[MAX_UNITS];
+uniform int u_combine_alpha[MAX_UNITS];
+uniform ivec3 u_rgb_sources[MAX_UNITS];
+uniform ivec3 u_rgb_operands[MAX_UNITS];
+uniform ivec3 u_alpha_sources[MAX_UNITS];
+uniform ivec3 u_alpha_operands[MAX_UNITS];
+uniform vec2 u_combine_scale[MAX_UNITS];
 uniform float u_alpha_test;  // negative: no alpha test
 
 in vec4 v_color;
@@ -34,16 +42,38 @@ vec4 unit_texel(int unit, vec2 st) {
     return unit == 0 ? texture(u_texture0, st) : texture(u_texture1, st);
 }
 
+Stage unit_stage(int unit) {
+    return Stage(u_env_mode[unit], u_env_color[unit], u_combine_rgb[unit], u_combine_alpha[unit],
+                 u_rgb_sources[unit], u_rgb_operands[unit], u_alpha_sources[unit],
+                 u_alpha_operands[unit], u_combine_scale[unit]);
+}
+
+// Where the tables leave a result undefined: magenta stripes of 4-pixel squares in window
+// coordinates (app.cpu.renderer.undefined_pattern draws the same).
+vec4 undefined_pattern() {
+    ivec2 cell = ivec2(gl_FragCoord.xy) / 4;
+    return (cell.x + cell.y) % 2 == 0 ? vec4(1.0, 0.0, 1.0, 1.0) : vec4(0.25, 0.0, 0.25, 1.0);
+}
+
 void main() {
     // Affine: undo the vertex stage's multiplication by w (see fixed_function.vert). In
     // perspective mode nothing is divided: an interpolated constant 1 is not exactly 1.
     float unweight = u_affine ? 1.0 / v_w : 1.0;
-    vec4 color = clamp(v_color * unweight, 0.0, 1.0);
+    vec4 primary = clamp(v_color * unweight, 0.0, 1.0);
+    vec4 texels[MAX_UNITS];
+    for (int unit = 0; unit < MAX_UNITS; ++unit)
+        texels[unit] = unit < u_unit_count ? unit_texel(unit, v_coord[unit] * unweight)
+                                           : vec4(0.0);
+    vec4 color = primary;
+    bool undefined = false;
     for (int unit = 0; unit < MAX_UNITS; ++unit) {
         if (unit >= u_unit_count) break;
-        vec4 texel = unit_texel(unit, v_coord[unit] * unweight);
-        color = texenv(u_env_mode[unit], u_base_format[unit], color, texel, u_env_color[unit]);
+        bool stage_undefined;
+        color = texenv(unit_stage(unit), unit, color, primary, texels, u_base_format,
+                       stage_undefined);
+        undefined = undefined || stage_undefined;
     }
+    if (undefined) color = undefined_pattern();
     if (u_alpha_test >= 0.0 && color.a < u_alpha_test) discard;
     frag_color = clamp(color, 0.0, 1.0);
 }

@@ -36,7 +36,7 @@ def test_shot_writes_the_state_asked_for(gl, tmp_path, capsys):
     assert main(["shot", "--technique", "texture-mapping", "--set", "wrap=CLAMP_TO_EDGE",
                  "--set", "scale=3", "--size", "160x100", "-o", str(out)]) == 0
     picture = np.asarray(Image.open(out))
-    assert picture.shape == (100, 160, 4)
+    assert picture.shape == (100, 160, 3)  # opaque, as the window shows it
     default = tmp_path / "default.png"
     assert main(["shot", "--technique", "texture-mapping", "--size", "160x100",
                  "-o", str(default)]) == 0
@@ -74,8 +74,8 @@ def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, cap
     (["shot", "--technique", "texture-mapping", "--set", "wrap", "-o", "x.png"],
      "expected OPTION=VALUE"),
     (["shot", "--technique", "nope", "-o", "x.png"],
-     "--technique: unknown technique 'nope' (choose texture-mapping, magnification, "
-     "minification, mipmap-levels)"),
+     "--technique: unknown technique 'nope' (choose texture-mapping, blend-modes, "
+     "magnification, minification, mipmap-levels)"),
     (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
      "expected WIDTHxHEIGHT"),
     (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],
@@ -228,7 +228,7 @@ def test_gallery_writes_every_showcase_state_and_a_contact_sheet(gl, tmp_path):
     assert [entry["file"] for entry in index] == [
         f"{t.name}-{n:02d}.png" for t in TECHNIQUES for n in range(1, len(t.showcase) + 1)]
     pictures = [np.asarray(Image.open(out / entry["file"])) for entry in index]
-    assert all(p.shape == (75, 120, 4) for p in pictures)
+    assert all(p.shape == (75, 120, 3) for p in pictures)
     assert len({p.tobytes() for p in pictures}) == len(pictures)  # every state differs
     sheet = Image.open(out / "contact-sheet.png")
     assert sheet.width > 3 * 120

@@ -47,3 +47,10 @@ def test_orbit_turns_perspective_cameras_and_zooms_orthographic_ones():
     zoomed = Orbit().scrolled(1).camera(Camera(ortho=(-1, 1, -1, 1)))
     assert zoomed.ortho == tuple(0.9 * e for e in (-1, 1, -1, 1))
     assert Orbit().dragged(0, 10000).pitch <= 1.45
+
+
+def test_hud_shows_the_techniques_notes():
+    technique = get("blend-modes")
+    state = technique.state({"mode": "ADD", "format": "INTENSITY"})
+    lines = [text for text, _ in hud_lines(technique, state, 1.0, "gpu", False, None)]
+    assert "unit 0: C = Cp + Cs,  A = Ap + As" in lines

@@ -118,13 +118,13 @@ def test_a_broken_shipped_shader_at_start_up_exits_2_with_file_and_line(tmp_path
     root = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, root)
     path = root / "include" / "texenv.glsl"
-    path.write_text(path.read_text().replace("vec3 color = previous.rgb;", "vec3 color = ;"))
+    path.write_text(path.read_text().replace("vec3 cp = previous.rgb;", "vec3 cp = ;"))
     result = subprocess.run([sys.executable, "-m", "app", "shot", "--technique",
                              "texture-mapping", "-o", str(tmp_path / "x.png")],
                             capture_output=True, text=True, env=_env(TEXLAB_SHADERS=str(root)))
     assert result.returncode == 2
     line = next(i for i, text in enumerate(path.read_text().splitlines(), 1)
-                if "vec3 color = ;" in text)
+                if "vec3 cp = ;" in text)
     assert result.stderr.startswith(f"texlab: shaders/include/texenv.glsl:{line}: ")
     assert "Traceback" not in result.stderr and not (tmp_path / "x.png").exists()
 

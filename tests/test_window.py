@@ -103,8 +103,10 @@ def window(display, tmp_path):
 
 
 def headless(renderer, size=SIZE, technique="texture-mapping", **overrides):
+    """The headless render of a state, as a screenshot stores it (opaque RGB)."""
     technique = get(technique)
-    return renderer.render(technique.frame(technique.state(overrides), Inputs(size)), size)
+    return renderer.render(technique.frame(technique.state(overrides), Inputs(size)),
+                           size)[..., :3]
 
 
 def test_keys_change_the_state_and_screenshots_equal_headless_renders(window, renderer):
@@ -153,7 +155,7 @@ def test_reload_mouse_resize_and_escape(window, renderer):
     window.xdotool("windowfocus", window.id)
     time.sleep(0.5)
     resized = window.screenshot()
-    assert resized.shape == (240, 400, 4)
+    assert resized.shape == (240, 400, 3)
 
     # The window closes on the key press; xdotool's key release may then find it gone.
     subprocess.run(["xdotool", "key", "--window", window.id, "Escape"], env=window.env,
@@ -177,8 +179,9 @@ def test_a_broken_shader_on_reload_keeps_the_last_good_program(display, tmp_path
     try:
         good = opened.screenshot()
         texenv = shaders / "include" / "texenv.glsl"
-        texenv.write_text(texenv.read_text().replace("return vec4(color, alpha);",
-                                                     "return vec4(color, alpha) +;"))
+        broken = texenv.read_text().replace("float ap = previous.a;", "float ap = previous.a +;")
+        assert broken != texenv.read_text()
+        texenv.write_text(broken)
         opened.key("r")
         line = opened.expect("shader error")
         assert "shaders/include/texenv.glsl:" in line and "last good program kept" in line
@@ -206,16 +209,32 @@ def test_x11_is_a_headless_backend_too(display, tmp_path, renderer):
     assert np.array_equal(np.asarray(Image.open(out)), headless(renderer))
 
 
+def _number(name):
+    from app.techniques import TECHNIQUES
+
+    return str([t.name for t in TECHNIQUES].index(name) + 1)
+
+
 def test_number_keys_switch_technique_and_tab_splits_the_last_change(window, renderer):
-    window.key("2")
+    window.key(_number("magnification"))
     assert np.array_equal(window.screenshot(), headless(renderer, technique="magnification"))
     window.key("f", "Tab")  # filter NEAREST -> LINEAR, then the split: before | after
     technique = get("magnification")
     left = technique.frame(technique.state({"filter": "NEAREST"}), Inputs(SIZE))
     right = technique.frame(technique.state({"filter": "LINEAR"}), Inputs(SIZE))
-    assert np.array_equal(window.screenshot(), renderer.render_split(left, right, SIZE))
-    window.key("Tab", "3")
+    assert np.array_equal(window.screenshot(),
+                          renderer.render_split(left, right, SIZE)[..., :3])
+    window.key("Tab", _number("minification"))
     assert np.array_equal(window.screenshot(), headless(renderer, technique="minification"))
-    window.key("4", "v", "v")  # mipmap-levels, the texture view
+    window.key(_number("mipmap-levels"), "v", "v")  # the texture view
     assert np.array_equal(window.screenshot(),
                           headless(renderer, technique="mipmap-levels", view="texture"))
+
+
+def test_blend_modes_keys_change_the_texture_environment(window, renderer):
+    window.key(_number("blend-modes"), "m")  # MODULATE -> DECAL
+    assert np.array_equal(window.screenshot(),
+                          headless(renderer, technique="blend-modes", mode="DECAL"))
+    window.key("b")  # RGBA -> ALPHA: DECAL is undefined for it, drawn as stripes
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="blend-modes",
+                                                        mode="DECAL", format="ALPHA"))

@@ -124,9 +124,11 @@ def _levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
 
 
 def shade_fixed_function(material: Material, fragments, device: Device, levels_cache):
-    """The fixed-function fragment stage: primary colour through each unit's environment."""
-    colour = np.clip(fragments.values["color"], 0.0, 1.0)
+    """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
+    any unit), then the primary colour through each unit's environment in turn."""
+    primary = np.clip(fragments.values["color"], 0.0, 1.0)
     ties = np.zeros(len(fragments), dtype=bool)
+    texels, formats = [], []
     for index, unit in enumerate(material.units):
         name = f"coord{index}"
         st, error = fragments.values[name], fragments.error_bound(name)
@@ -135,13 +137,27 @@ def shade_fixed_function(material: Material, fragments, device: Device, levels_c
                 _levels(unit.texture, device, levels_cache), unit.sampler, st,
                 fragments.ddx[name], fragments.ddy[name], error, device.model,
                 device.max_anisotropy)
-            base_format = unit.texture.base_format
+            formats.append(unit.texture.base_format)
         else:
             texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler, st, error)
-            base_format = "RGBA"
-        colour = texenv.apply(unit.env, base_format, colour, texel)
+            formats.append("RGBA")
+        texels.append(texel)
         ties |= unit_ties
-    return np.clip(colour, 0.0, 1.0), ties
+    colour, undefined = primary, np.zeros(len(fragments), dtype=bool)
+    for index, unit in enumerate(material.units):
+        colour, stage_undefined = texenv.apply(unit.env, index, colour, primary, texels,
+                                               formats)
+        undefined |= stage_undefined
+    colour = np.clip(colour, 0.0, 1.0)
+    colour[undefined] = undefined_pattern(fragments.x[undefined], fragments.y[undefined])
+    return colour, ties
+
+
+def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """What texlab draws where the GL tables leave the result undefined: magenta stripes,
+    4-pixel squares alternating in window coordinates (shaders/fixed_function.frag)."""
+    light = ((x // 4 + y // 4) % 2 == 0)[:, None]
+    return np.where(light, [1.0, 0.0, 1.0, 1.0], [0.25, 0.0, 0.25, 1.0])
 
 
 # lod_colour's range: lambda from -1 (magnified twice) to 9 (a 512-texel footprint).

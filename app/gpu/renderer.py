@@ -20,10 +20,14 @@ from app.gpu.shaders import ShaderLibrary
 from app.imaging.mipmap import level_sizes
 from app.scene import (
     BASE_FORMATS,
+    COMBINE_RGB_FUNCTIONS,
+    COMBINE_SOURCES,
     MAX_TEXTURE_UNITS,
     PROCEDURAL_PATTERNS,
+    RGB_OPERANDS,
     TEXENV_MODES,
     WRAP_MODES,
+    Combine,
     Draw,
     Frame,
     ImageTexture,
@@ -279,7 +283,25 @@ def unit_uniforms(unit: TextureUnit) -> dict:
         "u_env_mode": TEXENV_MODES.index(unit.env.mode),
         "u_base_format": BASE_FORMATS.index(texture.base_format if image else "RGBA"),
         "u_env_color": unit.env.color,
+        **combine_uniforms(unit.env.combine),
     }
+
+
+def combine_uniforms(combine) -> dict:
+    """GL_COMBINE's state as the fixed_function shader's per-unit uniforms (enum indices)."""
+    def sources(args):
+        return tuple(COMBINE_SOURCES.index(arg.source) for arg in args)
+
+    def operands(args):
+        return tuple(RGB_OPERANDS.index(arg.operand) for arg in args)
+
+    return {"u_combine_rgb": COMBINE_RGB_FUNCTIONS.index(combine.rgb),
+            "u_combine_alpha": COMBINE_RGB_FUNCTIONS.index(combine.alpha),
+            "u_rgb_sources": sources(combine.rgb_args),
+            "u_rgb_operands": operands(combine.rgb_args),
+            "u_alpha_sources": sources(combine.alpha_args),
+            "u_alpha_operands": operands(combine.alpha_args),
+            "u_combine_scale": (combine.rgb_scale, combine.alpha_scale)}
 
 
 CACHE_LIMIT = 64
@@ -287,7 +309,7 @@ CACHE_LIMIT = 64
 _UNUSED_UNIT = {"u_uv_transform": (1.0, 1.0, 0.0, 0.0), "u_uv_set": 0, "u_source": 0,
                 "u_pattern": 0, "u_wrap": (0, 0), "u_border": (0.0, 0.0, 0.0, 0.0),
                 "u_env_mode": 0, "u_base_format": BASE_FORMATS.index("RGBA"),
-                "u_env_color": (0.0, 0.0, 0.0, 0.0)}
+                "u_env_color": (0.0, 0.0, 0.0, 0.0), **combine_uniforms(Combine())}
 
 
 def _intersection(a, b):

@@ -93,6 +93,13 @@ def write_png(path: str | os.PathLike, image: np.ndarray, force: bool = False) -
     return write_bytes(path, png_bytes(image), force)
 
 
+def write_picture(path: str | os.PathLike, rendered: np.ndarray, force: bool = False) -> Path:
+    """A rendered picture as the window shows it: opaque RGB. The framebuffer's alpha is
+    the blend result too (A = Ap * As ...), but saved, it would punch holes in the picture;
+    comparisons check it from the arrays."""
+    return write_png(path, np.ascontiguousarray(rendered[..., :3]), force)
+
+
 def write_json(path: str | os.PathLike, data, force: bool = False) -> Path:
     return write_bytes(path, (json.dumps(data, indent=2) + "\n").encode(), force)
 

@@ -128,6 +128,51 @@ def fine_checker(width: int = 256, height: int = 256) -> np.ndarray:
     return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
 
 
+def decal(size: int = 128) -> np.ndarray:
+    """An emblem with a meaningful alpha: a disc with a hole and four notches cut out (alpha
+    0), a soft rim (alpha falling from 1 to 0), and colour that changes across it."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size * 2 - 1  # -1..1, y down (image rows)
+    radius, angle = np.hypot(x, y), np.arctan2(-y, x)
+    alpha = np.clip((0.92 - radius) / 0.08, 0, 1)  # the soft rim
+    alpha *= radius > 0.3  # the hole
+    alpha *= np.cos(4 * angle) < 0.85  # four notches
+    rgb = np.stack([0.55 + 0.45 * x, 0.35 + 0.3 * np.cos(3 * radius), 0.55 - 0.45 * x], -1)
+    image = _rgba(rgb)
+    image[..., 3] = np.round(alpha * 255)
+    return image
+
+
+def detail(size: int = 128, seed: int = 11) -> np.ndarray:
+    """Grey detail around 128 (a signed offset when added with ADD_SIGNED): fine grain and a
+    few periodic ripples, tiling seamlessly."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0:size, 0:size] / size * 2 * np.pi
+    waves = sum(rng.uniform(0.03, 0.07) * np.sin(fx * x + fy * y + rng.uniform(0, 6.3))
+                for fx, fy in ((3, 1), (1, 4), (5, 2), (2, 7)))
+    grey = 0.5 + waves + rng.normal(0, 0.05, (size, size))
+    return _rgba(np.repeat(grey[..., None], 3, axis=-1))
+
+
+def lightmap(size: int = 128) -> np.ndarray:
+    """Two soft pools of warm light on a dim ground: what a baked lightmap looks like."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size
+    light = 0.18 + 0.55 * np.exp(-((x - 0.3) ** 2 + (y - 0.35) ** 2) / 0.03) \
+        + 0.4 * np.exp(-((x - 0.72) ** 2 + (y - 0.7) ** 2) / 0.05)
+    return _rgba(np.clip(light, 0, 1)[..., None] * np.array([1.0, 0.9, 0.75]))
+
+
+def normal_map(size: int = 128) -> np.ndarray:
+    """A grid of round domes as a tangent-space normal map (OpenGL convention: green = +v =
+    up in the picture), encoded n * 0.5 + 0.5. Heights are periodic, so it tiles."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size * 2 * np.pi
+    height = ((0.5 + 0.5 * np.cos(4 * x)) * (0.5 + 0.5 * np.cos(4 * y))) ** 2
+    du = (np.roll(height, -1, axis=1) - np.roll(height, 1, axis=1)) * size / 2
+    dv = (np.roll(height, 1, axis=0) - np.roll(height, -1, axis=0)) * size / 2  # v grows up
+    normal = np.stack([-du * 0.08, -dv * 0.08, np.ones_like(height)], -1)
+    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+    return _rgba(normal * 0.5 + 0.5)
+
+
 def _rgba(rgb: np.ndarray) -> np.ndarray:
     image = np.empty((*rgb.shape[:2], 4), dtype=np.uint8)
     image[..., :3] = np.round(np.clip(rgb, 0, 1) * 255)
@@ -136,4 +181,5 @@ def _rgba(rgb: np.ndarray) -> np.ndarray:
 
 
 GENERATED = {"checker": checker, "bricks": bricks, "pebbles": pebbles, "pixel-art": pixel_art,
-             "tiny-checker": tiny_checker}
+             "tiny-checker": tiny_checker, "decal": decal, "detail": detail,
+             "lightmap": lightmap, "normal-map": normal_map}

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
+from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
 from app.techniques.magnification import TECHNIQUE as MAGNIFICATION
 from app.techniques.minification import TECHNIQUE as MINIFICATION
 from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
-TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, MAGNIFICATION, MINIFICATION,
+TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, MAGNIFICATION, MINIFICATION,
                                      MIPMAP_LEVELS)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]

@@ -71,6 +71,9 @@ class Technique:
     summary: str
     options: tuple[Option, ...]
     showcase: tuple[dict, ...] = ({},)
+    # Whether its textures are filtered (bilinear, mipmaps): only then do the reference's
+    # precision models give different answers, and the grid compares under both.
+    filtered: bool = True
 
     def __init__(self):
         keys = [option.key for option in self.options]
@@ -114,6 +117,10 @@ class Technique:
 
     def showcase_states(self) -> list[dict]:
         return [self.state(overrides) for overrides in self.showcase]
+
+    def notes(self, state: State) -> list[str]:
+        """Extra lines for the HUD about this state (a formula, say); none by default."""
+        return []
 
     def describe(self, state: State) -> list[tuple[Option, str, str]]:
         """(option, value, OpenGL meaning or 'unused here') for the HUD and `texlab list`."""

@@ -30,6 +30,7 @@ def hud_lines(technique: Technique, state: State, frame_ms: float, renderer: str
     for option, value, meaning in technique.describe(state):
         colour = GREY if meaning == "unused here" else WHITE
         lines.append((f"[{option.key}] {option.name}\t{value}\t{meaning}", colour))
+    lines += [(note, YELLOW) for note in technique.notes(state)]
     if split_left is not None:
         changed = [f"{k}={v}" for k, v in split_left.items() if v != state[k]]
         lines.append((f"split\tleft: {', '.join(changed)}\tright: as above (Tab: off)", YELLOW))

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from app.errors import EXIT_OK, ShaderError, TexlabError
 from app.gpu.renderer import GpuRenderer, read_rgba
-from app.imaging.io import unique_path, write_png
+from app.imaging.io import unique_path, write_picture
 from app.techniques import TECHNIQUES, Inputs
 from app.ui.hud import RED, WHITE, Hud, help_lines, hud_lines
 from app.ui.orbit import Orbit
@@ -163,7 +163,8 @@ class App:
     def save_screenshot(self, image) -> None:
         try:
             self.shots_dir.mkdir(parents=True, exist_ok=True)
-            path = write_png(unique_path(self.shots_dir, self.technique.name, ".png"), image)
+            path = write_picture(unique_path(self.shots_dir, self.technique.name, ".png"),
+                                 image)
         except (OSError, TexlabError) as error:
             self.message = (f"screenshot failed: {error}", RED)
             print(f"texlab: screenshot failed: {error}", file=sys.stderr, flush=True)
