@@ -91,15 +91,9 @@ def rasterize(clip: np.ndarray, varyings: dict[str, np.ndarray], indices: np.nda
     primitive = np.arange(len(indices))
     triangles, per_corner, primitive, cut = clip_near(triangles, per_corner, primitive,
                                                       perspective)
-    pieces = []
     window = to_window(triangles, size)
-    for index in range(len(triangles)):
-        corners = {name: values[index] for name, values in per_corner.items()}
-        piece = _triangle(window[index], triangles[index, :, 3], corners, size, perspective,
-                          cull_back_faces, cut[index])
-        if piece is not None:
-            piece.primitive = np.full(len(piece.x), primitive[index])
-            pieces.append(piece)
+    pieces = _triangles(window, triangles[..., 3], per_corner, size, perspective,
+                        cull_back_faces, cut, primitive)
     return _concatenate(pieces, varyings)
 
 
@@ -165,139 +159,176 @@ def _clip_polygon(corners, distance, values, perspective):
                {name: np.array([polygon_values[name][i] for i in fan]) for name in values})
 
 
-# -- 2.-5. one triangle --------------------------------------------------------------------
+# -- 2.-5. triangles, in batches ---------------------------------------------------------
+#
+# Triangles are rasterised many at a time: those whose bounding boxes (grown to whole 2 x 2
+# quads) fit the same power-of-two size share one array with a leading triangle axis, so the
+# work is numpy's, not a Python loop per triangle.
 
-def _triangle(window, w, corners, size, perspective, cull_back_faces, cut_by_near_plane):
-    fixed = np.round(window[:, :2] * SUBPIXEL).astype(np.int64)
-    area = _edge(fixed[0], fixed[1], fixed[2, 0], fixed[2, 1])
-    if area == 0 or (area < 0 and cull_back_faces):
-        return None
-    order = [0, 1, 2] if area > 0 else [0, 2, 1]  # make it counter-clockwise
-    fixed, window, w = fixed[order], window[order], w[order]
-    corners = {name: values[order] for name, values in corners.items()}
+def _triangles(window, w, per_corner, size, perspective, cull_back_faces, cut, primitive):
+    fixed = np.round(window[..., :2] * SUBPIXEL).astype(np.int64)  # T x 3 x 2
+    area = _edge(fixed[:, 0], fixed[:, 1], fixed[:, 2, 0], fixed[:, 2, 1])
+    keep = (area != 0) & ~((area < 0) & cull_back_faces)
+    # Make every triangle counter-clockwise: swap vertices 1 and 2 of the clockwise ones.
+    order = np.where((area < 0)[:, None], [0, 2, 1], [0, 1, 2])[keep]
+    rows = np.flatnonzero(keep)[:, None]
+    fixed, window, w = fixed[rows, order], window[rows, order], w[rows, order]
+    per_corner = {name: values[rows, order] for name, values in per_corner.items()}
+    cut, primitive = cut[keep], primitive[keep]
+    low, high = _quad_boxes(fixed, size)
+    extent = np.maximum(high - low + 1, 2)
+    bucket = (2 ** np.ceil(np.log2(extent))).astype(int)  # even, at most twice the box
+    pieces = []
+    for shape in {tuple(b) for b in bucket}:
+        chosen = np.flatnonzero((bucket == shape).all(axis=1) & (high >= low).all(axis=1))
+        if len(chosen):
+            pieces.append(_batch(chosen, shape, low, fixed, window, w, per_corner, size,
+                                 perspective, cut, primitive))
+    return [piece for piece in pieces if piece is not None]
 
-    grid = _quad_grid(fixed, size)
-    if grid is None:
-        return None
-    px, py = grid
-    in_viewport = (px < size[0]) & (py < size[1]) & (px >= 0) & (py >= 0)
+
+def _batch(chosen, shape, low, fixed, window, w, per_corner, size, perspective, cut, primitive):
+    """Triangles `chosen`, each on a grid of `shape` (width, height) pixels from its `low`."""
+    fixed, window, w = fixed[chosen], window[chosen], w[chosen]
+    grid_y, grid_x = np.mgrid[0:shape[1], 0:shape[0]]
+    px = low[chosen, 0, None, None] + grid_x  # T x h x w
+    py = low[chosen, 1, None, None] + grid_y
+    in_viewport = (px >= 0) & (py >= 0) & (px < size[0]) & (py < size[1])
     inside = _coverage(fixed, px, py)
     covered = inside & in_viewport
-    gpu_clips = cut_by_near_plane or _reaches_outside(window, size)
-    ties = _near_edges(window, px + 0.5, py + 0.5) if gpu_clips else \
-        _snap_ties(window, fixed, px, py, inside)
+    gpu_clips = cut[chosen] | _reaches_outside(window, size)
+    ties = np.zeros(px.shape, dtype=bool)
+    if gpu_clips.any():
+        ties[gpu_clips] = _near_edges(window[gpu_clips], px[gpu_clips] + 0.5,
+                                      py[gpu_clips] + 0.5)
+    ties[~gpu_clips] = _snap_ties(window[~gpu_clips], fixed[~gpu_clips], px[~gpu_clips],
+                                  py[~gpu_clips], inside[~gpu_clips])
     ties &= in_viewport
+    tie_pixels = (px[ties], py[ties])
     if not covered.any():
-        return _empty(corners, (px[ties], py[ties])) if ties.any() else None
+        return _empty(per_corner, tie_pixels) if ties.any() else None
 
-    bary = _barycentrics(window, px + 0.5, py + 0.5)  # h x w x 3, in window space
-    depth = bary @ window[:, 2]
+    # Attributes only in the 2 x 2 quads that hold a covered pixel, at all four of their
+    # pixels (the uncovered ones are the helper pixels the derivatives need).
+    t, h, w_ = covered.shape
+    live = covered.reshape(t, h // 2, 2, w_ // 2, 2).any(axis=(2, 4))
+    owner, quad_y, quad_x = np.nonzero(live)  # one row per live quad
+    offsets = np.arange(2)
+    qx = px[owner, 0, 0][:, None, None] + 2 * quad_x[:, None, None] + offsets[None, None, :]
+    qy = py[owner, 0, 0][:, None, None] + 2 * quad_y[:, None, None] + offsets[None, :, None]
+    quad_covered = covered[owner[:, None, None], qy - py[owner, 0, 0][:, None, None],
+                           qx - px[owner, 0, 0][:, None, None]]  # Q x 2 x 2
+    quad_window = window[owner]
+    bary = _barycentrics(quad_window, qx + 0.5, qy + 0.5)  # Q x 2 x 2 x 3, window space
+    depth = np.einsum("qijv,qv->qij", bary, quad_window[..., 2])
     weights = bary
     if perspective:
-        weights = bary / w
+        weights = bary / w[owner][:, None, None, :]
         weights /= weights.sum(axis=-1, keepdims=True)
     values, ddx, ddy = {}, {}, {}
-    for name, per_vertex in corners.items():
-        at_pixels = weights @ per_vertex  # h x w x k, helper pixels included
-        dx, dy = _quad_derivatives(at_pixels)
-        values[name], ddx[name], ddy[name] = at_pixels[covered], dx[covered], dy[covered]
-    beyond_far = depth[covered] > 1.0
-    keep = ~beyond_far
-    ulps = CLIPPED_INTERPOLATION_ULPS if gpu_clips else INTERPOLATION_ULPS
-    return Fragments(px[covered][keep], py[covered][keep], depth[covered][keep], None,
-                     {n: v[keep] for n, v in values.items()},
+    for name, corners in per_corner.items():
+        at_pixels = np.einsum("qijv,qvk->qijk", weights, corners[chosen][owner])
+        dx = at_pixels[:, 0, 1] - at_pixels[:, 0, 0]  # along the quad's first row
+        dy = at_pixels[:, 1, 0] - at_pixels[:, 0, 0]  # along its first column
+        values[name] = at_pixels[quad_covered]
+        spread = np.broadcast_to(np.arange(len(owner))[:, None, None], quad_covered.shape)
+        ddx[name], ddy[name] = dx[spread[quad_covered]], dy[spread[quad_covered]]
+    fragment_x = np.broadcast_to(qx, quad_covered.shape)[quad_covered]
+    fragment_y = np.broadcast_to(qy, quad_covered.shape)[quad_covered]
+    fragment_owner = np.broadcast_to(owner[:, None, None], quad_covered.shape)[quad_covered]
+    keep = depth[quad_covered] <= 1.0  # beyond the far plane: dropped, as clipping would
+    ulps = np.where(gpu_clips, CLIPPED_INTERPOLATION_ULPS, INTERPOLATION_ULPS)
+    fragment_owner = fragment_owner[keep]
+    return Fragments(fragment_x[keep], fragment_y[keep], depth[quad_covered][keep],
+                     primitive[chosen][fragment_owner], {n: v[keep] for n, v in values.items()},
                      {n: v[keep] for n, v in ddx.items()}, {n: v[keep] for n, v in ddy.items()},
-                     (px[ties], py[ties]), np.full(int(keep.sum()), ulps))
+                     tie_pixels, ulps[fragment_owner])
 
 
 def _edge(a, b, px, py):
-    """Twice the signed area of (a, b, p): positive when p is left of a->b (y up)."""
-    return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+    """Twice the signed area of (a, b, p): positive when p is left of a->b (y up). a and b
+    are (..., 2); px and py broadcast against their leading axes."""
+    return (b[..., 0] - a[..., 0]) * (py - a[..., 1]) - (b[..., 1] - a[..., 1]) * (px - a[..., 0])
 
 
-def _quad_grid(fixed, size):
-    """Pixel coordinates of the triangle's bounding box, grown to whole 2 x 2 quads (quads
-    start on even x and y), clipped to the viewport's quads."""
+def _quad_boxes(fixed, size):
+    """Per triangle, the pixels of its bounding box grown to whole 2 x 2 quads (quads start
+    on even x and y), clipped to the viewport's quads: (low, high), inclusive."""
     half = SUBPIXEL // 2
-    low = np.floor((fixed.min(axis=0) - half) / SUBPIXEL).astype(int)
-    high = np.ceil((fixed.max(axis=0) - half) / SUBPIXEL).astype(int)
+    low = np.floor((fixed.min(axis=1) - half) / SUBPIXEL).astype(int)
+    high = np.ceil((fixed.max(axis=1) - half) / SUBPIXEL).astype(int)
     low = np.maximum(low, 0) & ~1
-    high = np.minimum(high, (size[0] - 1, size[1] - 1)) | 1
-    if (high < low).any():
-        return None
-    py, px = np.mgrid[low[1]:high[1] + 1, low[0]:high[0] + 1]
-    return px, py
+    high = np.minimum(high, np.array(size) - 1) | 1
+    return low, high
+
+
+def _per_triangle(values):
+    """(T, ...) arrays as (T, 1, 1, ...) so they broadcast over T x h x w grids."""
+    return values[:, None, None]
 
 
 def _coverage(fixed, px, py):
-    """Which pixel centres the triangle covers: inside all three edges, or exactly on an edge
-    that the fill rule gives to this triangle. Integer arithmetic, so ties are real ties."""
+    """Which pixel centres each triangle covers: inside all three edges, or exactly on an
+    edge that the fill rule gives to it. Integer arithmetic, so ties are real ties."""
     cx = px.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
     cy = py.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
     covered = np.ones(px.shape, dtype=bool)
     for i in range(3):
-        a, b = fixed[i], fixed[(i + 1) % 3]
+        a, b = _per_triangle(fixed[:, i]), _per_triangle(fixed[:, (i + 1) % 3])
         value = _edge(a, b, cx, cy)
         covered &= (value > 0) | ((value == 0) & owns_edge(a, b))
     return covered
 
 
-def owns_edge(a, b) -> bool:
+def owns_edge(a, b):
     """The fill rule for the edge a->b of a counter-clockwise triangle in y-up window space.
     Going counter-clockwise, a left edge runs downwards, the upper horizontal edge runs right
     to left and the lower one left to right."""
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    if dy == 0:
-        return dx < 0 if HORIZONTAL_OWNED_IS_UPPER else dx > 0
-    return dy < 0
+    dx, dy = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
+    horizontal = (dx < 0) if HORIZONTAL_OWNED_IS_UPPER else (dx > 0)
+    return np.where(dy == 0, horizontal, dy < 0)
 
 
 def _snap_ties(window, fixed, px, py, inside):
     """Pixels whose coverage changes when a vertex coordinate that float32 could round to
     either neighbouring sub-pixel step is snapped to the other one."""
     ties = np.zeros(px.shape, dtype=bool)
-    scaled = window[:, :2] * SUBPIXEL
+    scaled = window[..., :2] * SUBPIXEL
     doubt = SNAP_ULPS * FLOAT32_EPSILON * np.abs(scaled) + 1e-9
-    for vertex, axis in zip(*np.nonzero(np.abs(scaled - np.floor(scaled) - 0.5) < doubt),
-                            strict=True):
-        other = fixed.copy()
-        other[vertex, axis] += 1 if scaled[vertex, axis] > fixed[vertex, axis] else -1
-        if _edge(other[0], other[1], other[2, 0], other[2, 1]) > 0:
-            ties |= _coverage(other, px, py) != inside
+    for triangle, vertex, axis in zip(*np.nonzero(np.abs(scaled - np.floor(scaled) - 0.5)
+                                                  < doubt), strict=True):
+        other = fixed[triangle:triangle + 1].copy()
+        step = 1 if scaled[triangle, vertex, axis] > fixed[triangle, vertex, axis] else -1
+        other[0, vertex, axis] += step
+        if _edge(other[:, 0], other[:, 1], other[:, 2, 0], other[:, 2, 1])[0] > 0:
+            moved = _coverage(other, px[triangle:triangle + 1], py[triangle:triangle + 1])
+            ties[triangle] |= moved[0] != inside[triangle]
     return ties
 
 
-def _reaches_outside(window, size) -> bool:
-    xy = window[:, :2]
-    return bool(((xy < -CLIP_SLACK_PIXELS) | (xy > np.add(size, CLIP_SLACK_PIXELS))).any())
+def _reaches_outside(window, size):
+    """Per triangle: does a vertex lie outside the viewport (so the GPU clips it)?"""
+    xy = window[..., :2]
+    outside = (xy < -CLIP_SLACK_PIXELS) | (xy > np.add(size, CLIP_SLACK_PIXELS))
+    return outside.any(axis=(1, 2))
 
 
 def _near_edges(window, x, y):
-    """Pixel centres within CLIPPED_EDGE_TIE_PIXELS of an edge of the triangle."""
-    xy = window[:, :2]
+    """Pixel centres within CLIPPED_EDGE_TIE_PIXELS of an edge of their triangle."""
+    xy = window[..., :2]
     near = np.zeros(x.shape, dtype=bool)
     for i in range(3):
-        a, b = xy[i], xy[(i + 1) % 3]
-        length = np.hypot(*(b - a))
+        a, b = _per_triangle(xy[:, i]), _per_triangle(xy[:, (i + 1) % 3])
+        length = np.linalg.norm(b - a, axis=-1)
         near |= np.abs(_edge(a, b, x, y)) < CLIPPED_EDGE_TIE_PIXELS * length
     return near
 
 
 def _barycentrics(window, x, y):
-    a, b, c = window[0, :2], window[1, :2], window[2, :2]
-    area = _edge(a, b, c[0], c[1])
-    return np.stack([_edge(b, c, x, y), _edge(c, a, x, y), _edge(a, b, x, y)], axis=-1) / area
-
-
-def _quad_derivatives(at_pixels):
-    """d/dx and d/dy of a grid (h x w x k, h and w even) per 2 x 2 quad, spread to its pixels."""
-    h, w, k = at_pixels.shape
-    quads = at_pixels.reshape(h // 2, 2, w // 2, 2, k)
-    dx = quads[:, 0, :, 1] - quads[:, 0, :, 0]
-    dy = quads[:, 1, :, 0] - quads[:, 0, :, 0]
-    spread = (h // 2, 2, w // 2, 2, k)
-    return (np.broadcast_to(dx[:, None, :, None], spread).reshape(h, w, k),
-            np.broadcast_to(dy[:, None, :, None], spread).reshape(h, w, k))
+    a, b, c = (_per_triangle(window[:, k, :2]) for k in range(3))
+    area = _edge(a, b, c[..., 0], c[..., 1])
+    return np.stack([_edge(b, c, x, y), _edge(c, a, x, y), _edge(a, b, x, y)], axis=-1) / \
+        area[..., None]
 
 
 def _empty(varyings, tie_pixels=None) -> Fragments:
