@@ -1,14 +1,17 @@
-"""Images in and out. Every image texlab reads becomes H x W x 4 uint8 (row 0 on top); every
-file it writes is written atomically (a temporary name in the same folder, then a rename) and
-never replaces an existing file unless the caller says `force`."""
+"""Images in and out. Every image texlab reads becomes H x W x 4 uint8 (row 0 on top), except
+where a tool asks for 16-bit grey as it is (height maps); every file it writes is written
+atomically (a temporary name in the same folder, then a rename) and never replaces an
+existing file unless the caller says `force`."""
 
 from __future__ import annotations
 
 import io
 import json
 import os
+import struct
 import tempfile
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +28,22 @@ ASSETS = Path(__file__).resolve().parents[2] / "assets"
 def load_image(path: str | os.PathLike) -> np.ndarray:
     """Read any image Pillow understands as RGBA8, honouring EXIF orientation. Raises
     UsageError with one line naming the file and the reason when it cannot."""
-    path = Path(path)
+    return _load(Path(path), to_rgba8)
+
+
+def load_image_keeping_depth(path: str | os.PathLike) -> np.ndarray:
+    """As load_image, but 16-bit grey comes back as H x W uint16, all its bits kept."""
+    return _load(Path(path), _keeping_16_bit_grey)
+
+
+def _keeping_16_bit_grey(image: Image.Image) -> np.ndarray:
+    if image.mode in ("I;16", "I;16B", "I;16L") or (image.mode == "I" and
+                                                     np.asarray(image).max() > 255):
+        return np.asarray(image, dtype=np.uint32).clip(0, 65535).astype(np.uint16)
+    return to_rgba8(image)
+
+
+def _load(path: Path, convert) -> np.ndarray:
     data = _read_bytes(path)
     with warnings.catch_warnings():
         warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -35,7 +53,7 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
                 image.verify()  # checksums: a damaged PNG would otherwise decode to garbage
             with Image.open(io.BytesIO(data)) as image:
                 image.load()
-                return to_rgba8(ImageOps.exif_transpose(image))
+                return convert(ImageOps.exif_transpose(image))
         except (Image.DecompressionBombError, Image.DecompressionBombWarning):
             raise UsageError(f"{path}: refused, too many pixels (over {MAX_PIXELS})") from None
         except UnidentifiedImageError:
@@ -83,10 +101,35 @@ def asset_image(name: str) -> np.ndarray:
     return load_image(ASSETS / "textures" / f"{name}.png")
 
 
+def asset_photo(name: str) -> np.ndarray:
+    """A shipped photograph from assets/photos/ (see the README there)."""
+    return load_image(ASSETS / "photos" / f"{name}.png")
+
+
 def png_bytes(image: np.ndarray) -> bytes:
+    if image.dtype == np.uint16:
+        return png16_bytes(image)
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
     return buffer.getvalue()
+
+
+def png16_bytes(image: np.ndarray) -> bytes:
+    """A 16-bit grey (H x W) or RGB (H x W x 3) PNG, written directly (Pillow writes 16-bit
+    grey only): big-endian samples, each row behind filter byte 0, one zlib stream."""
+    height, width = image.shape[:2]
+    channels = 1 if image.ndim == 2 else image.shape[2]
+    colour_type = {1: 0, 3: 2}[channels]
+    samples = np.ascontiguousarray(image, dtype=">u2").reshape(height, width * channels)
+    rows = np.concatenate([np.zeros((height, 1), np.uint8), samples.view(np.uint8)], axis=1)
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return (struct.pack(">I", len(body)) + kind + body
+                + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF))
+
+    header = struct.pack(">IIBBBBB", width, height, 16, colour_type, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6)) + chunk(b"IEND", b""))
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray, force: bool = False) -> Path:
