@@ -65,6 +65,39 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
                  "arithmetic differs; ADD_SIGNED of two 8-bit values lands exactly halfway "
                  "between two steps, where float32 may round either way: ties (measured: 0 LSB "
                  "outside ties)")),
+    # Bump mapping: every rule counts every pixel (ties too), as the issue's "99.9% within
+    # 2 LSB" does. Measured at 128 x 128 over all 763 states.
+    ("bump-mapping", {"view": ("height", "frames")}, Tolerance(
+        1, 1.0, "flat textures and unlit lines: one step of float32 against float64 "
+                "(measured: max 1)", statistical=True)),
+    ("bump-mapping", {"method": "off"}, Tolerance(
+        1, 1.0, "the interpolated normal lit in float32 and in float64 (measured: max 1)",
+        statistical=True)),
+    ("bump-mapping", {"model": "llvmpipe", "method": ("bump", "normal-map")}, Tolerance(
+        16, 1.0, "llvmpipe's 8-bit filtering modelled exactly: outside the rare samples "
+                 "whose 8-bit weight is a tie, equal; such a tie moves bU by 1/255, and "
+                 "strength 3 and the (N.H)^32 highlight make that up to 10 steps (measured: "
+                 "99.99% within 2 LSB, max 10)", min_within_2=0.999, min_psnr_db=65.0,
+        statistical=True)),
+    ("bump-mapping", {"model": "llvmpipe"}, Tolerance(
+        255, 1.0, "parallax moves (u, v) by the height, and occlusion mapping stops its march "
+                  "at the first layer below the surface: at grazing angles a float32 "
+                  "difference in the view ray moves the sample to another texel, or the "
+                  "march to another layer, a different colour altogether; bounded looser "
+                  "than the others (measured: 99.93% within 2 LSB for parallax, 99.85% for "
+                  "occlusion, PSNR 47.8 dB or more)", min_within_2=0.998, min_psnr_db=45.0,
+        statistical=True)),
+    ("bump-mapping", {"method": "normal-map"}, Tolerance(
+        255, 1.0, "float bilinear normals against llvmpipe's 8-bit ones: a step in a normal's "
+                  "channel, sharpened by the (N.H)^32 highlight (measured: 97.3% within 2 "
+                  "LSB, max 8, PSNR 51.4 dB)", min_within_2=0.96, min_psnr_db=48.0,
+        statistical=True)),
+    ("bump-mapping", {}, Tolerance(
+        255, 1.0, "the heights' float bilinear samples against llvmpipe's 8-bit ones differ "
+                  "by up to a step, and bump differences multiply that by the strength; "
+                  "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
+                  "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
+        statistical=True)),
     ("magnification", {"filter": "NEAREST"}, Tolerance(
         0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
     ("magnification", {"model": "llvmpipe"}, Tolerance(

@@ -222,3 +222,38 @@ def sphere(key: str = "sphere", around: int = 16, rings: int = 8) -> Mesh:
                 indices.append((a, d, c))
     positions = np.array(positions)
     return Mesh.build(key, positions, indices, uvs, normals=positions)
+
+
+@cache
+def torus(key: str = "torus", major: float = 0.7, minor: float = 0.3, around: int = 24,
+          tube: int = 10, repeats: int = 3) -> Mesh:
+    """A torus in the xy plane, its texture mirrored: the second half of the ring reads u
+    backwards (as models mirror one half's texture onto the other), so its tangent frames
+    are left-handed (w = -1). The halves have their own vertices: tangents of the two sides
+    of the mirror line must not be averaged into nothing."""
+    positions, uvs, indices = [], [], []
+    half = around // 2
+    for side in (0, 1):
+        base = len(positions)
+        for step in range(half + 1):
+            phi = np.pi * (side + step / half)
+            for ring in range(tube + 1):
+                theta = 2 * np.pi * ring / tube
+                radius = major + minor * np.cos(theta)
+                positions.append((radius * np.cos(phi), radius * np.sin(phi),
+                                  minor * np.sin(theta)))
+                u = repeats * step / half
+                uvs.append((u if side == 0 else repeats - u, ring / tube))
+        row = tube + 1
+        for step in range(half):
+            for ring in range(tube):
+                a = base + step * row + ring
+                b, c, d = a + row, a + row + 1, a + 1
+                indices += [(a, b, c), (a, c, d)]
+    positions = np.array(positions)
+    centre = np.stack([np.cos(np.arctan2(positions[:, 1], positions[:, 0])) * major,
+                       np.sin(np.arctan2(positions[:, 1], positions[:, 0])) * major,
+                       np.zeros(len(positions))], axis=1)
+    normals = positions - centre
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Mesh.build(key, positions, indices, uvs, normals=normals)

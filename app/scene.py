@@ -47,7 +47,9 @@ RGB_OPERANDS = ("SRC_COLOR", "ONE_MINUS_SRC_COLOR", "SRC_ALPHA", "ONE_MINUS_SRC_
 ALPHA_OPERANDS = ("SRC_ALPHA", "ONE_MINUS_SRC_ALPHA")
 SCALES = (1.0, 2.0, 4.0)
 INTERPOLATIONS = ("perspective", "affine")
-SHADERS = ("fixed_function", "lod")
+SHADERS = ("fixed_function", "lod", "bump")
+BUMP_METHODS = ("off", "bump", "normal-map", "parallax", "occlusion")
+BUMP_OUTPUTS = ("lit", "normals")
 # Where a texture's mipmap levels come from: none (level 0 only), glGenerateMipmap on the GPU,
 # or a chain built on the CPU (ImageTexture.levels) and uploaded level by level.
 MIP_SOURCES = ("none", "hardware", "chain")
@@ -222,6 +224,29 @@ class TextureUnit:
 
 
 @dataclass(frozen=True)
+class Lighting:
+    """Per-fragment local illumination for the "bump" shader: Blinn-Phong (ambient, diffuse,
+    specular; 0 turns a term off) of the surface normal perturbed by `method` (off; bump
+    from unit 0's heights with the lecture's differences; unit 1's normal map; parallax or
+    occlusion parallax mapping over unit 0's heights, then bump). `output` "normals" shows
+    the perturbed normal as a colour instead of the light."""
+
+    method: str = "off"
+    strength: float = 1.0
+    parallax_depth: float = 0.05  # how deep the heights reach, in texture coordinates
+    albedo: Vec3 = (0.8, 0.8, 0.8)
+    ambient: float = 0.15
+    diffuse: float = 0.85
+    specular: float = 0.35
+    shininess: float = 32.0
+    output: str = "lit"
+
+    def __post_init__(self):
+        _check(self.method, BUMP_METHODS, "bump method")
+        _check(self.output, BUMP_OUTPUTS, "lighting output")
+
+
+@dataclass(frozen=True)
 class Material:
     """How a draw is shaded. With no units the fragment colour is the primary colour.
     `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL).
@@ -233,6 +258,7 @@ class Material:
     alpha_test: float | None = None
     cull_back_faces: bool = False
     shader: str = "fixed_function"
+    lighting: Lighting = field(default_factory=Lighting)
 
     def __post_init__(self):
         _check(self.interpolation, INTERPOLATIONS, "interpolation")
@@ -340,6 +366,16 @@ class Frame:
     lights: tuple[Light, ...] = ()
     clear_color: Color = (0.0, 0.0, 0.0, 1.0)
     insets: tuple[Inset, ...] = ()
+
+    def light_direction(self) -> tuple[float, float, float]:
+        """Towards the first light, unit length (the light is directional: w = 0)."""
+        x, y, z, _ = self.lights[0].position if self.lights else (0.0, 0.0, 1.0, 0.0)
+        return tuple(glm.normalize(glm.vec3(x, y, z)))
+
+    def normal_matrix(self, draw: Draw) -> glm.mat3:
+        """The inverse transpose of the model matrix's 3 x 3 part: it carries normals and
+        tangents to world space when the model is scaled unevenly."""
+        return glm.transpose(glm.inverse(glm.mat3(draw.model_matrix())))
 
     def mvp(self, draw: Draw, size: tuple[int, int]) -> glm.mat4:
         """Projection x view x model for a draw on a viewport of `size` (width, height)."""

@@ -75,7 +75,7 @@ def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, cap
      "expected OPTION=VALUE"),
     (["shot", "--technique", "nope", "-o", "x.png"],
      "--technique: unknown technique 'nope' (choose texture-mapping, blend-modes, "
-     "magnification, minification, mipmap-levels)"),
+     "magnification, minification, mipmap-levels, bump-mapping)"),
     (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
      "expected WIDTHxHEIGHT"),
     (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],

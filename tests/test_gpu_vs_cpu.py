@@ -25,7 +25,7 @@ from conftest import ARTIFACTS
 
 SIZE = (128, 128)
 GRID = [(technique, state, model) for technique in TECHNIQUES for state in technique.states()
-        for model in (("spec", "llvmpipe") if technique.filtered else ("spec",))]
+        for model in technique.grid_models]
 
 
 @pytest.mark.parametrize("technique, state, model", GRID,

@@ -238,3 +238,22 @@ def test_blend_modes_keys_change_the_texture_environment(window, renderer):
     window.key("b")  # RGBA -> ALPHA: DECAL is undefined for it, drawn as stripes
     assert np.array_equal(window.screenshot(), headless(renderer, technique="blend-modes",
                                                         mode="DECAL", format="ALPHA"))
+
+
+def test_bump_mapping_methods_and_views_in_the_window(window, renderer):
+    """Every method through its key ("m"), then the views ("v"); the window's pictures are
+    the headless ones (the animation is paused at time 0)."""
+    window.key(_number("bump-mapping"))
+    technique = get("bump-mapping")
+    methods = technique.option("method").values
+    start = methods.index(technique.option("method").default)
+    for step in range(len(methods)):
+        method = methods[(start + step) % len(methods)]
+        assert np.array_equal(window.screenshot(), headless(renderer, technique="bump-mapping",
+                                                            method=method)), method
+        window.key("m")
+    method = methods[start]
+    for view in ("normals", "height", "frames"):
+        window.key("v")
+        assert np.array_equal(window.screenshot(), headless(
+            renderer, technique="bump-mapping", method=method, view=view)), view

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.cpu import sampling, texenv
+from app.cpu import sampling, shading, texenv
 from app.cpu.raster import rasterize
 from app.cpu.sampling import SPEC, Levels, PrecisionModel
 from app.scene import Draw, Frame, ImageTexture, Material
@@ -89,13 +89,13 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     mvp = np.array(frame.mvp(draw, size), dtype=np.float64)
     positions = np.concatenate([mesh.positions, np.ones((len(mesh.positions), 1))], axis=1)
     clip = positions.astype(np.float64) @ mvp.T
-    fragments = rasterize(clip, _varyings(draw), mesh.indices, size,
+    fragments = rasterize(clip, _varyings(frame, draw), mesh.indices, size,
                           perspective=material.interpolation == "perspective",
                           cull_back_faces=material.cull_back_faces)
     if not len(fragments):
         return fragments, None
     shade = FRAGMENT_STAGES[material.shader]
-    colour, ties = shade(material, fragments, device, levels_cache)
+    colour, ties = shade(material, fragments, device, levels_cache, frame)
     keep = np.ones(len(fragments), dtype=bool)
     if material.alpha_test is not None:
         ties |= np.abs(colour[:, 3] - material.alpha_test) < 1e-6
@@ -105,11 +105,21 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order, colour, ties))
 
 
-def _varyings(draw: Draw) -> dict[str, np.ndarray]:
-    """Per-vertex outputs of the fixed-function vertex stage: primary colour, and per texture
-    unit its coordinates through the texture matrix."""
+def _varyings(frame: Frame, draw: Draw) -> dict[str, np.ndarray]:
+    """Per-vertex outputs of the vertex stage: primary colour, and per texture unit its
+    coordinates through the texture matrix; for the bump shader also the world-space
+    position, normal (by the normal matrix) and tangent (by the model matrix) with its
+    handedness."""
     mesh = draw.mesh
     varyings = {"color": mesh.colors.astype(np.float64)}
+    if draw.material.shader == "bump":
+        model = np.array(draw.model_matrix(), dtype=np.float64)
+        normal_matrix = np.array(frame.normal_matrix(draw), dtype=np.float64)
+        positions = mesh.positions.astype(np.float64)
+        varyings["position"] = positions @ model[:3, :3].T + model[:3, 3]
+        varyings["normal"] = mesh.normals.astype(np.float64) @ normal_matrix.T
+        varyings["tangent"] = mesh.tangents[:, :3].astype(np.float64) @ model[:3, :3].T
+        varyings["handedness"] = mesh.tangents[:, 3:].astype(np.float64)
     for index, unit in enumerate(draw.material.units):
         uv = (mesh.uv if unit.uv_set == 0 else mesh.uv2).astype(np.float64)
         scale_u, scale_v, offset_u, offset_v = unit.uv_transform
@@ -123,7 +133,7 @@ def _levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
     return cache[texture.key]
 
 
-def shade_fixed_function(material: Material, fragments, device: Device, levels_cache):
+def shade_fixed_function(material: Material, fragments, device: Device, levels_cache, frame):
     """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
     any unit), then the primary colour through each unit's environment in turn."""
     primary = np.clip(fragments.values["color"], 0.0, 1.0)
@@ -177,7 +187,7 @@ def lod_colour(lod: np.ndarray) -> np.ndarray:
     return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
 
 
-def shade_lod(material: Material, fragments, device: Device, levels_cache):
+def shade_lod(material: Material, fragments, device: Device, levels_cache, frame):
     """textureQueryLod(unit 0, coords).y as a colour: the level of detail the hardware
     computes, before it is clamped to the levels the texture has."""
     unit = material.units[0]
@@ -187,7 +197,26 @@ def shade_lod(material: Material, fragments, device: Device, levels_cache):
     return lod_colour(lod), np.zeros(len(fragments), dtype=bool)
 
 
-FRAGMENT_STAGES = {"fixed_function": shade_fixed_function, "lod": shade_lod}
+def shade_bump(material: Material, fragments, device: Device, levels_cache, frame):
+    """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights, unit 1 the
+    normal map."""
+    error = fragments.error_bound("coord0")
+
+    def field(index, channels):
+        unit = material.units[index]
+        key = (unit.texture.key, channels)
+        if key not in levels_cache:
+            levels = _levels(unit.texture, device, levels_cache)
+            levels_cache[key] = levels.first_channels(channels)
+        return shading.HeightField(levels_cache[key], unit.sampler, error, device.model)
+
+    normal_map = field(1, 3) if material.lighting.method == "normal-map" else None
+    values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
+    return shading.shade_bump(material.lighting, values, error, field(0, 1), normal_map,
+                              np.asarray(frame.light_direction()), np.asarray(frame.camera.eye))
+
+
+FRAGMENT_STAGES = {"fixed_function": shade_fixed_function, "lod": shade_lod, "bump": shade_bump}
 
 
 def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:

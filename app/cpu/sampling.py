@@ -66,6 +66,18 @@ class Levels:
         self.bytes = [np.ascontiguousarray(image[::-1]) for image in images]
         self.floats = [level.astype(np.float64) / 255.0 for level in self.bytes]
 
+    def first_channels(self, count: int) -> Levels:
+        """The same levels with only their first `count` channels (a shader that reads
+        only red need not filter four): sampled the same, channel by channel."""
+        levels = Levels([])
+        levels.bytes = [np.ascontiguousarray(level[..., :count]) for level in self.bytes]
+        levels.floats = [np.ascontiguousarray(level[..., :count]) for level in self.floats]
+        return levels
+
+    @property
+    def channels(self) -> int:
+        return self.bytes[0].shape[2]
+
     @property
     def last(self) -> int:
         return len(self.bytes) - 1
@@ -143,7 +155,10 @@ def fetch(texels: np.ndarray, i: np.ndarray, j: np.ndarray, border) -> np.ndarra
     height, width = texels.shape[:2]
     outside = (i < 0) | (i >= width) | (j < 0) | (j >= height)
     result = texels[np.clip(j, 0, height - 1), np.clip(i, 0, width - 1)]
-    return np.where(outside[:, None], np.asarray(border, dtype=np.float64), result)
+    if not outside.any():
+        return result
+    border = np.asarray(border, dtype=np.float64)[:texels.shape[2]]
+    return np.where(outside[:, None], border, result)
 
 
 def nearest(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
@@ -233,7 +248,7 @@ def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarr
     lod = level_of_detail(ddx, ddy, base, sampler, model)
     doubt = lod_doubt(ddx, ddy, error, base, model)
     magnified = lod <= 0.0
-    colour = np.empty((len(st), 4))
+    colour = np.empty((len(st), levels.channels))
     ties = np.zeros(len(st), dtype=bool)
     if magnified.any():
         colour[magnified], ties[magnified] = _filter_level(
@@ -269,7 +284,7 @@ def _mipmapped(levels, sampler, st, error, lod, doubt, model):
     blends levels floor(lambda) and floor(lambda) + 1 by frac(lambda) (8.14.3)."""
     within = _level_filter(sampler.min_filter)
     q = levels.last
-    colour = np.empty((len(st), 4))
+    colour = np.empty((len(st), levels.channels))
     ties = np.zeros(len(st), dtype=bool)
     if sampler.min_filter.endswith("MIPMAP_NEAREST"):
         chosen = np.clip(np.ceil(lod + 0.5) - 1, 0, q).astype(int)
@@ -340,7 +355,7 @@ def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy)
         lod = np.log2(longer / probes) + sampler.lod_bias
     lod = np.clip(lod, max(sampler.min_lod, 0.0), sampler.max_lod)
     axis = np.where((length_x >= length_y)[:, None], ddx, ddy)
-    colour = np.zeros((len(st), 4))
+    colour = np.zeros((len(st), levels.channels))
     ties = np.zeros(len(st), dtype=bool)
     for count in np.unique(probes):
         where = probes == count

@@ -20,6 +20,7 @@ from app.gpu.shaders import ShaderLibrary
 from app.imaging.mipmap import level_sizes
 from app.scene import (
     BASE_FORMATS,
+    BUMP_METHODS,
     COMBINE_RGB_FUNCTIONS,
     COMBINE_SOURCES,
     MAX_TEXTURE_UNITS,
@@ -123,9 +124,28 @@ class GpuRenderer:
             self.ctx.disable(moderngl.CULL_FACE)
         _set(program, "u_mvp", frame.mvp(draw, size))
         _set(program, "u_affine", material.interpolation == "affine")
+        if material.shader == "bump":
+            self._set_lighting(program, frame, draw)
         _set(program, "u_alpha_test", -1.0 if material.alpha_test is None else material.alpha_test)
         self._bind_units(program, material.units)
         self._vertex_array(material.shader, program, draw.mesh).render(moderngl.TRIANGLES)
+
+    def _set_lighting(self, program: moderngl.Program, frame: Frame, draw: Draw) -> None:
+        """The bump shader's uniforms: model and normal matrices, light, eye, Blinn-Phong."""
+        lighting, units = draw.material.lighting, draw.material.units
+        _set(program, "u_model", draw.model_matrix())
+        program["u_normal_matrix"].write(frame.normal_matrix(draw).to_bytes())
+        _set(program, "u_method", BUMP_METHODS.index(lighting.method))
+        _set(program, "u_strength", lighting.strength)
+        _set(program, "u_parallax_depth", lighting.parallax_depth)
+        width, height = units[0].texture.size
+        _set(program, "u_texel", (1.0 / width, 1.0 / height))
+        _set(program, "u_light", frame.light_direction())
+        _set(program, "u_eye", frame.camera.eye)
+        _set(program, "u_albedo", lighting.albedo)
+        _set(program, "u_terms", (lighting.ambient, lighting.diffuse, lighting.specular,
+                                  lighting.shininess))
+        _set(program, "u_show_normals", lighting.output == "normals")
 
     def _bind_units(self, program: moderngl.Program, units: tuple[TextureUnit, ...]) -> None:
         _set(program, "u_unit_count", len(units))

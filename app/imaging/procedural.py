@@ -173,6 +173,55 @@ def normal_map(size: int = 128) -> np.ndarray:
     return _rgba(normal * 0.5 + 0.5)
 
 
+# The lecture's bump map (Hugo Elias's example), rows as printed on the slide, top first.
+LECTURE_HEIGHTS = (
+    (4, 6, 8, 10, 8, 6, 4, 4, 4),
+    (4, 6, 8, 10, 8, 6, 4, 4, 4),
+    (4, 6, 8, 10, 8, 6, 4, 4, 4),
+    (4, 6, 8, 10, 8, 6, 6, 6, 6),
+    (4, 6, 8, 10, 8, 8, 8, 8, 8),
+    (4, 6, 8, 10, 10, 10, 10, 10, 10),
+    (4, 4, 6, 8, 8, 8, 8, 8, 8),
+    (4, 4, 4, 6, 6, 6, 6, 6, 6),
+    (4, 4, 4, 4, 4, 4, 4, 4, 4),
+)
+LECTURE_STEP = 25  # one unit of the slide's heights, in 8-bit grey (4 -> 100, 10 -> 250)
+
+
+def lecture_heights() -> np.ndarray:
+    """The slide's 9 x 9 heights as a grey texture: height h is stored as h * 25."""
+    grey = np.array(LECTURE_HEIGHTS, dtype=np.uint8) * LECTURE_STEP
+    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
+
+
+def brick_heights(size: int = SIZE) -> np.ndarray:
+    """Heights of running-bond bricks: mortar low, bricks high, their edges bevelled over
+    four texels, no grain (tiles seamlessly, like bricks())."""
+    rows, per_row, mortar, bevel = 8, 4, 4, 4.0
+    brick_h, brick_w = size // rows, size // per_row
+    y, x = np.mgrid[0:size, 0:size]
+    course = y // brick_h
+    shifted = (x + (course % 2) * (brick_w // 2)) % size
+    in_y, in_x = y % brick_h, shifted % brick_w
+    # Distance into the brick from its nearest edge (mortar at the low end of each axis).
+    inner = np.minimum.reduce([in_x - mortar + 0.5, brick_w - in_x - 0.5,
+                               in_y - mortar + 0.5, brick_h - in_y - 0.5])
+    height = 0.15 + 0.85 * np.clip(inner / bevel, 0.0, 1.0)
+    return _rgba(np.repeat(height[..., None], 3, axis=-1))
+
+
+def pebble_heights(size: int = SIZE, count: int = 70, seed: int = 3) -> np.ndarray:
+    """Heights of pebbles(): each stone a dome, the gaps low (the same stones as there)."""
+    rng = np.random.default_rng(seed)
+    seeds = rng.uniform(0, size, size=(count, 2))
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    distance = np.sort(np.hypot(x[..., None] - seeds[:, 0], y[..., None] - seeds[:, 1]),
+                       axis=2)
+    edge = np.clip((distance[..., 1] - distance[..., 0] - 2.0) / 14.0, 0.0, 1.0)
+    height = np.sqrt(edge)
+    return _rgba(np.repeat(height[..., None], 3, axis=-1))
+
+
 def _rgba(rgb: np.ndarray) -> np.ndarray:
     image = np.empty((*rgb.shape[:2], 4), dtype=np.uint8)
     image[..., :3] = np.round(np.clip(rgb, 0, 1) * 255)
@@ -182,4 +231,5 @@ def _rgba(rgb: np.ndarray) -> np.ndarray:
 
 GENERATED = {"checker": checker, "bricks": bricks, "pebbles": pebbles, "pixel-art": pixel_art,
              "tiny-checker": tiny_checker, "decal": decal, "detail": detail,
-             "lightmap": lightmap, "normal-map": normal_map}
+             "lightmap": lightmap, "normal-map": normal_map, "lecture-heights": lecture_heights,
+             "brick-heights": brick_heights, "pebble-heights": pebble_heights}

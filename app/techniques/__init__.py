@@ -6,13 +6,14 @@ from __future__ import annotations
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
 from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
+from app.techniques.bump_mapping import TECHNIQUE as BUMP_MAPPING
 from app.techniques.magnification import TECHNIQUE as MAGNIFICATION
 from app.techniques.minification import TECHNIQUE as MINIFICATION
 from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
 TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, MAGNIFICATION, MINIFICATION,
-                                     MIPMAP_LEVELS)
+                                     MIPMAP_LEVELS, BUMP_MAPPING)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
 

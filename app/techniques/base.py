@@ -71,9 +71,9 @@ class Technique:
     summary: str
     options: tuple[Option, ...]
     showcase: tuple[dict, ...] = ({},)
-    # Whether its textures are filtered (bilinear, mipmaps): only then do the reference's
-    # precision models give different answers, and the grid compares under both.
-    filtered: bool = True
+    # The reference's precision models (compare.MODELS) the test grid checks every state
+    # under. Filtered textures (bilinear, mipmaps) give different answers under each.
+    grid_models: tuple[str, ...] = ("spec", "llvmpipe")
 
     def __init__(self):
         keys = [option.key for option in self.options]

@@ -166,7 +166,7 @@ class BlendModes(Technique):
     title = "Blend modes"
     summary = "texture and fragment colour blended: REPLACE, MODULATE, DECAL, BLEND, ADD, COMBINE"
     options = OPTIONS
-    filtered = False  # texels are read unfiltered (NEAREST): no precision model differs
+    grid_models = ("spec",)  # texels are read unfiltered (NEAREST): the models agree
     showcase = (
         {},
         {"mode": "DECAL"},

@@ -1,0 +1,137 @@
+"""The bump shader's fragment stage in numpy: the tangent frame, the lecture's bump from
+height differences, normal maps, parallax and parallax occlusion mapping, and Blinn-Phong.
+The same steps as shaders/bump.frag, written again from the formulas."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.cpu import sampling
+from app.scene import Lighting
+
+LAYERS = 16  # parallax occlusion mapping's layers (shaders/bump.frag)
+# A layer test of occlusion mapping whose two sides differ by less than this is a tie. A
+# height filtered with float weights, or one whose 8-bit weight is itself a tie, may differ
+# from the GPU's by a step (1/255); otherwise the heights agree and only float32 rounding of
+# the march is in doubt.
+STEP_DOUBT = 2.0 / 255.0
+ROUNDING_DOUBT = 1e-5
+
+
+def _normalise(vectors: np.ndarray) -> np.ndarray:
+    return vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.sum(a * b, axis=-1)
+
+
+class HeightField:
+    """Unit 0's heights (red) sampled where the shader samples them: level 0 through the
+    sampler's magnification filter (the technique's textures have no mipmaps)."""
+
+    def __init__(self, levels, sampler, error, model):
+        self.levels, self.sampler, self.error, self.model = levels, sampler, error, model
+        self.ties = np.zeros(len(error), dtype=bool)
+
+    def sample(self, st: np.ndarray) -> np.ndarray:
+        """Colours at `st`; their ties count against every fragment's result."""
+        colour, ties = self.sample_doubting(st)
+        self.ties |= ties
+        return colour
+
+    def sample_doubting(self, st: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Colours and ties at `st`, for the caller to judge whether the ties matter."""
+        zero = np.zeros_like(st)
+        return sampling.sample_image(self.levels, self.sampler, st, zero, zero, self.error,
+                                     self.model)
+
+    def doubt(self, ties: np.ndarray) -> np.ndarray:
+        """How far a sampled height may be from the GPU's."""
+        exact = self.model.fixed_point & ~ties
+        return np.where(exact, ROUNDING_DOUBT, STEP_DOUBT)
+
+
+def shade_bump(lighting: Lighting, values: dict, error: np.ndarray, heights: HeightField,
+               normal_map: HeightField | None, light: np.ndarray, eye: np.ndarray):
+    """Colours (N x 4) and ties of fragments with interpolated world `position`, `normal`,
+    `tangent`, `handedness` and texture coordinates `coord0`."""
+    n = _normalise(values["normal"])
+    tangent = values["tangent"] - n * _dot(n, values["tangent"])[:, None]
+    t = _normalise(tangent)
+    b = np.cross(n, t) * np.where(values["handedness"] < 0, -1.0, 1.0)[:, None]
+    v = _normalise(eye - values["position"])
+    view = np.stack([_dot(v, t), _dot(v, b), _dot(v, n)], axis=1)
+    uv = values["coord0"]
+    ties = np.zeros(len(uv), dtype=bool)
+    if lighting.method == "parallax":
+        uv = parallax(uv, view, heights, lighting.parallax_depth)
+    elif lighting.method == "occlusion":
+        uv, ties = occlusion(uv, view, heights, lighting.parallax_depth)
+    if lighting.method == "off":
+        normal = n
+    elif lighting.method == "normal-map":
+        mapped = normal_map.sample(uv)[:, :3] * 2.0 - 1.0
+        normal = _normalise(t * mapped[:, :1] + b * mapped[:, 1:2] + n * mapped[:, 2:3])
+        ties |= normal_map.ties
+    else:
+        normal = bumped(n, t, b, uv, heights, lighting.strength)
+    ties |= heights.ties
+    if lighting.output == "normals":
+        return np.concatenate([normal * 0.5 + 0.5, np.ones((len(uv), 1))], axis=1), ties
+    return blinn_phong(lighting, normal, light, v), ties
+
+
+def bumped(n, t, b, uv, heights: HeightField, strength: float) -> np.ndarray:
+    """The lecture's bump: bU = h(x-1, y) - h(x+1, y), bV = h(x, y-1) - h(x, y+1), one texel
+    apart (y up, as texture space), and N' = N + strength (bU T + bV B), renormalised."""
+    width, height = heights.levels.size(0)
+    du, dv = np.array([1.0 / width, 0.0]), np.array([0.0, 1.0 / height])
+    bu = heights.sample(uv - du)[:, 0] - heights.sample(uv + du)[:, 0]
+    bv = heights.sample(uv - dv)[:, 0] - heights.sample(uv + dv)[:, 0]
+    return _normalise(n + strength * (bu[:, None] * t + bv[:, None] * b))
+
+
+def parallax(uv, view, heights: HeightField, depth: float) -> np.ndarray:
+    """Parallax mapping: (u, v) moved towards the viewer by the height there (around the
+    middle height, so the surface neither sinks nor rises on average)."""
+    height = heights.sample(uv)[:, 0]
+    return uv + view[:, :2] / view[:, 2:3] * ((height - 0.5) * depth)[:, None]
+
+
+def occlusion(uv, view, heights: HeightField, depth: float):
+    """Parallax occlusion mapping: the view ray marched down through the height field in
+    LAYERS steps until it is below the surface, then the crossing interpolated between the
+    two layers around it. Returns the (u, v) there and ties (layer tests too close to call)."""
+    step = view[:, :2] / view[:, 2:3] * (depth / LAYERS)
+    layer = np.zeros(len(uv))
+    here = uv.copy()
+    sampled, doubtful = heights.sample_doubting(here)
+    surface, doubt = 1.0 - sampled[:, 0], heights.doubt(doubtful)
+    before, before_gap = here.copy(), layer - surface
+    ties = np.zeros(len(uv), dtype=bool)
+    for _ in range(LAYERS):
+        going = layer < surface
+        ties |= np.abs(layer - surface) < doubt
+        before = np.where(going[:, None], here, before)
+        before_gap = np.where(going, layer - surface, before_gap)
+        here = np.where(going[:, None], here - step, here)
+        layer = np.where(going, layer + 1.0 / LAYERS, layer)
+        sampled, doubtful = heights.sample_doubting(here)
+        surface = np.where(going, 1.0 - sampled[:, 0], surface)
+        doubt = np.where(going, heights.doubt(doubtful), doubt)
+    after_gap = layer - surface
+    span = after_gap - before_gap
+    weight = np.where(span == 0.0, 0.0, after_gap / np.where(span == 0.0, 1.0, span))
+    return here + (before - here) * weight[:, None], ties
+
+
+def blinn_phong(lighting: Lighting, normal, light, v) -> np.ndarray:
+    """Ambient + diffuse (N.L) + specular (N.H)^shininess where the light reaches."""
+    diffuse = np.maximum(_dot(normal, light), 0.0)
+    half = _normalise(light + v)
+    specular = np.where(diffuse > 0.0,
+                        np.maximum(_dot(normal, half), 0.0) ** lighting.shininess, 0.0)
+    colour = np.asarray(lighting.albedo) * (lighting.ambient + lighting.diffuse * diffuse)[:, None]
+    colour = colour + (lighting.specular * specular)[:, None]
+    return np.concatenate([np.clip(colour, 0.0, 1.0), np.ones((len(normal), 1))], axis=1)
