@@ -14,6 +14,8 @@ from collections.abc import Callable
 import numpy as np
 from PIL import Image
 
+from app.imaging import normalmap
+from app.imaging.io import asset_photo
 from app.imaging.mipmap import box_chain
 from app.progress import Progress
 
@@ -69,9 +71,53 @@ def bench_mipchain(renderer=None) -> dict:
     return result
 
 
+NORMAL_MAP_SIZE = 2048
+NORMAL_MAP_TARGET_MS = 600.0  # a 2048 x 2048 photo on the CPU path, 2 cores
+
+
+def bench_normalmap(renderer=None) -> dict:
+    """`texlab normalmap` on a 2048 x 2048 photo (the gravel photo tiled 4 x 4), from pixels
+    to encoded maps: the command's default bands, and all four bands with the cavity map;
+    numpy, against the GPU path (upload, passes and read-back). Baseline: np.gradient's
+    one-band normals of the same heights, the least any such tool does."""
+    photo = np.tile(asset_photo("gravel"), (NORMAL_MAP_SIZE // 512, NORMAL_MAP_SIZE // 512, 1))
+    default = normalmap.Recipe(2.0, normalmap.Bands(1.0, 0.5, 0.25, 0.0))
+    every = normalmap.Recipe(2.0, normalmap.Bands(1.0, 0.5, 0.25, 0.125))
+
+    def cpu(recipe, cavity):
+        return lambda: normalmap.make_maps(normalmap.height_from_image(photo), recipe, cavity)
+
+    result = {"baseline_np_gradient": timings(lambda: gradient_normals(photo)),
+              "cpu_default_bands": timings(cpu(default, False)),
+              "cpu_every_band_and_cavity": timings(cpu(every, True))}
+    baseline = result["baseline_np_gradient"]["median_ms"]
+    result["ratio_default_to_baseline"] = result["cpu_default_bands"]["median_ms"] / baseline
+    result["targets"] = {"cpu_default_bands_median_ms": NORMAL_MAP_TARGET_MS,
+                         "cpu_every_band_and_cavity_median_ms": NORMAL_MAP_TARGET_MS}
+    if renderer is not None:
+        from app.gpu.normalmap import GpuNormalMapper
+
+        mapper = GpuNormalMapper(renderer.gl, renderer.shaders)
+        heights = normalmap.quantise(normalmap.height_from_image(photo))
+        result["gpu_default_bands"] = timings(lambda: mapper.make_maps(heights, default, False))
+        result["gpu_every_band_and_cavity"] = timings(lambda: mapper.make_maps(heights, every))
+        result["ratio_gpu_to_cpu_default"] = (result["gpu_default_bands"]["median_ms"]
+                                              / result["cpu_default_bands"]["median_ms"])
+        result["renderer"] = renderer.gl.renderer
+        mapper.release()
+    return result
+
+
+def gradient_normals(photo: np.ndarray) -> np.ndarray:
+    height = normalmap.height_from_image(photo)
+    slope_v, slope_u = np.gradient(height)
+    n = np.stack([-slope_u, slope_v, np.ones_like(height)], axis=-1)
+    return normalmap.to_unorm(n / np.linalg.norm(n, axis=-1, keepdims=True) * 0.5 + 0.5, 8)
+
+
 NOT_BUILT = ("frame cost per technique", "start-up", "CPU reference per frame",
-             "normal maps", "lightmap bake", "peak memory of the gallery", "test suite")
-ITEMS = {"mipchain": bench_mipchain}
+             "lightmap bake", "peak memory of the gallery", "test suite")
+ITEMS = {"mipchain": bench_mipchain, "normalmap": bench_normalmap}
 
 
 def run(only: str | None, renderer) -> dict:
@@ -103,6 +149,23 @@ def markdown(report: dict) -> str:
                     f"(target <= 1.5x) | |")
         rows.append(f"| CPU sRGB chain / Pillow | {chain['ratio_srgb_to_pillow']:.2f}x "
                     f"(target <= 3x) | |")
+    maps = report.get("normalmap")
+    if maps:
+        for key, label in (("baseline_np_gradient", "np.gradient normals, 2048x2048 photo "
+                                                    "(baseline)"),
+                           ("cpu_default_bands", "normalmap, default bands, CPU"),
+                           ("cpu_every_band_and_cavity", "normalmap, 4 bands + cavity, CPU"),
+                           ("gpu_default_bands", "normalmap, default bands, GPU"),
+                           ("gpu_every_band_and_cavity", "normalmap, 4 bands + cavity, GPU")):
+            if key in maps:
+                t = maps[key]
+                target = maps["targets"].get(f"{key}_median_ms")
+                figure = f"target <= {target:.0f} ms" if target else ""
+                rows.append(f"| {label} | {figure} | {t['min_ms']:.1f} / {t['median_ms']:.1f} "
+                            f"/ {t['max_ms']:.1f} ms |")
+        rows.append(f"| normalmap CPU / baseline | {maps['ratio_default_to_baseline']:.2f}x | |")
+        if "ratio_gpu_to_cpu_default" in maps:
+            rows.append(f"| normalmap GPU / CPU | {maps['ratio_gpu_to_cpu_default']:.2f}x | |")
     for name in report.get("not_built_yet", ()):
         rows.append(f"| {name} | not built yet | |")
     return "\n".join(rows)

@@ -187,7 +187,7 @@ def test_list_json_describes_every_option(capsys):
 
 
 def test_help_explains_each_command_with_an_example():
-    for command in ("run", "shot", "gallery", "list", "compare"):
+    for command in ("run", "shot", "gallery", "list", "compare", "mipchain", "normalmap"):
         result = texlab(command, "--help")
         assert result.returncode == 0
         assert "example:" in result.stdout and "exit codes" in result.stdout

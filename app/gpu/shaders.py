@@ -22,7 +22,9 @@ SHADER_DIR = Path(os.environ.get("TEXLAB_SHADERS", Path(__file__).resolve().pare
 LINE_BLOCK = 10000
 STAGES = (("vertex_shader", ".vert"), ("fragment_shader", ".frag"))
 # Programs whose stage comes from another program's file (stem -> {stage: file}).
-SHARED_STAGES = {"lod": {"vertex_shader": "fixed_function.vert"}}
+SHARED_STAGES = {"lod": {"vertex_shader": "fixed_function.vert"},
+                 **{f"normalmap_{step}": {"vertex_shader": "fullscreen.vert"}
+                    for step in ("box", "prepare", "normals", "grey")}}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _LOG_FORMATS = (
     re.compile(r"^(?P<src>\d+):(?P<line>\d+)\(\d+\): (?P<msg>.*)$"),  # Mesa: 0:12(5): error: ...
