@@ -99,24 +99,15 @@ def box_sums(heights: np.ndarray, radius: int, wrap: bool) -> np.ndarray:
     return padded[width:] - padded[:-width]
 
 
-def _neighbours(values: np.ndarray, step: int, axis: int, wrap: bool):
-    """values at index - step and index + step along axis (wrapped or clamped)."""
-    n = values.shape[axis]
-    index = np.arange(n)
-    minus, plus = index - step, index + step
-    if wrap:
-        minus, plus = minus % n, plus % n
-    else:
-        minus, plus = np.clip(minus, 0, n - 1), np.clip(plus, 0, n - 1)
-    return np.take(values, minus, axis=axis), np.take(values, plus, axis=axis)
-
-
 def differences(height: np.ndarray, wrap: bool, step: int = 1):
     """The lecture's bU = h(x-1, y) - h(x+1, y) and bV = h(x, y-1) - h(x, y+1), y up (in
-    image rows, y - 1 is the row below), neighbours `step` texels away."""
-    left, right = _neighbours(height, step, 1, wrap)
-    above, below = _neighbours(height, step, 0, wrap)
-    return left - right, below - above
+    image rows, y - 1 is the row below), neighbours `step` texels away: slices of the
+    height padded by `step`, wrapped around or repeating the edge."""
+    mode = "wrap" if wrap else "edge"
+    rows, columns = height.shape
+    across = np.pad(height, ((0, 0), (step, step)), mode=mode)
+    down = np.pad(height, ((step, step), (0, 0)), mode=mode)
+    return across[:, :columns] - across[:, 2 * step:], down[2 * step:] - down[:rows]
 
 
 def prepare(heights: np.ndarray, recipe: Recipe) -> np.ndarray:
@@ -162,7 +153,8 @@ def normals(height: np.ndarray, intensity: float = 1.0, bands: Bands = Bands(),
 def encode(n: np.ndarray, convention: str = "opengl", bits: int = 8) -> np.ndarray:
     """Normals to an image: n * 0.5 + 0.5, rounded; DirectX flips green. 8 bits: RGBA with
     opaque alpha (uint8); 16 bits: RGB (uint16)."""
-    encoded = n * 0.5 + 0.5
+    encoded = n * np.float32(0.5)
+    encoded += np.float32(0.5)
     if convention == "directx":
         encoded[..., 1] = 1.0 - encoded[..., 1]
     rgb = to_unorm(encoded, bits)
@@ -172,10 +164,20 @@ def encode(n: np.ndarray, convention: str = "opengl", bits: int = 8) -> np.ndarr
 
 
 def to_unorm(values: np.ndarray, bits: int) -> np.ndarray:
-    """0..1 to 8- or 16-bit integers, rounded to nearest (as the GL converts on writes)."""
-    top = (1 << bits) - 1
-    return np.floor(np.clip(values, 0, 1) * top + 0.5).astype(np.uint8 if bits == 8 else
-                                                              np.uint16)
+    """0..1 to 8- or 16-bit integers, rounded to nearest (as the GL converts on writes);
+    float32 holds 16 bits and the half exactly."""
+    scaled = np.clip(values, 0, 1).astype(np.float32)
+    scaled *= (1 << bits) - 1
+    scaled += 0.5
+    return np.floor(scaled, out=scaled).astype(np.uint8 if bits == 8 else np.uint16)
+
+
+def grey(heights: np.ndarray, bits: int) -> np.ndarray:
+    """16-bit integer heights as an 8- or 16-bit grey image, rounded to nearest: in
+    integers, floor(h * 255 / 65535 + 1/2) (no height lies exactly halfway)."""
+    if bits == 16:
+        return heights.astype(np.uint16)
+    return ((heights * 510 + TOP) // (2 * TOP)).astype(np.uint8)
 
 
 def cavity(heights: np.ndarray, wrap: bool = True) -> np.ndarray:
@@ -199,6 +201,5 @@ def make_maps(height: np.ndarray, recipe: Recipe, with_cavity: bool = True) -> M
     """The CPU path: heights 0..1 in, encoded maps out."""
     heights = prepare(quantise(height), recipe)
     normal = encode(unit_normals(*slopes(heights, recipe)), recipe.convention, recipe.bits)
-    grey = to_unorm(heights / TOP, recipe.bits)
     occlusion = to_unorm(cavity(heights, recipe.wrap), recipe.bits) if with_cavity else None
-    return Maps(normal, grey, occlusion)
+    return Maps(normal, grey(heights, recipe.bits), occlusion)
