@@ -46,14 +46,30 @@ def _srgb_chain(image: np.ndarray) -> list[np.ndarray]:
     """Colour in linear light, alpha by the integer chain. Decoding with a table is exact per
     byte; encoding reads a table at 1/65535 steps of linear light, at most 0.05 of a step from
     the exact encoding (at the steep dark end)."""
-    linear = np.take(DECODE_TABLE, image[..., :3])
     alphas = _linear_chain(image[..., 3:])
     levels = []
+    linear = None
     for alpha in alphas:
-        linear = _float_half(linear)
+        linear = _decoded_half(image) if linear is None else _float_half(linear)
         index = (linear * np.float32(65535) + np.float32(0.5)).astype(np.uint16)
         levels.append(np.concatenate([np.take(ENCODE_TABLE, index), alpha], axis=2))
     return levels
+
+
+def _decoded_half(image: np.ndarray) -> np.ndarray:
+    """Level 1 in linear light straight from the bytes: each quad's four texels decoded and
+    summed as _float_half sums them (the same result), without decoding the whole of level 0
+    into memory first; that pass was half the chain's time."""
+    height, width = image.shape[:2]
+    if height % 2 or width % 2:
+        return _float_half(np.take(DECODE_TABLE, image[..., :3]))
+    quads = image[..., :3].reshape(height // 2, 2, width // 2, 2, 3)
+    half = np.take(DECODE_TABLE, quads[:, 0, :, 0])
+    half += np.take(DECODE_TABLE, quads[:, 0, :, 1])
+    half += np.take(DECODE_TABLE, quads[:, 1, :, 0])
+    half += np.take(DECODE_TABLE, quads[:, 1, :, 1])
+    half *= np.float32(0.25)
+    return half
 
 
 def _float_half(level: np.ndarray) -> np.ndarray:
