@@ -34,6 +34,17 @@ docs: $(STAMP)
 	    --split filter=NEAREST --size 480x300 -o docs/minification-split.png --force
 	$(BIN)/texlab shot --technique minification --set filter=LINEAR_MIPMAP_LINEAR \
 	    --split filter=NEAREST --size 280x176 --frames 16 --fps 8 -o docs/minification.gif --force
+	$(BIN)/texlab shot --technique bump-mapping --set light=low --split method=off --size 480x300 \
+	    -o docs/bump-split.png --force
+	mkdir -p docs/bump
+	for method in bump normal-map parallax occlusion; do \
+	    $(BIN)/texlab shot --technique bump-mapping --set surface=quad --set light=low \
+	        --set method=$$method --size 240x200 -o docs/bump/$$method.png --force || exit 1; done
+	$(BIN)/texlab normalmap assets/photos/brick-wall.png --invert -o docs/bump/brick-wall-normals.png \
+	    --cavity docs/bump/brick-wall-cavity.png --preview docs/bump/brick-wall-preview.png \
+	    --preview-size 360x300 --force
+	$(BIN)/texlab normalmap assets/photos/gravel.png -o docs/bump/gravel-normals.png \
+	    --preview docs/bump/gravel-preview.png --preview-size 360x300 --force
 	$(BIN)/texlab compare --technique texture-mapping --size 240x150 --html docs/compare --force \
 	    --set texture=checker --set wrap=REPEAT --set scale=1 --set env=MODULATE --set view=scene
 
