@@ -183,6 +183,24 @@ def build_parser() -> Parser:
                            "texture) instead of numpy; the answers agree within one step")
     _output_options(normalmap)
 
+    seamless = command("seamless", cmd_seamless, "make an image tile without seams: "
+                       "periodic (the periodic-plus-smooth decomposition: removes the smooth "
+                       "shading that makes the wrapped borders jump, keeps every detail) or "
+                       "crossfade (blends in the copy offset by half)",
+                       "texlab seamless wall.jpg -o wall-tiling.png --check")
+    seamless.add_argument("input", type=Path, help="the image (16-bit grey PNGs keep all "
+                          "16 bits)")
+    seamless.add_argument("-o", "--output", type=Path, help="the tiling image, a .png "
+                          "(optional with --check)")
+    seamless.add_argument("--method", choices=("periodic", "crossfade"), default="periodic",
+                          help="periodic (default) or crossfade")
+    seamless.add_argument("--overlap", type=float, default=1.0, metavar="F", help="crossfade: "
+                          "the share of the half-width the blend ramps over, 0 to 1 (default 1)")
+    seamless.add_argument("--check", action="store_true", help="print the seam: the mean "
+                          "jump across the wrapped border against the mean jump between "
+                          "neighbours inside, before (and after)")
+    seamless.add_argument("--force", action="store_true", help="overwrite an existing output")
+
     bench = command("bench", cmd_bench, "measure the project's performance figures (ratios to "
                     "baselines measured in the same run)", "texlab bench --json")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
@@ -439,7 +457,7 @@ def _refuse_unwritable(targets: dict, source: Path, force: bool) -> None:
     seen = {}
     for name, path in targets.items():
         if path.suffix.lower() != ".png":
-            raise UsageError(f"{path}: the {name} map is written as PNG; name it .png")
+            raise UsageError(f"{path}: the {name} image is written as PNG; name it .png")
         if path.resolve() == source.resolve():
             raise UsageError(f"{path}: is the input; texlab never overwrites it")
         if path.resolve() in seen:
@@ -475,6 +493,30 @@ def write_picture_of_preview(maps, recipe, args) -> None:
         picture = renderer.render(preview_frame(heights, normals, args.preview_size),
                                   args.preview_size)
     write_picture(args.preview, picture, args.force)
+
+
+def cmd_seamless(args) -> int:
+    from app.imaging.io import load_image_keeping_depth, write_png
+    from app.imaging.seamless import make_seamless, seam_report
+
+    if args.output is None and not args.check:
+        raise UsageError("seamless: give -o OUT.png, or --check to measure the seam only")
+    if not 0.0 < args.overlap <= 1.0:
+        raise UsageError(f"--overlap: a share from 0 (excluded) to 1, not {args.overlap}")
+    if args.output is not None:
+        _refuse_unwritable({"tiling": args.output}, args.input, args.force)
+    image = load_image_keeping_depth(args.input)
+    if args.check:
+        print(f"{args.input}: {seam_report(image).line()}")
+    if args.output is None:
+        return EXIT_OK
+    tiling = make_seamless(image, args.method, args.overlap)
+    write_png(args.output, tiling, args.force)
+    if args.check:
+        print(f"{args.output}: {seam_report(tiling).line()}")
+    else:
+        print(args.output)
+    return EXIT_OK
 
 
 def cmd_bench(args) -> int:

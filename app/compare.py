@@ -98,6 +98,20 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
                   "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
                   "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
         statistical=True)),
+    ("seams", {"model": "llvmpipe"}, Tolerance(
+        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                 "modelled exactly (measured: 0 LSB outside ties in all 16 states); weight "
+                 "steps within the error bounds are ties (up to 31% on the near cube)")),
+    ("seams", {"scene": "sphere"}, Tolerance(
+        1, 0.02, "the 16 x 8 texture is magnified: 8-bit fixed-point bilinear against float64, "
+                 "one step (measured: max 1)")),
+    ("seams", {"scene": "cube", "filter": "LINEAR"}, Tolerance(
+        1, 0.08, "8-bit fixed-point bilinear against float64 on level 0: one step (measured: "
+                 "max 1)")),
+    ("seams", {}, Tolerance(
+        5, 0.05, "trilinear: the weight between two levels is frac(lambda), and llvmpipe's "
+                 "lambda is up to 0.043 from log2 (measured: max 4 LSB, 96.9% within 1, "
+                 "99.8% within 2)", min_within_1=0.95, min_within_2=0.99)),
     ("magnification", {"filter": "NEAREST"}, Tolerance(
         0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
     ("magnification", {"model": "llvmpipe"}, Tolerance(

@@ -200,9 +200,13 @@ def squares(key: str, centres, half: float, color, z: float = 0.0) -> Mesh:
 
 
 @cache
-def sphere(key: str = "sphere", around: int = 16, rings: int = 8) -> Mesh:
+def sphere(key: str = "sphere", around: int = 16, rings: int = 8,
+           shared_seam: bool = False) -> Mesh:
     """A unit sphere: u runs once around it, v from the south pole (0) to the north (1).
-    Its seam at u = 0 / 1 has its own vertices, so uv is continuous on every triangle."""
+    Its seam at u = 0 / 1 has its own vertices, so uv is continuous on every triangle. With
+    `shared_seam` the last strip reuses the first column's vertices (u = 0), the mistake of
+    welding the seam: that strip interpolates u from (around - 1) / around back down to 0,
+    the whole texture squeezed in backwards."""
     positions, uvs, indices = [], [], []
     for ring in range(rings + 1):
         theta = np.pi * ring / rings  # from the south pole
@@ -214,7 +218,8 @@ def sphere(key: str = "sphere", around: int = 16, rings: int = 8) -> Mesh:
     row = around + 1
     for ring in range(rings):
         for step in range(around):
-            a, b = ring * row + step, ring * row + step + 1
+            a = ring * row + step
+            b = ring * row + (0 if shared_seam and step == around - 1 else step + 1)
             c, d = a + row, b + row
             if ring > 0:
                 indices.append((a, b, d))

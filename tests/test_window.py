@@ -257,3 +257,17 @@ def test_bump_mapping_methods_and_views_in_the_window(window, renderer):
         window.key("v")
         assert np.array_equal(window.screenshot(), headless(
             renderer, technique="bump-mapping", method=method, view=view)), view
+
+
+def test_seams_keys_switch_scenes_in_the_window(window, renderer):
+    window.key(_number("seams"))
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="seams"))
+    window.key("m", "o")  # crossfade, with the tile borders
+    assert np.array_equal(window.screenshot(), headless(
+        renderer, technique="seams", method="crossfade", overlay="on"))
+    window.key("c", "g")  # the atlas cube, with gutters
+    assert np.array_equal(window.screenshot(), headless(
+        renderer, technique="seams", scene="cube", gutter="on"))
+    window.key("c", "s")  # the sphere, its seam welded
+    assert np.array_equal(window.screenshot(), headless(
+        renderer, technique="seams", scene="sphere", seam="welded"))

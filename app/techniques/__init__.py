@@ -10,10 +10,11 @@ from app.techniques.bump_mapping import TECHNIQUE as BUMP_MAPPING
 from app.techniques.magnification import TECHNIQUE as MAGNIFICATION
 from app.techniques.minification import TECHNIQUE as MINIFICATION
 from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
+from app.techniques.seams import TECHNIQUE as SEAMS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
-TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, MAGNIFICATION, MINIFICATION,
-                                     MIPMAP_LEVELS, BUMP_MAPPING)
+TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION,
+                                     MINIFICATION, MIPMAP_LEVELS, BUMP_MAPPING)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
 

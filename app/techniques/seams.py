@@ -1,0 +1,273 @@
+"""Meshes and seams: where texture edges meet, and how to hide them.
+
+- wall: a photo tiled 2 x 2 shows its borders, because its right edge does not continue
+  into its left one. Beside it, the same photo made seamless by `texlab seamless`; the
+  overlay draws the tile borders.
+- cube: six materials in one texture atlas. Each face maps its own region, so every cube
+  edge is a UV seam. Without gutters, bilinear filtering and, much more, the coarse mipmap
+  levels average texels across region borders: the neighbour's colour bleeds along the
+  edges. Gutters filled by dilation keep it out until the levels get coarser than them.
+  Far away, the cube is small; beside it the same cube is drawn 8 times larger with a LOD
+  bias of +3, so it reads the very levels the small one reads, where the bleeding can be
+  seen.
+- sphere: the longitude seam, where u wraps from 1 back to 0. With its own vertices and
+  REPEAT, bilinear filtering blends the last texel column into the first as everywhere
+  else; CLAMP_TO_EDGE stops at the edge texels and shows a hard line. A welded seam (the
+  last strip sharing the first column's u = 0 vertices) squeezes the whole texture into one
+  strip, backwards.
+"""
+
+from __future__ import annotations
+
+import colorsys
+from functools import lru_cache
+
+import numpy as np
+from pyglm import glm
+
+from app import textures
+from app.geometry import cube, quad, sphere
+from app.imaging import seamless
+from app.imaging.atlas import pack
+from app.imaging.io import asset_photo
+from app.scene import (
+    Camera,
+    Draw,
+    Frame,
+    ImageTexture,
+    Inset,
+    Material,
+    Mesh,
+    Sampler,
+    TexEnvStage,
+    TextureUnit,
+    model_tuple,
+)
+from app.techniques.base import Inputs, Option, State, Technique
+from app.techniques.canvas import Canvas
+
+BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
+TILES = 2  # per side of each wall
+PHOTOS = ("gravel", "brick-wall")
+# The atlas's cells, row by row (3 x 2), and the cell of each cube face (+z, +x, -z, -x, +y,
+# -y). The visible faces' edges border cells of other colours in the atlas than on the cube.
+ATLAS_MATERIALS = ("checker", "decal", "normal-map", "pebbles", "bricks", "pixel-art")
+FACE_CELLS = (4, 0, 3, 5, 2, 1)
+ATLAS_CELL = 128
+GUTTER = 8  # texels: mipmap levels 0 to 3 stay clean
+OVERLAY = (1.0, 0.85, 0.2)
+CUBE_DISTANCE = {"near": 3.6, "far": 38.4}
+MAGNIFIER = 8  # the far cube's magnified copy: 8x larger, LOD bias log2(8) = 3
+
+
+def _scene(name):
+    return lambda state: state["scene"] == name
+
+
+OPTIONS = (
+    Option("scene", ("wall", "cube", "sphere"), "wall", "c",
+           "a tiled photo raw and made seamless, an atlas on a cube, or a sphere's seam",
+           gl=lambda v: {"wall": "GL_REPEAT, 3 x 3 tiles", "cube": "one atlas, six regions",
+                         "sphere": "u wraps at the longitude seam"}[v]),
+    Option("photo", PHOTOS, "gravel", "t", "the photo tiled: gravel, or a brick wall shot "
+           "at an angle (its shading and its lines both jump; periodic fixes the shading)",
+           gl=lambda v: f"assets/photos/{v}.png", used_when=_scene("wall")),
+    Option("method", seamless.METHODS, "periodic", "m",
+           "how the right wall was made seamless: periodic + smooth decomposition, or a "
+           "crossfade with the half-offset copy", gl=lambda v: f"texlab seamless --method {v}",
+           used_when=_scene("wall")),
+    Option("overlay", ("off", "on"), "off", "o", "the tile borders as lines",
+           gl=lambda v: "u, v = whole numbers" if v == "on" else "none",
+           used_when=_scene("wall")),
+    Option("gutter", ("off", "on"), "off", "g",
+           f"atlas regions packed edge to edge, or with {GUTTER}-texel gutters filled by "
+           "dilating each region", gl=lambda v: f"gutter {GUTTER if v == 'on' else 0} texels",
+           used_when=_scene("cube")),
+    Option("filter", ("LINEAR", "LINEAR_MIPMAP_LINEAR"), "LINEAR_MIPMAP_LINEAR", "f",
+           "bilinear on level 0 only, or trilinear over the mipmaps",
+           gl=lambda v: f"GL_TEXTURE_MIN_FILTER = GL_{v}", used_when=_scene("cube")),
+    Option("distance", tuple(CUBE_DISTANCE), "far", "d",
+           "the cube near or far: far reads coarser mipmap levels, which bleed more",
+           gl=lambda v: f"eye at {CUBE_DISTANCE[v]:g}", used_when=_scene("cube")),
+    Option("wrap", ("REPEAT", "CLAMP_TO_EDGE"), "REPEAT", "w",
+           "what bilinear filtering does at u = 0 / 1: wrap into the other edge, or clamp",
+           gl=lambda v: f"GL_TEXTURE_WRAP_S = GL_{v}", used_when=_scene("sphere")),
+    Option("seam", ("split", "welded"), "split", "s",
+           "the seam with its own vertices at u = 1, or welded to the u = 0 ones",
+           gl=lambda v: "u = 1 vertices of their own" if v == "split" else
+           "last strip reuses u = 0: u runs backwards", used_when=_scene("sphere")),
+)
+
+
+class Seams(Technique):
+    name = "seams"
+    title = "Seams"
+    summary = "tiled raw vs seamless, atlas bleeding across UV seams, the sphere's seam"
+    options = OPTIONS
+    showcase = (
+        {},
+        {"overlay": "on"},
+        {"method": "crossfade"},
+        {"photo": "brick-wall"},
+        {"scene": "cube", "gutter": "off"},
+        {"scene": "cube", "gutter": "on"},
+        {"scene": "sphere", "wrap": "CLAMP_TO_EDGE"},
+        {"scene": "sphere", "seam": "welded"},
+    )
+
+    def frame(self, state: State, inputs: Inputs) -> Frame:
+        return SCENES[state["scene"]](state, inputs)
+
+
+# -- the wall --------------------------------------------------------------------------------
+
+WALL_SAMPLER = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR")
+
+
+def wall(state: State, inputs: Inputs) -> Frame:
+    """Two walls side by side in pixel space: the raw photo, and the seamless one."""
+    size = inputs.size
+    side = min(size[0] * 0.46, size[1] * 0.82)
+    canvas = Canvas(size, size[0] / 2, size[1] / 2, size[1] / 2)
+    gap = size[0] * 0.02
+    bottom = (size[1] - side) / 2 - size[1] * 0.04
+    photo, method = state["photo"], state["method"]
+    draws, borders = [], []
+    for index, (texture, name) in enumerate(((raw_photo(photo), "RAW"),
+                                             (seamless_photo(photo, method), method.upper()))):
+        left = size[0] / 2 - side - gap / 2 if index == 0 else size[0] / 2 + gap / 2
+        unit = TextureUnit(texture, WALL_SAMPLER, TexEnvStage("REPLACE"),
+                           uv_transform=(TILES, TILES, 0.0, 0.0))
+        corners = ((left, bottom, 0), (left + side, bottom, 0), (left + side, bottom + side, 0),
+                   (left, bottom + side, 0))
+        draws.append(Draw(quad(f"seams:wall:{corners}", corners), Material((unit,))))
+        draws.append(canvas.label(name, (left, bottom + side), (0, 6)))
+        for k in range(1, TILES):  # the inner tile borders, where the copies meet
+            x, y = left + side * k / TILES, bottom + side * k / TILES
+            borders += [((x, bottom), (x, bottom + side)), ((left, y), (left + side, y))]
+    if state["overlay"] == "on":
+        draws.append(canvas.lines(borders, (*OVERLAY, 1.0), 1.0))
+    return Frame(canvas.camera(), tuple(draws), clear_color=BACKGROUND)
+
+
+@lru_cache(maxsize=2)
+def raw_photo(name: str) -> ImageTexture:
+    return ImageTexture(f"seams:{name}", asset_photo(name), mipmaps="hardware")
+
+
+@lru_cache(maxsize=4)
+def seamless_photo(name: str, method: str) -> ImageTexture:
+    pixels = seamless.make_seamless(asset_photo(name), method)
+    return ImageTexture(f"seams:{name}:{method}", pixels, mipmaps="hardware")
+
+
+# -- the atlas on a cube -----------------------------------------------------------------------
+
+def atlas_cube(state: State, inputs: Inputs) -> Frame:
+    """The cube; far away, also its magnified copy on the right, reading the same levels."""
+    distance = CUBE_DISTANCE[state["distance"]]
+    if state["distance"] == "near":
+        return _cube_frame(state, inputs.size, distance, 0.0, 0.0)
+    width, height = inputs.size
+    left_width = (width // 3) & ~1  # insets start on even pixels (2 x 2 quads)
+    frame = _cube_frame(state, inputs.size, distance, -width / 3, 0.0)
+    magnified = _cube_frame(state, (width - left_width, height), distance / MAGNIFIER,
+                            0.0, float(np.log2(MAGNIFIER)))
+    insets = (Inset(magnified, (left_width, 0, width - left_width, height)),
+              _label_inset(f"X{MAGNIFIER}  LOD BIAS +{np.log2(MAGNIFIER):g}", left_width + 6,
+                           height))
+    return Frame(frame.camera, frame.draws, clear_color=BACKGROUND, insets=insets)
+
+
+def _label_inset(text: str, x: int, top: int) -> Inset:
+    """A label in a small inset of its own (the inset it names has a perspective camera)."""
+    width, height = textures.label(text, 1).size
+    canvas = Canvas((width, height), width / 2, height / 2, height / 2)
+    frame = Frame(canvas.camera(), (canvas.label(text, (0, 0), (0, 0)),),
+                  clear_color=BACKGROUND)
+    return Inset(frame, (x, (top - height - 6) & ~1, width, height))
+
+
+def _cube_frame(state: State, size, distance: float, shift_x: float, lod_bias: float) -> Frame:
+    """The atlas cube seen from `distance`, `shift_x` pixels off centre, its sampler biased."""
+    gutter = GUTTER if state["gutter"] == "on" else 0
+    texture, regions = atlas(gutter)
+    sampler = Sampler(state["filter"], "LINEAR", "CLAMP_TO_EDGE", "CLAMP_TO_EDGE",
+                      lod_bias=lod_bias)
+    unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"))
+    fov = _fov(size, 45.0)
+    # Off centre by shifting the eye and target sideways: the same view, moved on screen.
+    world_per_pixel = 2 * distance * np.tan(np.radians(fov / 2)) / size[1]
+    offset = -shift_x * world_per_pixel
+    camera = Camera(eye=(offset, 0.0, distance), target=(offset, 0.0, 0.0), near=0.5,
+                    far=distance + 5.0, fov_y_degrees=fov)
+    draw = Draw(atlas_mesh(regions), Material((unit,), cull_back_faces=True), CUBE_MODEL)
+    return Frame(camera, (draw,), clear_color=BACKGROUND)
+
+
+CUBE_MODEL = model_tuple(glm.rotate(glm.radians(28.0), glm.vec3(1, 0, 0))
+                         * glm.rotate(glm.radians(-35.0), glm.vec3(0, 1, 0)))
+
+
+@lru_cache(maxsize=2)
+def atlas(gutter: int) -> tuple[ImageTexture, tuple]:
+    images = [textures.shipped(name).pixels for name in ATLAS_MATERIALS]
+    packed = pack(images, columns=3, cell=ATLAS_CELL, gutter=gutter)
+    return ImageTexture(f"seams:atlas:{gutter}", packed.pixels, mipmaps="hardware"), \
+        packed.regions
+
+
+@lru_cache(maxsize=4)
+def atlas_mesh(regions) -> Mesh:
+    """The cube with face k's (u, v) squeezed into region k of the atlas."""
+    base = cube()
+    uv = base.uv.astype(np.float64).copy()
+    for face, cell in enumerate(FACE_CELLS):
+        u0, v0, u1, v1 = regions[cell]
+        corners = slice(4 * face, 4 * face + 4)
+        uv[corners] = np.array([u0, v0]) + uv[corners] * np.array([u1 - u0, v1 - v0])
+    return Mesh.build(f"seams:atlas-cube:{regions}", base.positions, base.indices, uv,
+                      normals=base.normals, colors=base.colors)
+
+
+def _fov(size, degrees: float) -> float:
+    """The vertical field of view that keeps `degrees` horizontally on tall viewports."""
+    aspect = size[0] / size[1]
+    if aspect >= 1.0:
+        return degrees
+    half = np.tan(np.radians(degrees / 2)) / aspect
+    return float(np.degrees(2 * np.arctan(half)))
+
+
+# -- the sphere's seam ------------------------------------------------------------------------
+
+def sphere_seam(state: State, inputs: Inputs) -> Frame:
+    sampler = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR", state["wrap"], "CLAMP_TO_EDGE")
+    unit = TextureUnit(hue_bands(), sampler, TexEnvStage("REPLACE"))
+    welded = state["seam"] == "welded"
+    mesh = sphere("sphere:welded" if welded else "sphere", shared_seam=welded)
+    # u = 0 lies along +x: turned a quarter about y, the seam faces the camera.
+    model = model_tuple(glm.rotate(glm.radians(15.0), glm.vec3(1, 0, 0))
+                        * glm.rotate(glm.radians(-90.0), glm.vec3(0, 1, 0))
+                        * glm.scale(glm.vec3(1.25)))
+    camera = Camera(eye=(0.0, 0.0, 3.6), near=0.5, far=10.0,
+                    fov_y_degrees=_fov(inputs.size, 45.0))
+    draw = Draw(mesh, Material((unit,), cull_back_faces=True), model)
+    return Frame(camera, (draw,), clear_color=BACKGROUND)
+
+
+@lru_cache(maxsize=1)
+def hue_bands() -> ImageTexture:
+    """16 x 8 texels whose hue goes once round the colour wheel along u, so that the last
+    column continues smoothly into the first: only a wrong seam can show."""
+    pixels = np.zeros((8, 16, 4), dtype=np.uint8)
+    for column in range(16):
+        for row in range(8):
+            value = 0.45 + 0.55 * (row + 0.5) / 8
+            rgb = colorsys.hsv_to_rgb(column / 16, 0.75, value)
+            pixels[row, column] = (*(round(255 * c) for c in rgb), 255)
+    return ImageTexture("seams:hue-bands", pixels, mipmaps="hardware")
+
+
+SCENES = {"wall": wall, "cube": atlas_cube, "sphere": sphere_seam}
+TECHNIQUE = Seams()
