@@ -229,7 +229,9 @@ class Lighting:
     specular; 0 turns a term off) of the surface normal perturbed by `method` (off; bump
     from unit 0's heights with the lecture's differences; unit 1's normal map; parallax or
     occlusion parallax mapping over unit 0's heights, then bump). `output` "normals" shows
-    the perturbed normal as a colour instead of the light."""
+    the perturbed normal as a colour instead of the light. With `albedo_texture` (method off)
+    unit 0 holds the surface's texture, and albedo is that texel times `albedo`. The light
+    is the frame's first: directional (w = 0) or a point (w = 1, no attenuation)."""
 
     method: str = "off"
     strength: float = 1.0
@@ -240,10 +242,13 @@ class Lighting:
     specular: float = 0.35
     shininess: float = 32.0
     output: str = "lit"
+    albedo_texture: bool = False
 
     def __post_init__(self):
         _check(self.method, BUMP_METHODS, "bump method")
         _check(self.output, BUMP_OUTPUTS, "lighting output")
+        if self.albedo_texture and self.method != "off":
+            raise ValueError("a textured albedo takes unit 0, which bump methods read heights from")
 
 
 @dataclass(frozen=True)
@@ -367,10 +372,12 @@ class Frame:
     clear_color: Color = (0.0, 0.0, 0.0, 1.0)
     insets: tuple[Inset, ...] = ()
 
-    def light_direction(self) -> tuple[float, float, float]:
-        """Towards the first light, unit length (the light is directional: w = 0)."""
-        x, y, z, _ = self.lights[0].position if self.lights else (0.0, 0.0, 1.0, 0.0)
-        return tuple(glm.normalize(glm.vec3(x, y, z)))
+    def light_vector(self) -> tuple[float, float, float, float]:
+        """The first light: (direction towards it, unit length, 0) or (position, 1)."""
+        x, y, z, w = self.lights[0].position if self.lights else (0.0, 0.0, 1.0, 0.0)
+        if w == 0.0:
+            return (*glm.normalize(glm.vec3(x, y, z)), 0.0)
+        return (x / w, y / w, z / w, 1.0)
 
     def normal_matrix(self, draw: Draw) -> glm.mat3:
         """The inverse transpose of the model matrix's 3 x 3 part: it carries normals and

@@ -22,7 +22,8 @@ uniform int u_method;
 uniform float u_strength;
 uniform float u_parallax_depth;
 uniform vec2 u_texel;          // one texel of the height map, in texture coordinates
-uniform vec3 u_light;          // towards the (directional) light, world space, unit length
+uniform vec4 u_light;          // w = 0: towards the light, unit length; w = 1: its position
+uniform bool u_albedo_texture; // albedo = unit 0's texel * u_albedo (method off only)
 uniform vec3 u_eye;            // the camera, world space
 uniform vec3 u_albedo;
 uniform vec4 u_terms;          // ambient, diffuse, specular, shininess
@@ -93,9 +94,11 @@ void main() {
         frag_color = vec4(normal * 0.5 + 0.5, 1.0);
         return;
     }
-    float diffuse = max(dot(normal, u_light), 0.0);
-    vec3 H = normalize(u_light + V);
+    vec3 L = u_light.w == 0.0 ? u_light.xyz : normalize(u_light.xyz - v_position);
+    float diffuse = max(dot(normal, L), 0.0);
+    vec3 H = normalize(L + V);
     float specular = diffuse > 0.0 ? pow(max(dot(normal, H), 0.0), u_terms.w) : 0.0;
-    vec3 color = u_albedo * (u_terms.x + u_terms.y * diffuse) + u_terms.z * specular;
+    vec3 albedo = u_albedo_texture ? u_albedo * texture(u_texture0, uv).rgb : u_albedo;
+    vec3 color = albedo * (u_terms.x + u_terms.y * diffuse) + u_terms.z * specular;
     frag_color = vec4(clamp(color, 0.0, 1.0), 1.0);
 }

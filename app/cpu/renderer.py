@@ -198,22 +198,33 @@ def shade_lod(material: Material, fragments, device: Device, levels_cache, frame
 
 
 def shade_bump(material: Material, fragments, device: Device, levels_cache, frame):
-    """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights, unit 1 the
-    normal map."""
+    """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights (or, for a
+    textured albedo, the surface texture), unit 1 the normal map."""
     error = fragments.error_bound("coord0")
 
-    def field(index, channels):
+    def channels_of(index, channels):
         unit = material.units[index]
         key = (unit.texture.key, channels)
         if key not in levels_cache:
             levels = _levels(unit.texture, device, levels_cache)
             levels_cache[key] = levels.first_channels(channels)
-        return shading.HeightField(levels_cache[key], unit.sampler, error, device.model)
+        return levels_cache[key]
+
+    def field(index, channels):
+        return shading.HeightField(channels_of(index, channels), material.units[index].sampler,
+                                   error, device.model)
 
     normal_map = field(1, 3) if material.lighting.method == "normal-map" else None
+    albedo = None
+    if material.lighting.albedo_texture:  # texture() with the quad's derivatives, as GLSL
+        albedo = sampling.sample_image(channels_of(0, 3), material.units[0].sampler,
+                                       fragments.values["coord0"], fragments.ddx["coord0"],
+                                       fragments.ddy["coord0"], error, device.model,
+                                       device.max_anisotropy)
     values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
     return shading.shade_bump(material.lighting, values, error, field(0, 1), normal_map,
-                              np.asarray(frame.light_direction()), np.asarray(frame.camera.eye))
+                              np.asarray(frame.light_vector()), np.asarray(frame.camera.eye),
+                              albedo)
 
 
 FRAGMENT_STAGES = {"fixed_function": shade_fixed_function, "lod": shade_lod, "bump": shade_bump}

@@ -53,9 +53,11 @@ class HeightField:
 
 
 def shade_bump(lighting: Lighting, values: dict, error: np.ndarray, heights: HeightField,
-               normal_map: HeightField | None, light: np.ndarray, eye: np.ndarray):
+               normal_map: HeightField | None, light: np.ndarray, eye: np.ndarray,
+               albedo: tuple[np.ndarray, np.ndarray] | None = None):
     """Colours (N x 4) and ties of fragments with interpolated world `position`, `normal`,
-    `tangent`, `handedness` and texture coordinates `coord0`."""
+    `tangent`, `handedness` and texture coordinates `coord0`. `light` is (x, y, z, w): a
+    direction (w = 0) or a position (w = 1); `albedo`, sampled texels and their ties."""
     n = _normalise(values["normal"])
     tangent = values["tangent"] - n * _dot(n, values["tangent"])[:, None]
     t = _normalise(tangent)
@@ -79,7 +81,14 @@ def shade_bump(lighting: Lighting, values: dict, error: np.ndarray, heights: Hei
     ties |= heights.ties
     if lighting.output == "normals":
         return np.concatenate([normal * 0.5 + 0.5, np.ones((len(uv), 1))], axis=1), ties
-    return blinn_phong(lighting, normal, light, v), ties
+    to_light = (np.broadcast_to(light[:3], normal.shape) if light[3] == 0.0 else
+                _normalise(light[:3] - values["position"]))
+    colour = np.asarray(lighting.albedo)
+    if albedo is not None:
+        texels, albedo_ties = albedo
+        colour = colour * texels[:, :3]
+        ties |= albedo_ties
+    return blinn_phong(lighting, normal, to_light, v, colour), ties
 
 
 def bumped(n, t, b, uv, heights: HeightField, strength: float) -> np.ndarray:
@@ -126,12 +135,13 @@ def occlusion(uv, view, heights: HeightField, depth: float):
     return here + (before - here) * weight[:, None], ties
 
 
-def blinn_phong(lighting: Lighting, normal, light, v) -> np.ndarray:
-    """Ambient + diffuse (N.L) + specular (N.H)^shininess where the light reaches."""
+def blinn_phong(lighting: Lighting, normal, light, v, albedo) -> np.ndarray:
+    """albedo (ambient + diffuse (N.L)) + specular (N.H)^shininess where the light reaches;
+    `light` and `albedo` per fragment or one for all."""
     diffuse = np.maximum(_dot(normal, light), 0.0)
     half = _normalise(light + v)
     specular = np.where(diffuse > 0.0,
                         np.maximum(_dot(normal, half), 0.0) ** lighting.shininess, 0.0)
-    colour = np.asarray(lighting.albedo) * (lighting.ambient + lighting.diffuse * diffuse)[:, None]
+    colour = albedo * (lighting.ambient + lighting.diffuse * diffuse)[:, None]
     colour = colour + (lighting.specular * specular)[:, None]
     return np.concatenate([np.clip(colour, 0.0, 1.0), np.ones((len(normal), 1))], axis=1)

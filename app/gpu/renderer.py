@@ -140,7 +140,8 @@ class GpuRenderer:
         _set(program, "u_parallax_depth", lighting.parallax_depth)
         width, height = units[0].texture.size
         _set(program, "u_texel", (1.0 / width, 1.0 / height))
-        _set(program, "u_light", frame.light_direction())
+        _set(program, "u_light", frame.light_vector())
+        _set(program, "u_albedo_texture", lighting.albedo_texture)
         _set(program, "u_eye", frame.camera.eye)
         _set(program, "u_albedo", lighting.albedo)
         _set(program, "u_terms", (lighting.ambient, lighting.diffuse, lighting.specular,
