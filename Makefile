@@ -48,9 +48,11 @@ docs: $(STAMP)
 	$(BIN)/texlab compare --technique texture-mapping --size 240x150 --html docs/compare --force \
 	    --set texture=checker --set wrap=REPEAT --set scale=1 --set env=MODULATE --set view=scene
 
-# The shipped textures, regenerated from app/imaging/procedural.py.
+# The shipped textures, regenerated from app/imaging/procedural.py, and the room's
+# lightmaps, baked again.
 assets: $(STAMP)
 	$(BIN)/python -m app.imaging.assets
+	$(BIN)/texlab bake -o assets/lightmaps --force
 
 # Every technique and state, GPU against the CPU reference, as a report page.
 compare: $(STAMP)

@@ -115,9 +115,24 @@ def gradient_normals(photo: np.ndarray) -> np.ndarray:
     return normalmap.to_unorm(n / np.linalg.norm(n, axis=-1, keepdims=True) * 0.5 + 0.5, 8)
 
 
+BAKE_TARGET_S = 30.0  # the default room, 2 cores
+
+
+def bench_bake(renderer=None) -> dict:
+    """`texlab bake` with its defaults (16 texels per metre, 3 bounces, 36 shadow rays),
+    twice after a warm-up. The GPU takes no part: the baker casts its rays in numpy."""
+    from app.imaging import lightmap
+
+    result = {"default_room": timings(lambda: lightmap.bake(16, 3, 36), repeats=2)}
+    parameters = lightmap.bake(16, 3, 36).parameters
+    result["texels"], result["patches"] = parameters["texels"], parameters["patches"]
+    result["targets"] = {"default_room_median_ms": BAKE_TARGET_S * 1000.0}
+    return result
+
+
 NOT_BUILT = ("frame cost per technique", "start-up", "CPU reference per frame",
-             "lightmap bake", "peak memory of the gallery", "test suite")
-ITEMS = {"mipchain": bench_mipchain, "normalmap": bench_normalmap}
+             "peak memory of the gallery", "test suite")
+ITEMS = {"mipchain": bench_mipchain, "normalmap": bench_normalmap, "bake": bench_bake}
 
 
 def run(only: str | None, renderer) -> dict:
@@ -166,6 +181,13 @@ def markdown(report: dict) -> str:
         rows.append(f"| normalmap CPU / baseline | {maps['ratio_default_to_baseline']:.2f}x | |")
         if "ratio_gpu_to_cpu_default" in maps:
             rows.append(f"| normalmap GPU / CPU | {maps['ratio_gpu_to_cpu_default']:.2f}x | |")
+    baking = report.get("bake")
+    if baking:
+        t = baking["default_room"]
+        rows.append(f"| texlab bake, default room ({baking['texels']} texels, "
+                    f"{baking['patches']} patches) | target <= {BAKE_TARGET_S:.0f} s | "
+                    f"{t['min_ms'] / 1000:.2f} / {t['median_ms'] / 1000:.2f} / "
+                    f"{t['max_ms'] / 1000:.2f} s |")
     for name in report.get("not_built_yet", ()):
         rows.append(f"| {name} | not built yet | |")
     return "\n".join(rows)

@@ -1,0 +1,113 @@
+"""Baking the room's lightmaps: radiosity (app.imaging.radiosity) gathered at every lightmap
+texel, then exposed and written as the textures the `lightmaps` technique blends.
+
+What a lightmap texel holds: the irradiance H arriving at that point of the surface, direct
+from the lamp and bounced off every other surface, not the light leaving it. At run time the
+surface texture supplies the albedo, texture x lightmap = rho H, which is the radiosity the
+bake computed (less emission): the light is precomputed, the detail stays in the texture.
+
+Two 8-bit maps: `room-lightmap.png` holds H clamped to 1, for GL_MODULATE; the classic
+overbright recipe stores H / 2 (`room-lightmap-overbright.png`) and modulates with
+GL_RGB_SCALE 2, so that light can brighten a texture up to twice. The exposure scales H so
+that the brightest 2% of the room's texels (the lamp aside) reach 1.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from app import room
+from app.imaging import radiosity
+
+PATCH_SIZE = 0.5  # metres: the room's grid
+SHADOW_SAMPLES = 16  # rays per lamp patch, for each texel: the penumbra's smoothness
+EXPOSURE_PERCENTILE = 98.0
+FILES = ("room-lightmap.png", "room-lightmap-overbright.png", "room-irradiance.npy",
+         "room-lightmap.json")
+
+
+@dataclass(frozen=True)
+class Bake:
+    """The exposed irradiance atlas (H x W x 3 float32, row 0 on top; unused texels 0) and
+    what made it."""
+
+    irradiance: np.ndarray
+    exposure: float
+    parameters: dict = field(default_factory=dict)
+
+    def lightmap(self) -> np.ndarray:
+        return _rgba8(self.irradiance)
+
+    def overbright(self) -> np.ndarray:
+        return _rgba8(self.irradiance / 2.0)
+
+
+def bake(resolution: int = room.DEFAULT_RESOLUTION, bounces: int = 3,
+         shadow_samples: int = SHADOW_SAMPLES, progress=None) -> Bake:
+    start = time.perf_counter()
+    surfaces = room.surfaces(room.albedos())
+    rectangles = [s.rectangle for s in surfaces]
+    patches = radiosity.make_patches(rectangles, PATCH_SIZE)
+    factors = radiosity.patch_form_factors(patches, rectangles)
+    solved = radiosity.solve(patches, factors, bounces)
+    plan = room.layout(resolution)
+    receivers, where = texel_receivers(rectangles, patches, plan)
+    irradiance = radiosity.gather(receivers, patches, factors, solved, rectangles,
+                                  shadow_samples, progress)
+    lamp = [k for k, s in enumerate(surfaces) if s.material == "lamp"]
+    lit = ~np.isin(receivers.owner, lamp)
+    luminance = irradiance[lit] @ np.array([0.2126, 0.7152, 0.0722])
+    exposure = 1.0 / max(float(np.percentile(luminance, EXPOSURE_PERCENTILE)), 1e-9)
+    exposed = irradiance * exposure
+    exposed[~lit] = 1.0  # the lamp itself: full white in the lightmap
+    atlas = np.zeros((plan.size[1], plan.size[0], 3), np.float32)
+    atlas[where] = exposed
+    _fill_gutters(atlas, plan)
+    parameters = {"resolution": resolution, "bounces": bounces,
+                  "shadow_samples": shadow_samples, "patch_size": PATCH_SIZE,
+                  "patches": int(len(patches.owner)), "texels": int(len(receivers.owner)),
+                  "atlas": list(plan.size), "exposure": exposure,
+                  "seconds": round(time.perf_counter() - start, 2)}
+    return Bake(atlas, exposure, parameters)
+
+
+def texel_receivers(rectangles, patches: radiosity.Patches, plan: room.Layout):
+    """The centres of every rectangle's lightmap texels as receivers, and where each lies in
+    the atlas (row and column index arrays)."""
+    positions, normals, owners, patch_ids, rows, columns = [], [], [], [], [], []
+    first_patch = np.searchsorted(patches.owner, np.arange(len(rectangles)))
+    for index, rect in enumerate(rectangles):
+        left, top, count_u, count_v = plan.blocks[index]
+        j, i = np.mgrid[0:count_v, 0:count_u]
+        s, t = (i + 0.5) / count_u, (j + 0.5) / count_v
+        positions.append(rect.points(s.ravel(), t.ravel()))
+        normals.append(np.tile(rect.normal, (s.size, 1)))
+        owners.append(np.full(s.size, index))
+        width, height = rect.size
+        nu = max(1, round(width / PATCH_SIZE))
+        nv = max(1, round(height / PATCH_SIZE))
+        patch_ids.append(first_patch[index] + (np.minimum((t * nv).astype(int), nv - 1) * nu
+                                               + np.minimum((s * nu).astype(int), nu - 1)
+                                               ).ravel())
+        rows.append((top + count_v - 1 - j).ravel())  # t grows up, image rows down
+        columns.append((left + i).ravel())
+    receivers = radiosity.Receivers(np.concatenate(positions), np.concatenate(normals),
+                                    np.concatenate(owners), np.concatenate(patch_ids))
+    return receivers, (np.concatenate(rows), np.concatenate(columns))
+
+
+def _fill_gutters(atlas: np.ndarray, plan: room.Layout) -> None:
+    """Each block's one-texel gutter repeats its edge texels (corners too)."""
+    gutter = room.GUTTER
+    for left, top, count_u, count_v in plan.blocks:
+        block = atlas[top:top + count_v, left:left + count_u]
+        atlas[top - gutter:top + count_v + gutter, left - gutter:left + count_u + gutter] = \
+            np.pad(block, ((gutter, gutter), (gutter, gutter), (0, 0)), mode="edge")
+
+
+def _rgba8(values: np.ndarray) -> np.ndarray:
+    rgb = np.floor(np.clip(values, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    return np.concatenate([rgb, np.full((*rgb.shape[:2], 1), 255, np.uint8)], axis=2)
