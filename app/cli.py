@@ -201,12 +201,29 @@ def build_parser() -> Parser:
                           "neighbours inside, before (and after)")
     seamless.add_argument("--force", action="store_true", help="overwrite an existing output")
 
+    bake = command("bake", cmd_bake, "bake the lightmap room's lightmaps: direct light from "
+                   "the area lamp with soft shadows, plus diffuse interreflections (radiosity, "
+                   "rays cast in numpy); writes room-lightmap.png, room-lightmap-overbright.png "
+                   "(half intensity, for MODULATE x 2), room-irradiance.npy (float) and "
+                   "room-lightmap.json (the parameters)",
+                   "texlab bake -o my-lightmaps --resolution 16 --bounces 4")
+    bake.add_argument("-o", "--output", type=Path, default=Path("lightmaps"),
+                      help="folder to write (default: lightmaps)")
+    bake.add_argument("--resolution", type=int, default=16, metavar="N",
+                      help="lightmap texels per metre, 1 to 64 (default 16)")
+    bake.add_argument("--bounces", type=int, default=3, metavar="K", help="bounces of light "
+                      "after the direct light, 0 to 16 (default 3; 0: direct light only)")
+    bake.add_argument("--shadow-samples", type=int, default=36, metavar="S", help="shadow rays "
+                      "per lamp patch and texel, 1 to 256 (default 36): the penumbra's "
+                      "smoothness")
+    bake.add_argument("--force", action="store_true", help="overwrite existing files")
+
     bench = command("bench", cmd_bench, "measure the project's performance figures (ratios to "
                     "baselines measured in the same run)", "texlab bench --json")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.add_argument("--markdown", action="store_true", help="print the README's table (the "
                        "default output)")
-    bench.add_argument("--only", choices=("mipchain", "normalmap"), help="one item")
+    bench.add_argument("--only", choices=("mipchain", "normalmap", "bake"), help="one item")
     _backend_option(bench)
 
     compare = command("compare", cmd_compare, "render states with the GPU and the CPU "
@@ -517,6 +534,49 @@ def cmd_seamless(args) -> int:
     else:
         print(args.output)
     return EXIT_OK
+
+
+def cmd_bake(args) -> int:
+    from app.imaging import lightmap
+    from app.imaging.io import write_bytes, write_json, write_png
+    from app.progress import Progress
+
+    for name, value, top in (("resolution", args.resolution, 64), ("bounces", args.bounces, 16),
+                             ("shadow-samples", args.shadow_samples, 256)):
+        bottom = 0 if name == "bounces" else 1
+        if not bottom <= value <= top:
+            raise UsageError(f"--{name}: {bottom} to {top}, not {value}")
+    if args.output.exists() and not args.output.is_dir():
+        raise UsageError(f"{args.output}: is a file, not a folder")
+    targets = [args.output / name for name in lightmap.FILES]
+    for path in targets:
+        _refuse_existing(path, args.force)
+    progress = Progress("bake", 100)
+    done = [0]
+
+    def report(texels_done, texels):
+        while done[0] < texels_done * 100 // texels:
+            done[0] += 1
+            progress.step(f"{texels_done} of {texels} texels")
+
+    baked = lightmap.bake(args.resolution, args.bounces, args.shadow_samples, report)
+    args.output.mkdir(parents=True, exist_ok=True)
+    lightmap_png, overbright_png, irradiance_npy, parameters_json = targets
+    write_png(lightmap_png, baked.lightmap(), args.force)
+    write_png(overbright_png, baked.overbright(), args.force)
+    write_bytes(irradiance_npy, npy_bytes(baked.irradiance), args.force)
+    write_json(parameters_json, baked.parameters, args.force)
+    progress.done(f"{baked.parameters['texels']} texels, {baked.parameters['patches']} patches "
+                  f"into {args.output}")
+    return EXIT_OK
+
+
+def npy_bytes(array) -> bytes:
+    import numpy as np
+
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
 
 
 def cmd_bench(args) -> int:

@@ -98,6 +98,20 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
                   "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
                   "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
         statistical=True)),
+    ("lightmaps", {"model": "llvmpipe"}, Tolerance(
+        0, 0.25, "llvmpipe's filtering modelled exactly (measured: 0 LSB outside ties in all 9 "
+                 "states); the surface textures' trilinear weight steps are ties (up to 19%)")),
+    ("lightmaps", {"mode": "density"}, Tolerance(
+        0, 0.02, "one texel per lightmap texel, NEAREST: exact")),
+    ("lightmaps", {"mode": "lightmap", "filter": "NEAREST"}, Tolerance(
+        0, 0.02, "the lightmap's texels, NEAREST: exact")),
+    ("lightmaps", {"mode": "lightmap"}, Tolerance(
+        1, 0.02, "the lightmap filtered bilinearly: 8-bit fixed point against float64, one "
+                 "step (measured: max 1)")),
+    ("lightmaps", {}, Tolerance(
+        5, 0.05, "the surface textures are trilinear: the weight frac(lambda) follows "
+                 "llvmpipe's approximated lambda (measured: max 4 LSB, 95.7% within 1, 99.8% "
+                 "within 2)", min_within_1=0.94, min_within_2=0.99)),
     ("seams", {"model": "llvmpipe"}, Tolerance(
         0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
                  "modelled exactly (measured: 0 LSB outside ties in all 16 states); weight "

@@ -75,7 +75,7 @@ def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, cap
      "expected OPTION=VALUE"),
     (["shot", "--technique", "nope", "-o", "x.png"],
      "--technique: unknown technique 'nope' (choose texture-mapping, blend-modes, seams, "
-     "magnification, minification, mipmap-levels, bump-mapping)"),
+     "magnification, minification, mipmap-levels, lightmaps, bump-mapping)"),
     (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
      "expected WIDTHxHEIGHT"),
     (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],
@@ -188,7 +188,7 @@ def test_list_json_describes_every_option(capsys):
 
 def test_help_explains_each_command_with_an_example():
     for command in ("run", "shot", "gallery", "list", "compare", "mipchain", "normalmap",
-                    "seamless"):
+                    "seamless", "bake"):
         result = texlab(command, "--help")
         assert result.returncode == 0
         assert "example:" in result.stdout and "exit codes" in result.stdout

@@ -271,3 +271,14 @@ def test_seams_keys_switch_scenes_in_the_window(window, renderer):
     window.key("c", "s")  # the sphere, its seam welded
     assert np.array_equal(window.screenshot(), headless(
         renderer, technique="seams", scene="sphere", seam="welded"))
+
+
+def test_lightmap_modes_in_the_window(window, renderer):
+    window.key(_number("lightmaps"))
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="lightmaps"))
+    window.key("m", "f")  # the lightmap alone, its texels unfiltered
+    assert np.array_equal(window.screenshot(), headless(
+        renderer, technique="lightmaps", mode="lightmap", filter="NEAREST"))
+    window.key("m", "m", "m")  # texture, overbright, dynamic
+    assert np.array_equal(window.screenshot(), headless(renderer, technique="lightmaps",
+                                                        mode="dynamic"))

@@ -7,6 +7,7 @@ from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
 from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
 from app.techniques.bump_mapping import TECHNIQUE as BUMP_MAPPING
+from app.techniques.lightmaps import TECHNIQUE as LIGHTMAPS
 from app.techniques.magnification import TECHNIQUE as MAGNIFICATION
 from app.techniques.minification import TECHNIQUE as MINIFICATION
 from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
@@ -14,7 +15,7 @@ from app.techniques.seams import TECHNIQUE as SEAMS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
 TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION,
-                                     MINIFICATION, MIPMAP_LEVELS, BUMP_MAPPING)
+                                     MINIFICATION, MIPMAP_LEVELS, LIGHTMAPS, BUMP_MAPPING)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
 

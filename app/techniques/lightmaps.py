@@ -1,0 +1,145 @@
+"""Lightmaps: diffuse illumination precomputed offline with a global model (radiosity, by
+`texlab bake`), stored as textures, and blended at run time with the surface textures.
+
+The room's surfaces carry two sets of coordinates: uv repeats each surface texture, uv2
+places the surface in the lightmap, which every surface shares without overlap. The modes:
+- lightmap: the baked light alone (unit 0 on uv2, REPLACE), the lecture's "lightmaps only";
+- texture: the surface textures alone, unlit;
+- both: texture MODULATE lightmap, the lecture's "lightmaps blended with other textures";
+- overbright: the classic recipe: the lightmap stored at half intensity, combined with
+  GL_COMBINE MODULATE and GL_RGB_SCALE 2, so that light may brighten a texture up to twice;
+- dynamic: what a frame can afford without precomputation: per-pixel diffuse light from a
+  point at the lamp, no shadows, no bounced light, a constant ambient;
+- density: the lightmap's texels as a checker, to see how many each surface gets.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+
+import numpy as np
+
+from app import room
+from app.imaging.io import ASSETS, load_image
+from app.scene import (
+    Camera,
+    Combine,
+    CombineArg,
+    Draw,
+    Frame,
+    ImageTexture,
+    Light,
+    Lighting,
+    Material,
+    Sampler,
+    TexEnvStage,
+    TextureUnit,
+)
+from app.techniques.base import Inputs, Option, State, Technique
+
+LIGHTMAPS = ASSETS / "lightmaps"
+SURFACE_SAMPLER = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR")
+CAMERA = Camera(eye=(2.0, 1.55, 4.75), target=(2.0, 1.15, 0.0), fov_y_degrees=72.0, near=0.1,
+                far=20.0)
+LAMP_CENTRE = (2.0, room.HEIGHT - 0.05, 2.5)
+MODES = ("both", "lightmap", "texture", "overbright", "dynamic", "density")
+USES_LIGHTMAP = ("both", "lightmap", "overbright")
+TIMES_TWO = Combine("MODULATE", "MODULATE",
+                    (CombineArg("PREVIOUS", "SRC_COLOR"), CombineArg("TEXTURE", "SRC_COLOR"),
+                     CombineArg("CONSTANT", "SRC_COLOR")),
+                    rgb_scale=2.0)
+
+OPTIONS = (
+    Option("mode", MODES, "both", "m",
+           "lightmap only, textures only, both (MODULATE), overbright (MODULATE x 2), "
+           "dynamic lighting without global illumination, or the lightmap's texel density",
+           gl=lambda v: {"both": "unit 1: GL_MODULATE, C = Cp * Cs",
+                         "lightmap": "unit 0: lightmap on uv2, GL_REPLACE",
+                         "texture": "unit 0: GL_REPLACE",
+                         "overbright": "GL_COMBINE_RGB = GL_MODULATE, GL_RGB_SCALE = 2",
+                         "dynamic": "per pixel: albedo (ka + kd N.L), point light",
+                         "density": "lightmap texels as a checker, GL_NEAREST"}[v]),
+    Option("filter", ("LINEAR", "NEAREST"), "LINEAR", "f",
+           "the lightmap's filter: bilinear between texels, or each texel flat",
+           gl=lambda v: f"lightmap GL_TEXTURE_MAG_FILTER = GL_{v}",
+           used_when=lambda s: s["mode"] in USES_LIGHTMAP),
+)
+
+
+class Lightmaps(Technique):
+    name = "lightmaps"
+    title = "Lightmaps"
+    summary = "radiosity baked into textures, blended with the surface textures"
+    options = OPTIONS
+    showcase = ({"mode": "lightmap"}, {"mode": "texture"}, {}, {"mode": "overbright"},
+                {"mode": "dynamic"}, {"mode": "density"}, {"mode": "lightmap", "filter": "NEAREST"})
+
+    def frame(self, state: State, inputs: Inputs) -> Frame:
+        draws = tuple(Draw(mesh, material_for(material, state))
+                      for material, mesh in room.meshes(baked_resolution()).items())
+        return Frame(CAMERA, draws, lights=(Light((*LAMP_CENTRE, 1.0)),),
+                     clear_color=(0.0, 0.0, 0.0, 1.0))
+
+
+def material_for(material: str, state: State) -> Material:
+    mode = state["mode"]
+    surface = TextureUnit(surface_texture(material), SURFACE_SAMPLER, TexEnvStage("REPLACE"))
+    if mode == "texture":
+        return Material((surface,), cull_back_faces=True)
+    if mode == "dynamic":
+        lighting = Lighting(albedo=(1.0, 1.0, 1.0), ambient=0.08, diffuse=0.92, specular=0.0,
+                            albedo_texture=True)
+        return Material((surface,), cull_back_faces=True, shader="bump", lighting=lighting)
+    if mode == "density":
+        unit = TextureUnit(density_checker(), Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
+                                                      "CLAMP_TO_EDGE"),
+                           TexEnvStage("REPLACE"), uv_set=1)
+        return Material((unit,), cull_back_faces=True)
+    sampler = Sampler(state["filter"], state["filter"], "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
+    if mode == "lightmap":
+        return Material((TextureUnit(lightmap("room-lightmap"), sampler, TexEnvStage("REPLACE"),
+                                     uv_set=1),), cull_back_faces=True)
+    if mode == "both":
+        light = TextureUnit(lightmap("room-lightmap"), sampler, TexEnvStage("MODULATE"),
+                            uv_set=1)
+    else:
+        light = TextureUnit(lightmap("room-lightmap-overbright"), sampler,
+                            TexEnvStage("COMBINE", combine=TIMES_TWO), uv_set=1)
+    return Material((surface, light), cull_back_faces=True)
+
+
+@lru_cache(maxsize=16)
+def surface_texture(material: str) -> ImageTexture:
+    return ImageTexture(f"room:{material}", room.material_pixels(material), mipmaps="hardware")
+
+
+@lru_cache(maxsize=4)
+def lightmap(name: str) -> ImageTexture:
+    """A shipped lightmap (assets/lightmaps/, `make assets` bakes them again)."""
+    return ImageTexture(f"lightmap:{name}", load_image(LIGHTMAPS / f"{name}.png"))
+
+
+@lru_cache(maxsize=1)
+def baked_resolution() -> int:
+    """The texels per metre the shipped lightmaps were baked at: their layout follows."""
+    return int(json.loads((LIGHTMAPS / "room-lightmap.json").read_text())["resolution"])
+
+
+@lru_cache(maxsize=1)
+def density_checker() -> ImageTexture:
+    """One square per lightmap texel, over the whole lightmap: gutters and unused texels
+    dark blue."""
+    width, height = room.layout(baked_resolution()).size
+    y, x = np.mgrid[0:height, 0:width]
+    light = ((x + y) % 2 == 0)
+    pixels = np.zeros((height, width, 4), np.uint8)
+    pixels[...] = (40, 50, 110, 255)
+    for left, top, count_u, count_v in room.layout(baked_resolution()).blocks:
+        block = (slice(top, top + count_v), slice(left, left + count_u))
+        pixels[block] = np.where(light[block][..., None], (235, 235, 225, 255),
+                                 (120, 120, 115, 255))
+    return ImageTexture(f"lightmap:density:{width}x{height}", pixels)
+
+
+TECHNIQUE = Lightmaps()

@@ -1,0 +1,212 @@
+"""The lightmap baker against physics (closed forms, energy balance, shadows), the shipped
+lightmaps against the baker, and `texlab bake`."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app import room
+from app.imaging import lightmap, radiosity
+from app.imaging.radiosity import Rectangle
+from app.techniques import Inputs, get
+
+from conftest import ROOT
+from test_cli import one_line_error, texlab
+
+SHIPPED = ROOT / "assets" / "lightmaps"
+
+
+def _grid(n):
+    g = (np.arange(n) + 0.5) / n
+    s, t = np.meshgrid(g, g)
+    return s.ravel(), t.ravel()
+
+
+def _form_factor(receiver: Rectangle, emitter: Rectangle, n: int = 40) -> float:
+    """Area to area: the exact point-to-polygon factor averaged over an n x n grid."""
+    s, t = _grid(n)
+    points = receiver.points(s, t)
+    corners = emitter.points(np.array([0.0, 1, 1, 0]), np.array([0.0, 0, 1, 1]))
+    normals = np.tile(receiver.normal, (len(points), 1))
+    return float(radiosity.point_to_polygon(points, normals, corners[None]).mean())
+
+
+def test_parallel_unit_squares_match_the_closed_form():
+    x = y = 1.0  # side / distance
+    a, b = 1 + x * x, 1 + y * y
+    exact = 2 / (math.pi * x * y) * (math.log(math.sqrt(a * b / (1 + x * x + y * y)))
+                                     + x * math.sqrt(b) * math.atan(x / math.sqrt(b))
+                                     + y * math.sqrt(a) * math.atan(y / math.sqrt(a))
+                                     - x * math.atan(x) - y * math.atan(y))
+    below = Rectangle((0, 0, 0), (1, 0, 0), (0, 1, 0))  # facing +z
+    above = Rectangle((0, 0, 1), (0, 1, 0), (1, 0, 0))  # facing -z
+    assert exact == pytest.approx(0.19982, abs=1e-5)
+    assert _form_factor(below, above) == pytest.approx(exact, rel=0.02)
+
+
+def test_perpendicular_unit_squares_sharing_an_edge_match_the_closed_form():
+    w = h = 1.0
+    ww, hh, d = w * w, h * h, w * w + h * h
+    logarithm = 0.25 * math.log((1 + ww) * (1 + hh) / (1 + d)
+                                * (ww * (1 + d) / ((1 + ww) * d)) ** ww
+                                * (hh * (1 + d) / ((1 + hh) * d)) ** hh)
+    exact = (w * math.atan(1 / w) + h * math.atan(1 / h)
+             - math.sqrt(d) * math.atan(1 / math.sqrt(d)) + logarithm) / (math.pi * w)
+    floor = Rectangle((0, 0, 0), (1, 0, 0), (0, 1, 0))  # z = 0, facing +z
+    wall = Rectangle((0, 0, 0), (0, 1, 0), (0, 0, 1))  # x = 0, facing +x
+    assert exact == pytest.approx(0.20004, abs=1e-5)
+    assert _form_factor(floor, wall) == pytest.approx(exact, rel=0.02)
+
+
+def _closed_box(emission, albedo):
+    """A unit cube's six faces, facing in."""
+    e, a = (emission,) * 3, (albedo,) * 3
+    return [Rectangle((0, 0, 0), (1, 0, 0), (0, 1, 0), a, e),  # z = 0
+            Rectangle((0, 0, 1), (0, 1, 0), (1, 0, 0), a, e),  # z = 1
+            Rectangle((0, 0, 0), (0, 1, 0), (0, 0, 1), a, e),  # x = 0
+            Rectangle((1, 0, 0), (0, 0, 1), (0, 1, 0), a, e),  # x = 1
+            Rectangle((0, 0, 0), (0, 0, 1), (1, 0, 0), a, e),  # y = 0
+            Rectangle((0, 1, 0), (1, 0, 0), (0, 0, 1), a, e)]  # y = 1
+
+
+@pytest.mark.parametrize("albedo", [0.3, 0.5, 0.8])
+def test_a_closed_glowing_box_reaches_e_over_one_minus_rho(albedo):
+    emission = 1.0
+    rectangles = _closed_box(emission, albedo)
+    for rect in rectangles:  # every face faces in
+        centre = rect.points(np.array(0.5), np.array(0.5))
+        assert np.dot(rect.normal, np.array([0.5, 0.5, 0.5]) - centre) > 0
+    patches = radiosity.make_patches(rectangles, 0.25)
+    factors = radiosity.patch_form_factors(patches, rectangles)
+    assert factors.sum(axis=1) == pytest.approx(1.0, rel=0.02)  # a closed room: all of it
+    solved = radiosity.solve(patches, factors, bounces=80)
+    expected = emission / (1 - albedo)
+    assert solved == pytest.approx(expected, rel=0.02)
+    # The texels' own gather agrees: B = E + rho H at any point of a wall.
+    s, t = _grid(5)
+    own_patch = (np.searchsorted(patches.owner, 3) + (t * 4).astype(int) * 4
+                 + (s * 4).astype(int))  # 4 x 4 patches of 0.25 on each face
+    receivers = radiosity.Receivers(rectangles[3].points(s, t), np.tile(rectangles[3].normal,
+                                                                        (len(s), 1)),
+                                    np.full(len(s), 3), own_patch)
+    no_emitters = radiosity.Patches(*(getattr(patches, f) for f in
+                                      ("owner", "centre", "corners", "normal", "area",
+                                       "albedo")), np.zeros_like(patches.emission))
+    irradiance = radiosity.gather(receivers, no_emitters, factors, solved, rectangles, 1)
+    assert emission + albedo * irradiance == pytest.approx(expected, rel=0.02)
+
+
+def _lamp():
+    return Rectangle((-0.5, 2.0, -0.5), (1, 0, 0), (0, 0, 1), (0, 0, 0), (1, 1, 1))  # faces -y
+
+
+def _irradiance(rectangles, points, normal, samples=16):
+    patches = radiosity.make_patches(rectangles, 0.5)
+    factors = radiosity.patch_form_factors(patches, rectangles)
+    solved = radiosity.solve(patches, factors, bounces=3)
+    receivers = radiosity.Receivers(points, np.tile(normal, (len(points), 1)),
+                                    np.full(len(points), len(rectangles) - 1),
+                                    np.full(len(points), len(patches.owner) - 1))
+    return radiosity.gather(receivers, patches, factors, solved, rectangles, samples)[:, 0]
+
+
+def test_a_surface_facing_away_and_out_of_reach_stays_black():
+    facing_down = Rectangle((-1, 0, -1), (2, 0, 0), (0, 0, 2))  # y = 0, x cross z = -y
+    facing_up = Rectangle((-1, 0, -1), (0, 0, 2), (2, 0, 0))  # y = 0, z cross x = +y
+    centre = np.array([[0.0, 0.0, 0.0]])
+    assert _irradiance([_lamp(), facing_down], centre, facing_down.normal)[0] == 0.0
+    assert _irradiance([_lamp(), facing_up], centre, facing_up.normal)[0] > 0.05
+
+
+def test_an_occluder_casts_a_soft_shadow():
+    floor = Rectangle((-2, 0, 2), (4, 0, 0), (0, 0, -4))  # y = 0, normal +y
+    blocker = Rectangle((-0.3, 1.0, -0.3), (0.6, 0, 0), (0, 0, 0.6))  # y = 1, faces down
+    x = np.linspace(-1.5, 1.5, 31)
+    points = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1)
+    lit = _irradiance([_lamp(), floor], points, floor.normal, samples=64)
+    shadowed = _irradiance([_lamp(), blocker, floor], points, floor.normal, samples=64)
+    ratio = shadowed / lit
+    assert ratio[15] < 0.1  # under the blocker the lamp is hidden (umbra),
+    assert ratio[0] > 0.99  # far out it is not at all,
+    assert ((ratio > 0.2) & (ratio < 0.8)).sum() >= 4  # and a penumbra between
+
+
+def test_the_room_bleeds_colour_from_its_walls():
+    """On the floor, light near the red wall is redder than near the green one."""
+    atlas = np.load(SHIPPED / "room-irradiance.npy")
+    plan = room.layout(json.loads((SHIPPED / "room-lightmap.json").read_text())["resolution"])
+    names = [name for name, *_ in room.SURFACES]
+    left, top, count_u, count_v = plan.blocks[names.index("floor")]
+    floor = atlas[top:top + count_v, left:left + count_u]
+    near_red, near_green = floor[:, :3].mean(axis=(0, 1)), floor[:, -3:].mean(axis=(0, 1))
+    assert near_red[0] / near_red[1] > 1.15 * near_green[0] / near_green[1]
+
+
+def test_the_shipped_lightmaps_are_the_baker_s_output():
+    parameters = json.loads((SHIPPED / "room-lightmap.json").read_text())
+    baked = lightmap.bake(parameters["resolution"], parameters["bounces"],
+                          parameters["shadow_samples"])
+    shipped = np.asarray(Image.open(SHIPPED / "room-lightmap.png").convert("RGBA")).astype(int)
+    assert shipped.shape == baked.lightmap().shape
+    assert np.abs(shipped - baked.lightmap()).max() <= 1
+    assert baked.exposure == pytest.approx(parameters["exposure"], rel=1e-6)
+    overbright = np.asarray(Image.open(SHIPPED / "room-lightmap-overbright.png")
+                            .convert("RGBA")).astype(int)
+    assert np.abs(overbright - baked.overbright()).max() <= 1
+
+
+def test_bake_writes_its_files_and_keeps_existing_ones(tmp_path):
+    out = tmp_path / "maps"
+    result = texlab("bake", "-o", str(out), "--resolution", "2", "--bounces", "1",
+                    "--shadow-samples", "4")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in out.iterdir()) == sorted(lightmap.FILES)
+    parameters = json.loads((out / "room-lightmap.json").read_text())
+    assert (parameters["resolution"], parameters["bounces"]) == (2, 1)
+    assert Image.open(out / "room-lightmap.png").size == tuple(room.layout(2).size)
+    assert np.load(out / "room-irradiance.npy").shape == (*room.layout(2).size[::-1], 3)
+    assert "bake: " in result.stderr  # progress and a summary line
+    before = (out / "room-lightmap.png").read_bytes()
+    line = one_line_error(texlab("bake", "-o", str(out), "--resolution", "3"), 2)
+    assert "already exists (use --force" in line
+    assert (out / "room-lightmap.png").read_bytes() == before
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--resolution", "0"], "--resolution: 1 to 64, not 0"),
+    (["--bounces", "-1"], "--bounces: 0 to 16, not -1"),
+    (["--shadow-samples", "999"], "--shadow-samples: 1 to 256, not 999"),
+    (["--resolution", "many"], "invalid int value: 'many'"),
+])
+def test_bad_bake_options_are_one_line_and_exit_2(tmp_path, args, message):
+    line = one_line_error(texlab("bake", "-o", str(tmp_path / "maps"), *args), 2)
+    assert message in line
+    assert not (tmp_path / "maps").exists()
+
+
+def test_bake_refuses_a_file_for_a_folder(tmp_path):
+    taken = tmp_path / "maps"
+    taken.write_text("mine")
+    line = one_line_error(texlab("bake", "-o", str(taken)), 2)
+    assert "is a file, not a folder" in line and taken.read_text() == "mine"
+
+
+def test_the_modes_combine_texture_and_lightmap_as_the_formulas_say(renderer):
+    technique = get("lightmaps")
+
+    def picture(**state):
+        return renderer.render(technique.frame(technique.state(state), Inputs((160, 100))),
+                               (160, 100))[..., :3].astype(float) / 255
+
+    texture, light = picture(mode="texture"), picture(mode="lightmap")
+    both, overbright = picture(mode="both"), picture(mode="overbright")
+    # Same geometry, so per pixel: both = texture x lightmap; overbright = texture x 2
+    # (lightmap / 2), which is brighter where the light exceeds 1 (clamped in the plain map).
+    assert np.abs(both - texture * light).mean() < 0.02
+    assert overbright.mean() > both.mean() * 1.02
+    dynamic = picture(mode="dynamic")
+    ceiling = (slice(9, 18), slice(50, 110))  # in front of the lamp, which faces down
+    assert dynamic[ceiling].mean() < 0.5 * both[ceiling].mean()  # no bounced light there
