@@ -37,7 +37,7 @@ def test_periodic_removes_the_seam_and_keeps_the_picture(name):
     assert before.ratio > 2.5  # the input really has a seam
     assert after.border <= after.interior, after.line()  # no larger than inside
     change = np.abs(tiling[..., :3].astype(float) - image[..., :3]).mean()
-    # Only the smooth shading moves (measured: 1.9 to 2.9 steps on the photos).
+    # Only the smooth shading moves (measured: 2.9 and 3.7 steps on the photos).
     assert change < (5.0 if "photo" in name else 20.0), change
     assert tiling.shape == image.shape and tiling.dtype == image.dtype
 
