@@ -111,3 +111,12 @@ def test_the_texture_unit_follows_the_state():
     assert unit.uv_transform == (3.0, 3.0, -1.0, -1.0)  # [0, 1] -> [-1, 2]
     assert unit.sampler.wrap_s == unit.sampler.wrap_t == "CLAMP_TO_BORDER"
     assert unit.sampler.min_filter == unit.sampler.mag_filter == "NEAREST"
+
+
+@pytest.mark.parametrize("size", [(1, 1), (2, 3), (7, 5), (3, 40), (40, 3)])
+def test_tiny_windows_draw_every_showcase_state(renderer, size):
+    """A window dragged down to a few pixels keeps drawing (insets that would not fit go)."""
+    for technique in TECHNIQUES:
+        for state in technique.showcase_states():
+            picture = renderer.render(technique.frame(state, Inputs(size)), size)
+            assert picture.shape == (size[1], size[0], 4)

@@ -87,13 +87,16 @@ class Magnification(Technique):
         quad = rectangle(f"magnified:{x0},{y0},{side!r}", x0, y0, x0 + side, y0 + side)
         draws = [Draw(quad, Material((unit,)))]
         insets = ()
-        if state["magnifier"] == "on":
+        if state["magnifier"] == "on" and min(inputs.size) // 3 >= MAGNIFIER_MIN_SIDE:
             centre = (width // 2, height // 2)
             half = MAGNIFIER_PIXELS // 2
             draws.append(canvas.lines(_box(centre[0] - half, centre[1] - half,
                                            centre[0] + half, centre[1] + half), OUTLINE, 1.0))
             insets = (magnifier(state, unit, inputs.size, centre, (x0, y0), zoom),)
         return Frame(canvas.camera(), tuple(draws), clear_color=BACKGROUND, insets=insets)
+
+
+MAGNIFIER_MIN_SIDE = 8  # pixels: a smaller inset shows nothing (tiny windows go without)
 
 
 def magnifier(state: State, unit: TextureUnit, size, centre, origin, zoom) -> Inset:
