@@ -8,6 +8,7 @@ objects, framebuffers), caches them by the key of what they hold, and releases t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import moderngl
 import numpy as np
@@ -68,6 +69,7 @@ class GpuRenderer:
         self._samplers: dict[Sampler, int] = {}
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._used: set = set()  # cache keys the current frame has used
+        self.uniforms = Uniforms()
 
     # -- drawing ---------------------------------------------------------------------------
 
@@ -122,40 +124,42 @@ class GpuRenderer:
             self.ctx.enable(moderngl.CULL_FACE)
         else:
             self.ctx.disable(moderngl.CULL_FACE)
-        _set(program, "u_mvp", frame.mvp(draw, size))
-        _set(program, "u_affine", material.interpolation == "affine")
+        uniform = self.uniforms.set
+        uniform(program, "u_mvp", frame.mvp(draw, size))
+        uniform(program, "u_affine", material.interpolation == "affine")
         if material.shader == "bump":
             self._set_lighting(program, frame, draw)
-        _set(program, "u_alpha_test", -1.0 if material.alpha_test is None else material.alpha_test)
+        uniform(program, "u_alpha_test",
+                -1.0 if material.alpha_test is None else material.alpha_test)
         self._bind_units(program, material.units)
         self._vertex_array(material.shader, program, draw.mesh).render(moderngl.TRIANGLES)
 
     def _set_lighting(self, program: moderngl.Program, frame: Frame, draw: Draw) -> None:
         """The bump shader's uniforms: model and normal matrices, light, eye, Blinn-Phong."""
         lighting, units = draw.material.lighting, draw.material.units
-        _set(program, "u_model", draw.model_matrix())
-        program["u_normal_matrix"].write(frame.normal_matrix(draw).to_bytes())
-        _set(program, "u_method", BUMP_METHODS.index(lighting.method))
-        _set(program, "u_strength", lighting.strength)
-        _set(program, "u_parallax_depth", lighting.parallax_depth)
+        uniform = self.uniforms.set
+        uniform(program, "u_model", draw.model_matrix())
+        uniform(program, "u_normal_matrix", frame.normal_matrix(draw))
+        uniform(program, "u_method", BUMP_METHODS.index(lighting.method))
+        uniform(program, "u_strength", lighting.strength)
+        uniform(program, "u_parallax_depth", lighting.parallax_depth)
         width, height = units[0].texture.size
-        _set(program, "u_texel", (1.0 / width, 1.0 / height))
-        _set(program, "u_light", frame.light_vector())
-        _set(program, "u_albedo_texture", lighting.albedo_texture)
-        _set(program, "u_eye", frame.camera.eye)
-        _set(program, "u_albedo", lighting.albedo)
-        _set(program, "u_terms", (lighting.ambient, lighting.diffuse, lighting.specular,
-                                  lighting.shininess))
-        _set(program, "u_show_normals", lighting.output == "normals")
+        uniform(program, "u_texel", (1.0 / width, 1.0 / height))
+        uniform(program, "u_light", frame.light_vector())
+        uniform(program, "u_albedo_texture", lighting.albedo_texture)
+        uniform(program, "u_eye", frame.camera.eye)
+        uniform(program, "u_albedo", lighting.albedo)
+        uniform(program, "u_terms", (lighting.ambient, lighting.diffuse, lighting.specular,
+                                     lighting.shininess))
+        uniform(program, "u_show_normals", lighting.output == "normals")
 
     def _bind_units(self, program: moderngl.Program, units: tuple[TextureUnit, ...]) -> None:
-        _set(program, "u_unit_count", len(units))
-        rows = [unit_uniforms(unit) for unit in units]
-        rows += [_UNUSED_UNIT] * (MAX_TEXTURE_UNITS - len(units))
-        for name in _UNUSED_UNIT:
-            _set(program, name, [row[name] for row in rows])
+        uniform = self.uniforms.set
+        uniform(program, "u_unit_count", len(units))
+        for name, column in unit_columns(units):
+            uniform(program, name, column)
         for index, unit in enumerate(units):
-            _set(program, f"u_texture{index}", index)
+            uniform(program, f"u_texture{index}", index)
             if isinstance(unit.texture, ImageTexture):
                 self.texture(unit.texture).use(location=index)
                 self.gl.gl.glBindSampler(index, self.sampler(unit.sampler))
@@ -242,6 +246,7 @@ class GpuRenderer:
         """Recompile the cached programs; vertex arrays are rebuilt against the new ones.
         Returns the errors of programs that kept their last good version."""
         errors = self.shaders.reload()
+        self.uniforms.forget()
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()
@@ -283,11 +288,22 @@ class GpuRenderer:
         for target in self._targets.values():
             _release_target_objects(target)
         self.shaders.release()
+        self.uniforms.forget()
         self._vaos.clear()
         self._meshes.clear()
         self._textures.clear()
         self._samplers.clear()
         self._targets.clear()
+
+
+@lru_cache(maxsize=256)
+def unit_columns(units: tuple[TextureUnit, ...]) -> tuple[tuple[str, list], ...]:
+    """The per-unit uniform arrays for a material's units (unused units padded): computed
+    once per distinct set of units, and the same lists each time, which Uniforms then
+    recognises without comparing them."""
+    rows = [unit_uniforms(unit) for unit in units]
+    rows += [_UNUSED_UNIT] * (MAX_TEXTURE_UNITS - len(units))
+    return tuple((name, [row[name] for row in rows]) for name in _UNUSED_UNIT)
 
 
 def unit_uniforms(unit: TextureUnit) -> dict:
@@ -354,16 +370,41 @@ def _format(array: np.ndarray) -> str:
     return f"{array.shape[1]}f"
 
 
-def _set(program: moderngl.Program, name: str, value) -> None:
-    """Set a uniform the program uses; the GLSL compiler drops the ones a program ignores."""
-    if name not in program:
-        return
-    uniform = program[name]
-    if isinstance(value, glm.mat4):
-        uniform.write(value.to_bytes())
-    elif isinstance(value, list) and uniform.array_length > 1:
-        uniform.value = value
-    elif isinstance(value, list):
-        uniform.value = value[0]
-    else:
-        uniform.value = value
+_UNSET = object()
+
+
+class Uniforms:
+    """Uniform writes that skip what a program already holds. GL keeps uniform values per
+    program, so a value equal to the last one written there need not be sent again; and each
+    program's members are looked up once (moderngl searches them one by one, which cost more
+    than the writes). Programs the GLSL compiler trimmed a uniform from ignore it. Forget
+    everything whenever programs are replaced or released."""
+
+    def __init__(self):
+        self._members: dict[int, dict] = {}
+        self._last: dict[tuple[int, str], object] = {}
+
+    def set(self, program: moderngl.Program, name: str, value) -> None:
+        members = self._members.get(id(program))
+        if members is None:
+            members = self._members[id(program)] = {key: program[key] for key in program}
+        uniform = members.get(name)
+        if uniform is None:
+            return
+        key = (id(program), name)
+        last = self._last.get(key, _UNSET)
+        if last is value or (last is not _UNSET and last == value):
+            return
+        self._last[key] = value
+        if isinstance(value, (glm.mat4, glm.mat3)):
+            uniform.write(value.to_bytes())
+        elif isinstance(value, list) and uniform.array_length > 1:
+            uniform.value = value
+        elif isinstance(value, list):
+            uniform.value = value[0]
+        else:
+            uniform.value = value
+
+    def forget(self) -> None:
+        self._members.clear()
+        self._last.clear()
