@@ -3,7 +3,7 @@ the CPU so that both renderers read the very same vertex data."""
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -113,9 +113,11 @@ def strokes(key: str, segments, width: float, color, z: float = 0.0) -> Mesh:
     return Mesh.build(key, positions, indices, uv, colors=colors)
 
 
+@lru_cache(maxsize=1024)
 def rectangle(key: str, left: float, bottom: float, right: float, top: float,
               z: float = 0.0, uv=((0, 0), (1, 0), (1, 1), (0, 1))) -> Mesh:
-    """An axis-aligned quad, e.g. a label placed on whole pixels of an orthographic view."""
+    """An axis-aligned quad, e.g. a label placed on whole pixels of an orthographic view.
+    Diagrams ask for the same ones every frame: built once (the key names the place)."""
     corners = ((left, bottom, z), (right, bottom, z), (right, top, z), (left, top, z))
     return quad(key, corners, uv=uv)
 

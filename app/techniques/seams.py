@@ -26,7 +26,7 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import cube, quad, sphere
+from app.geometry import cube, rectangle, sphere
 from app.imaging import seamless
 from app.imaging.atlas import pack
 from app.imaging.io import asset_photo
@@ -138,9 +138,9 @@ def wall(state: State, inputs: Inputs) -> Frame:
         left = size[0] / 2 - side - gap / 2 if index == 0 else size[0] / 2 + gap / 2
         unit = TextureUnit(texture, WALL_SAMPLER, TexEnvStage("REPLACE"),
                            uv_transform=(TILES, TILES, 0.0, 0.0))
-        corners = ((left, bottom, 0), (left + side, bottom, 0), (left + side, bottom + side, 0),
-                   (left, bottom + side, 0))
-        draws.append(Draw(quad(f"seams:wall:{corners}", corners), Material((unit,))))
+        wall_quad = rectangle(f"seams:wall:{left},{bottom},{side}", left, bottom, left + side,
+                              bottom + side)
+        draws.append(Draw(wall_quad, Material((unit,))))
         draws.append(canvas.label(name, (left, bottom + side), (0, 6)))
         for k in range(1, TILES):  # the inner tile borders, where the copies meet
             x, y = left + side * k / TILES, bottom + side * k / TILES
