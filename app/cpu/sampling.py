@@ -154,7 +154,8 @@ def fetch(texels: np.ndarray, i: np.ndarray, j: np.ndarray, border) -> np.ndarra
     there) the border colour."""
     height, width = texels.shape[:2]
     outside = (i < 0) | (i >= width) | (j < 0) | (j >= height)
-    result = texels[np.clip(j, 0, height - 1), np.clip(i, 0, width - 1)]
+    flat = texels.reshape(height * width, -1)  # one gather of whole texels: far faster
+    result = np.take(flat, np.clip(j, 0, height - 1) * width + np.clip(i, 0, width - 1), axis=0)
     if not outside.any():
         return result
     border = np.asarray(border, dtype=np.float64)[:texels.shape[2]]
@@ -186,10 +187,13 @@ def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     border = sampler.border_color
     t00, t10 = fetch(texels, i0, j0, border), fetch(texels, i1, j0, border)
     t01, t11 = fetch(texels, i0, j1, border), fetch(texels, i1, j1, border)
-    bottom = (1 - alpha) * t00 + alpha * t10
-    top = (1 - alpha) * t01 + alpha * t11
-    slope_u = (1 - beta) * (t10 - t00) + beta * (t11 - t01)
-    drift = np.abs(slope_u) * error_u[:, None] + np.abs(top - bottom) * error_v[:, None]
+    # Written as lerps, which share their differences with the slopes below.
+    across_bottom, across_top = t10 - t00, t11 - t01
+    bottom = t00 + alpha * across_bottom
+    top = t01 + alpha * across_top
+    up = top - bottom
+    slope_u = across_bottom + beta * (across_top - across_bottom)
+    drift = np.abs(slope_u) * error_u[:, None] + np.abs(up) * error_v[:, None]
     ties = np.max(drift, axis=1) * 255.0 >= SENSITIVITY_TIE_LSB
     if model.fixed_point and _fixed_point_wraps(sampler):
         texels8 = [t * 255 for t in (t00, t10, t01, t11)]
@@ -207,7 +211,7 @@ def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
                 alternative = _bilinear8(*texels8, *other(neighbour))
                 ties |= near & np.any(alternative != result, axis=1)
         return result / 255.0, ties
-    return (1 - beta) * bottom + beta * top, ties
+    return bottom + beta * up, ties
 
 
 def _bilinear8(t00, t10, t01, t11, weight_u, weight_v):
@@ -331,6 +335,16 @@ def _weight_step_ties(first, second, fraction, doubt):
     chosen = _lerp8(first * 255, second * 255, weight[:, None])
     other = _lerp8(first * 255, second * 255, neighbour[:, None])
     return near & np.any(chosen != other, axis=1)
+
+
+def sample_base_level(levels: Levels, sampler: Sampler, st: np.ndarray, error: np.ndarray,
+                      model: PrecisionModel = SPEC):
+    """texture() of a texture without mipmaps whose minification and magnification filters
+    agree: then lambda cannot matter, and level 0 through that filter is the answer, without
+    computing lambda at all (bump mapping samples its heights so, many times a fragment)."""
+    if levels.last != 0 or _level_filter(sampler.min_filter) != sampler.mag_filter:
+        raise ValueError("lambda matters for this texture and sampler: use sample_image")
+    return _filter_level(levels, 0, sampler.mag_filter, sampler, st, error, model)
 
 
 def _filter_level(levels: Levels, level: int, name: str, sampler, st, error, model):

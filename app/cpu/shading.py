@@ -28,7 +28,8 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 class HeightField:
     """Unit 0's heights (red) sampled where the shader samples them: level 0 through the
-    sampler's magnification filter (the technique's textures have no mipmaps)."""
+    sampler's filter (the technique's textures have no mipmaps, and their minification and
+    magnification filters agree, so lambda does not matter)."""
 
     def __init__(self, levels, sampler, error, model):
         self.levels, self.sampler, self.error, self.model = levels, sampler, error, model
@@ -42,9 +43,8 @@ class HeightField:
 
     def sample_doubting(self, st: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Colours and ties at `st`, for the caller to judge whether the ties matter."""
-        zero = np.zeros_like(st)
-        return sampling.sample_image(self.levels, self.sampler, st, zero, zero, self.error,
-                                     self.model)
+        return sampling.sample_base_level(self.levels, self.sampler, st, self.error,
+                                          self.model)
 
     def doubt(self, ties: np.ndarray) -> np.ndarray:
         """How far a sampled height may be from the GPU's."""
