@@ -2,6 +2,9 @@
 
 import sys
 
+from app import phases  # first: start-up phases are timed from here (texlab bench)
 from app.cli import main
 
-sys.exit(main())
+status = main()
+phases.report()
+sys.exit(status)

@@ -15,6 +15,7 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
+from app import phases
 from app.errors import EXIT_BUG, EXIT_OK, TexlabError, UsageError
 
 DEFAULT_INTENSITY = 2.0
@@ -223,7 +224,12 @@ def build_parser() -> Parser:
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.add_argument("--markdown", action="store_true", help="print the README's table (the "
                        "default output)")
-    bench.add_argument("--only", choices=("mipchain", "normalmap", "bake"), help="one item")
+    bench.add_argument("--only", choices=("frames", "startup", "reference", "sampling",
+                                          "mipchain", "normalmap", "bake", "memory", "suite"),
+                       help="one item (default: all, several minutes: the CPU reference draws "
+                       "every state and the suite runs once)")
+    bench.add_argument("--size", type=size_type, help="frame and start-up size WxH (default "
+                       "1280x720; 3840x2160 on a real GPU)")
     _backend_option(bench)
 
     compare = command("compare", cmd_compare, "render states with the GPU and the CPU "
@@ -311,6 +317,7 @@ def cmd_shot(args) -> int:
     from app import techniques
     from app.imaging.io import write_bytes, write_picture
 
+    phases.mark("import")  # texlab's modules, numpy, Pillow, pyglm
     technique = techniques.get(args.technique)
     user_texture = load_user_texture(args.texture)
     state = chosen_state(technique, args.settings, user_texture)
@@ -330,19 +337,35 @@ def cmd_shot(args) -> int:
         left_state = {**state, name: technique.option(name).parse(value)}
     _refuse_existing(args.output, args.force)
     with open_renderer(args.backend) as renderer:
+        phases.mark("context")  # moderngl and the OpenGL context
         pictures = []
         for n in range(frames):
             inputs = _inputs(args, user_texture, n / args.fps)
             right = technique.frame(state, inputs)
+            if n == 0:
+                _compile_programs(renderer, right)
+                phases.mark("shaders")
             pictures.append(renderer.render(right, args.size) if left_state is None else
                             renderer.render_split(technique.frame(left_state, inputs), right,
                                                   args.size))
+            if n == 0:
+                phases.mark("first frame")
     if suffix == ".png":
         write_picture(args.output, pictures[0], args.force)
     else:
         write_bytes(args.output, gif_bytes(pictures, args.fps), args.force)
+    phases.mark("encode")
     print(args.output)
     return EXIT_OK
+
+
+def _compile_programs(renderer, frame) -> None:
+    """Compile the frame's programs ahead of drawing it (so start-up timings can tell shader
+    compilation from the first frame)."""
+    stems = {draw.material.shader for draw in frame.draws}
+    stems |= {draw.material.shader for inset in frame.insets for draw in inset.frame.draws}
+    for stem in sorted(stems):
+        renderer.shaders.program(stem)
 
 
 def _inputs(args, user_texture, extra_time: float = 0.0):
@@ -583,7 +606,7 @@ def cmd_bench(args) -> int:
     from app import bench
 
     with open_renderer(args.backend) as renderer:
-        report = bench.run(args.only, renderer)
+        report = bench.run(args.only, renderer, {"size": args.size})
     print(json.dumps(report, indent=2) if args.json else bench.markdown(report))
     return EXIT_OK
 

@@ -1,0 +1,70 @@
+"""`texlab bench`: the performance figures of the project, measured in one run.
+
+Every figure is the min / median / max of several repetitions (or the median over states),
+and where a target is a ratio its baseline is measured in the same run, because this machine
+is shared and noisy. The items, in the order `texlab bench` runs them:
+
+frames     frame cost per technique: Python at 1 x 1, GPU at 1280 x 720 (app.bench.frames)
+startup    cold `texlab shot` against a minimal baseline script (app.bench.startup)
+reference  the CPU reference per 256 x 256 frame, every state (app.bench.reference)
+sampling   the reference's bilinear throughput against scipy and OpenCV
+mipchain   the CPU mip chains against Pillow and glGenerateMipmap (app.bench.images)
+normalmap  `texlab normalmap`'s CPU and GPU paths
+bake       the lightmap bake of the default room (app.bench.bake)
+memory     peak RSS of `texlab gallery` (app.bench.processes)
+suite      the test suite's wall time
+"""
+
+from __future__ import annotations
+
+import os
+
+from app.bench import bake, frames, images, processes, reference, startup
+from app.progress import Progress
+
+# name: (measure(renderer, options), rows(result) for the markdown table)
+ITEMS = {
+    "frames": (frames.frame_cost, frames.rows),
+    "startup": (startup.startup, startup.rows),
+    "reference": (None, reference.frame_rows),  # measured with its own progress, below
+    "sampling": (reference.sampling, reference.sampling_rows),
+    "mipchain": (lambda renderer, options: images.mipchain(renderer), images.mipchain_rows),
+    "normalmap": (lambda renderer, options: images.normal_maps(renderer),
+                  images.normal_map_rows),
+    "bake": (bake.bake, bake.rows),
+    "memory": (processes.gallery_memory, processes.memory_rows),
+    "suite": (processes.test_suite, processes.suite_rows),
+}
+
+
+def run(only: str | None, renderer, options: dict | None = None) -> dict:
+    options = options or {}
+    chosen = [only] if only else list(ITEMS)
+    report = {"machine": {"cores": os.cpu_count(), "renderer": renderer.gl.renderer}}
+    progress = Progress("bench", len(chosen))
+    for name in chosen:
+        if name == "reference":
+            report[name] = _reference(renderer, options)
+        else:
+            report[name] = ITEMS[name][0](renderer, options)
+        progress.step(name)
+    progress.done(f"{len(chosen)} items")
+    return report
+
+
+def _reference(renderer, options: dict) -> dict:
+    progress = Progress("bench reference", reference.state_count())
+    result = reference.reference_frames(renderer, options, progress.step)
+    progress.done("every state")
+    return result
+
+
+def markdown(report: dict) -> str:
+    """The table the README's performance section shows."""
+    machine = report["machine"]
+    rows = [f"{machine['cores']} cores, {machine['renderer']}", "",
+            "| item | figure | min / median / max |", "|---|---|---|"]
+    for name, (_, item_rows) in ITEMS.items():
+        if name in report:
+            rows += item_rows(report[name])
+    return "\n".join(rows)

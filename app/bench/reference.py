@@ -1,0 +1,125 @@
+"""Bench items on the CPU reference: its time per 256 x 256 frame over every state of every
+technique, and its bilinear sampling throughput against scipy's map_coordinates (order 1,
+each of the four channels) and OpenCV's remap, where those are installed (the `bench`
+extra). The reference computes in float64 and reports ties as well; the others only sample.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from app.bench.timing import timings
+
+FRAME_SIZE = (256, 256)
+FRAME_TARGET_MS = 150.0
+SAMPLES = 1_000_000
+TEXTURE_SIDE = 1024
+SAMPLING_TARGET = 4.0  # times map_coordinates' throughput
+
+
+def reference_frames(renderer, options: dict, progress=None) -> dict:
+    """Every state of every technique through the reference (the GPU supplies the levels it
+    generates, as in the comparison), timed once each."""
+    from app.compare import hardware_mipmapped
+    from app.cpu import renderer as cpu
+    from app.cpu.sampling import SPEC
+    from app.techniques import TECHNIQUES, Inputs
+
+    result = {"size": list(FRAME_SIZE), "techniques": {}}
+    for technique in TECHNIQUES:
+        times, slowest = [], (0.0, None)
+        for state in technique.states():
+            frame = technique.frame(state, Inputs(FRAME_SIZE))
+            device = cpu.Device(SPEC, renderer.max_anisotropy,
+                                {t.key: renderer.texture_levels(t)
+                                 for t in hardware_mipmapped(frame)})
+            start = time.perf_counter()
+            cpu.render(frame, FRAME_SIZE, device)
+            elapsed = (time.perf_counter() - start) * 1000.0
+            times.append(elapsed)
+            slowest = max(slowest, (elapsed, state), key=lambda pair: pair[0])
+            if progress:
+                progress(technique.name)
+        result["techniques"][technique.name] = {
+            "states": len(times), "min_ms": min(times), "median_ms": statistics.median(times),
+            "max_ms": max(times), "slowest_state": slowest[1],
+            "over_target": sum(t > FRAME_TARGET_MS for t in times)}
+    result["targets"] = {"max_ms": FRAME_TARGET_MS}
+    return result
+
+
+def state_count() -> int:
+    from app.techniques import TECHNIQUES
+
+    return sum(1 for technique in TECHNIQUES for _ in technique.states())
+
+
+def sampling(renderer=None, options=None) -> dict:
+    """1M random bilinear samples of a 1024 x 1024 RGBA texture under REPEAT."""
+    from app.cpu import sampling as reference
+    from app.scene import Sampler
+
+    rng = np.random.default_rng(0)
+    texture = rng.integers(0, 256, (TEXTURE_SIDE, TEXTURE_SIDE, 4), dtype=np.uint8)
+    texels = reference.Levels([texture]).floats[0]
+    u, v = rng.random(SAMPLES) * TEXTURE_SIDE, rng.random(SAMPLES) * TEXTURE_SIDE
+    repeat = Sampler("LINEAR", "LINEAR", "REPEAT", "REPEAT")
+    no_error = np.zeros(SAMPLES)
+    result = {"samples": SAMPLES, "texture": [TEXTURE_SIDE, TEXTURE_SIDE],
+              "reference": timings(lambda: reference.bilinear(texels, u, v, repeat, no_error,
+                                                              no_error), repeats=3)}
+    try:
+        from scipy import ndimage
+    except ImportError:
+        result["map_coordinates"] = "scipy not installed (pip install .[bench])"
+    else:
+        channels = [texture[..., c].astype(np.float64) for c in range(4)]
+        where = [v - 0.5, u - 0.5]  # texel centres sit at integers for map_coordinates
+        result["map_coordinates"] = timings(lambda: [ndimage.map_coordinates(
+            channel, where, order=1, mode="grid-wrap") for channel in channels], repeats=3)
+        result["ratio_reference_to_map_coordinates"] = (
+            result["map_coordinates"]["median_ms"] / result["reference"]["median_ms"])
+    try:
+        import cv2
+    except ImportError:
+        result["opencv_remap"] = "OpenCV not installed (pip install .[bench])"
+    else:
+        side = int(np.sqrt(SAMPLES))
+        map_x = (u[:side * side] - 0.5).astype(np.float32).reshape(side, side)
+        map_y = (v[:side * side] - 0.5).astype(np.float32).reshape(side, side)
+        result["opencv_remap"] = timings(lambda: cv2.remap(
+            texture, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP), repeats=3)
+    result["targets"] = {"ratio_reference_to_map_coordinates": SAMPLING_TARGET}
+    return result
+
+
+def frame_rows(frames: dict) -> list[str]:
+    found = []
+    for name, figures in frames["techniques"].items():
+        over = figures["over_target"]
+        verdict = "all within" if over == 0 else f"{over} over"
+        found.append(f"| CPU reference, {name} ({figures['states']} states, 256x256) | "
+                     f"{verdict} the target of {FRAME_TARGET_MS:.0f} ms | "
+                     f"{figures['min_ms']:.0f} / {figures['median_ms']:.0f} / "
+                     f"{figures['max_ms']:.0f} ms |")
+    return found
+
+
+def sampling_rows(figures: dict) -> list[str]:
+    from app.bench.timing import milliseconds
+
+    found = [f"| bilinear, 1M samples of 1024x1024 RGBA: the reference (float64, with ties) "
+             f"| | {milliseconds(figures['reference'])} |"]
+    for key, label in (("map_coordinates", "scipy map_coordinates(order=1), 4 channels"),
+                       ("opencv_remap", "OpenCV remap, INTER_LINEAR")):
+        value = figures[key]
+        found.append(f"| bilinear: {label} | | "
+                     f"{value if isinstance(value, str) else milliseconds(value)} |")
+    if "ratio_reference_to_map_coordinates" in figures:
+        found.append(f"| reference throughput / map_coordinates | "
+                     f"{figures['ratio_reference_to_map_coordinates']:.2f}x (target >= "
+                     f"{SAMPLING_TARGET:.0f}x) | |")
+    return found

@@ -1,0 +1,70 @@
+"""Bench item: start-up. A cold `texlab shot` of a 1280 x 720 PNG in a fresh process, its
+wall time and its phases (TEXLAB_PHASES, see app.phases), against the floor: the baseline
+script shipped beside this module, run the same way, interleaved with it."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from app.bench.timing import summary
+
+RUNS = 5
+TARGET_RATIO = 1.5
+ROOT = Path(__file__).resolve().parents[2]
+BASELINE = Path(__file__).with_name("baseline_shot.py")
+
+
+def startup(renderer=None, options=None) -> dict:
+    width, height = (options or {}).get("size") or (1280, 720)
+    texlab_ms, baseline_ms, phases = [], [], []
+    with tempfile.TemporaryDirectory() as folder:
+        for run in range(RUNS):
+            shot = Path(folder) / f"shot-{run}.png"
+            elapsed, stderr = _timed([sys.executable, "-m", "app", "shot", "--technique",
+                                      "texture-mapping", "--size", f"{width}x{height}",
+                                      "-o", str(shot)])
+            texlab_ms.append(elapsed)
+            phases.append(_phases(stderr))
+            baseline = Path(folder) / f"baseline-{run}.png"
+            baseline_ms.append(_timed([sys.executable, str(BASELINE), str(baseline),
+                                       str(width), str(height)])[0])
+    texlab, floor = summary(texlab_ms), summary(baseline_ms)
+    median_phases = {name: sorted(p[name] for p in phases)[len(phases) // 2] * 1000.0
+                     for name in phases[0]}
+    return {"texlab_shot": texlab, "baseline": floor, "phases_ms": median_phases,
+            "ratio_to_baseline": texlab["median_ms"] / floor["median_ms"],
+            "size": [width, height], "targets": {"ratio_to_baseline": TARGET_RATIO}}
+
+
+def _timed(command: list[str]) -> tuple[float, str]:
+    env = dict(os.environ, TEXLAB_PHASES="1", PYTHONPATH=str(ROOT))
+    start = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, env=env, cwd=ROOT)
+    elapsed = (time.perf_counter() - start) * 1000.0
+    if done.returncode != 0:
+        raise RuntimeError(f"{command[1:3]} failed: {done.stderr.strip()[-300:]}")
+    return elapsed, done.stderr
+
+
+def _phases(stderr: str) -> dict:
+    for line in reversed(stderr.splitlines()):
+        if line.startswith('{"texlab_phases"'):
+            return json.loads(line)["texlab_phases"]
+    return {}
+
+
+def rows(start: dict) -> list[str]:
+    phases = ", ".join(f"{name} {ms:.0f}" for name, ms in start["phases_ms"].items())
+    size = "x".join(map(str, start["size"]))
+    t, b = start["texlab_shot"], start["baseline"]
+    return [f"| start-up: cold texlab shot, {size} PNG | {start['ratio_to_baseline']:.2f}x "
+            f"the baseline (target <= {TARGET_RATIO}x); phases (ms): {phases} | "
+            f"{t['min_ms']:.0f} / {t['median_ms']:.0f} / {t['max_ms']:.0f} ms |",
+            f"| start-up: baseline script (numpy, Pillow, moderngl, EGL, one quad) | | "
+            f"{b['min_ms']:.0f} / {b['median_ms']:.0f} / {b['max_ms']:.0f} ms |"]

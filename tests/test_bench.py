@@ -1,0 +1,43 @@
+"""`texlab bench`: each item reports what it promises (the figures themselves are the
+bench's business, never a timed test's)."""
+
+import json
+
+import pytest
+
+from app.bench import ITEMS, markdown
+from app.cli import main
+from app.techniques import TECHNIQUES
+
+
+def _item(capsys, *args):
+    assert main(["bench", *args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_frame_cost_covers_every_technique_and_allocates_nothing(gl, capsys):
+    report = _item(capsys, "--only", "frames", "--size", "64x48")
+    frames = report["frames"]
+    assert frames["size"] == [64, 48]
+    assert list(frames["techniques"]) == [t.name for t in TECHNIQUES]
+    for name, figures in frames["techniques"].items():
+        assert 0 < figures["python_median_ms"] <= figures["python_worst_ms"], name
+        assert figures["gpu_median_ms"] > 0 and figures["steady_objects"], name
+    table = markdown(report)
+    assert "| frame, lightmaps (7 states) | Python" in table and "at 64x48" in table
+
+
+def test_startup_times_texlab_shot_against_the_baseline(gl, capsys):
+    start = _item(capsys, "--only", "startup", "--size", "320x200")["startup"]
+    assert set(start["phases_ms"]) == {"import", "context", "shaders", "first frame", "encode"}
+    assert all(ms > 0 for ms in start["phases_ms"].values())
+    for figure in (start["texlab_shot"], start["baseline"]):
+        assert 0 < figure["min_ms"] <= figure["median_ms"] <= figure["max_ms"]
+    assert start["ratio_to_baseline"] == pytest.approx(
+        start["texlab_shot"]["median_ms"] / start["baseline"]["median_ms"])
+
+
+def test_every_item_has_a_table_row_builder():
+    assert list(ITEMS) == ["frames", "startup", "reference", "sampling", "mipchain",
+                           "normalmap", "bake", "memory", "suite"]
+    assert all(callable(rows) for _, rows in ITEMS.values())
