@@ -120,3 +120,22 @@ def test_tiny_windows_draw_every_showcase_state(renderer, size):
         for state in technique.showcase_states():
             picture = renderer.render(technique.frame(state, Inputs(size)), size)
             assert picture.shape == (size[1], size[0], 4)
+
+
+@pytest.mark.parametrize("technique", TECHNIQUES, ids=lambda t: t.name)
+def test_an_option_that_does_not_matter_changes_nothing(renderer, technique):
+    """The window reaches every raw combination of option values (a key steps one option),
+    not only the canonical states the comparisons cover: a raw state must draw exactly what
+    its canonical form draws (once, an unused anisotropy stalled llvmpipe for a minute)."""
+    import itertools
+    import random
+
+    rng = random.Random(technique.name)
+    names = [option.name for option in technique.options]
+    raw_states = [dict(zip(names, values, strict=True)) for values in
+                  itertools.product(*(option.values for option in technique.options))]
+    differing = [s for s in raw_states if technique.canonical(s) != s]
+    for state in rng.sample(differing, min(12, len(differing))):
+        pictures = [renderer.render(technique.frame(s, Inputs((24, 16))), (24, 16))
+                    for s in (state, technique.canonical(state))]
+        assert np.array_equal(*pictures), state

@@ -123,6 +123,7 @@ class BumpMapping(Technique):
     )
 
     def frame(self, state: State, inputs: Inputs) -> Frame:
+        state = self.canonical(state)  # e.g. the frames view lights with the default light
         if state["view"] == "height":
             return height_view(state, inputs)
         surface = state["surface"]
