@@ -338,6 +338,7 @@ def cmd_shot(args) -> int:
     _refuse_existing(args.output, args.force)
     with open_renderer(args.backend) as renderer:
         phases.mark("context")  # moderngl and the OpenGL context
+        user_texture = renderer.fit(user_texture, args.texture)
         pictures = []
         for n in range(frames):
             inputs = _inputs(args, user_texture, n / args.fps)
@@ -394,7 +395,8 @@ def cmd_gallery(args) -> int:
 
     user_texture = load_user_texture(args.texture)
     with open_renderer(args.backend) as renderer:
-        render_gallery(renderer, args.output, args.size, args.force, user_texture=user_texture)
+        render_gallery(renderer, args.output, args.size, args.force,
+                       user_texture=renderer.fit(user_texture, args.texture))
     return EXIT_OK
 
 
@@ -634,6 +636,7 @@ def cmd_compare(args) -> int:
     cases = []
     with open_renderer(args.backend) as renderer:
         renderer_name, backend = renderer.gl.renderer, renderer.gl.backend
+        user_texture = renderer.fit(user_texture, args.texture)
         for technique, state in plan:
             cases.append(compare_case(renderer, technique, state, args.size, user_texture,
                                       args.model))
@@ -694,5 +697,6 @@ def headless_fallback(reason: str, args, user_texture) -> int:
     print(f"texlab: {reason}; rendering the gallery headlessly to {folder}/ instead",
           file=sys.stderr)
     with open_renderer(args.backend) as renderer:
-        render_gallery(renderer, folder, (480, 300), user_texture=user_texture)
+        render_gallery(renderer, folder, (480, 300),
+                       user_texture=renderer.fit(user_texture, args.texture))
     return EXIT_OK

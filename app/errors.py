@@ -7,6 +7,8 @@ Exit codes (documented in README.md and `texlab --help`):
   3  no OpenGL context could be created: one line naming the packages that provide one
 """
 
+import sys
+
 EXIT_OK = 0
 EXIT_BUG = 1
 EXIT_USAGE = 2
@@ -35,3 +37,8 @@ class NoContextError(TexlabError):
     """No OpenGL context could be created with any backend asked for."""
 
     exit_code = EXIT_NO_GL
+
+
+def warn(message: str) -> None:
+    """A conversion the user should know about (the work goes on): one line on stderr."""
+    print(f"texlab: warning: {message}", file=sys.stderr)

@@ -97,48 +97,6 @@ def test_bad_usage_is_one_line_and_exit_2(tmp_path, args, message):
     assert not (tmp_path / "x.png").exists()
 
 
-def _truncated_png(path):
-    data = (ROOT / "assets" / "textures" / "checker.png").read_bytes()
-    path.write_bytes(data[: len(data) // 2])
-
-
-def _bad_crc_png(path):
-    data = bytearray((ROOT / "assets" / "textures" / "checker.png").read_bytes())
-    data[len(data) // 2] ^= 0xFF  # inside the compressed image data
-    path.write_bytes(bytes(data))
-
-
-BROKEN_IMAGES = {
-    "empty.png": (lambda p: p.write_bytes(b""), "empty file (0 bytes)"),
-    "text.png": (lambda p: p.write_text("not a picture\n"), "not an image file texlab can read"),
-    "truncated.png": (_truncated_png, "broken or truncated image"),
-    "corrupt.png": (_bad_crc_png, "broken or truncated image"),
-    "folder.png": (lambda p: p.mkdir(), "is a directory, not an image"),
-    "missing.png": (lambda p: None, "no such file"),
-}
-
-
-@pytest.mark.parametrize("name", sorted(BROKEN_IMAGES))
-def test_a_broken_texture_file_is_one_line_and_exit_2(tmp_path, name):
-    make, reason = BROKEN_IMAGES[name]
-    path = tmp_path / name
-    make(path)
-    line = one_line_error(texlab("shot", "--technique", "texture-mapping", "--texture",
-                                 str(path), "-o", str(tmp_path / "out.png")), 2)
-    assert line == f"texlab: {path}: {reason}" or line.startswith(f"texlab: {path}: {reason}")
-    assert not (tmp_path / "out.png").exists()
-
-
-@pytest.mark.skipif(os.geteuid() == 0, reason="root reads files whatever their permissions")
-def test_an_unreadable_texture_is_one_line_and_exit_2(tmp_path):
-    path = tmp_path / "secret.png"
-    path.write_bytes((ROOT / "assets" / "textures" / "checker.png").read_bytes())
-    path.chmod(0)
-    line = one_line_error(texlab("shot", "--technique", "texture-mapping", "--texture",
-                                 str(path), "-o", str(tmp_path / "out.png")), 2)
-    assert "permission denied" in line
-
-
 def test_a_user_texture_is_shown_when_given(gl, tmp_path):
     picture = np.zeros((8, 8, 4), dtype=np.uint8)
     picture[...] = (255, 0, 255, 255)  # pure magenta

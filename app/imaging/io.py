@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageOps, UnidentifiedImageError
 
-from app.errors import UsageError
+from app.errors import UsageError, warn
 
 # Pillow's own guard against decompression bombs warns at 89 Mpixels and fails at twice that;
 # texlab refuses anything over 64 Mpixels outright (an 8192 x 8192 texture is plenty).
@@ -53,6 +53,7 @@ def _load(path: Path, convert) -> np.ndarray:
                 image.verify()  # checksums: a damaged PNG would otherwise decode to garbage
             with Image.open(io.BytesIO(data)) as image:
                 image.load()
+                _say_if_animated(path, image)
                 return convert(ImageOps.exif_transpose(image))
         except (Image.DecompressionBombError, Image.DecompressionBombWarning):
             raise UsageError(f"{path}: refused, too many pixels (over {MAX_PIXELS})") from None
@@ -76,6 +77,25 @@ def _read_bytes(path: Path) -> bytes:
     if not data:
         raise UsageError(f"{path}: empty file (0 bytes)")
     return data
+
+
+def _say_if_animated(path: Path, image: Image.Image) -> None:
+    frames = getattr(image, "n_frames", 1)
+    if frames > 1:
+        warn(f"{path}: an animation of {frames} frames, its first frame is used")
+
+
+def fit_to_texture_size(pixels: np.ndarray, largest: int, name: str) -> np.ndarray:
+    """`pixels` scaled down (aspect kept, box-filtered) so that neither side exceeds the
+    GPU's GL_MAX_TEXTURE_SIZE, with a warning; unchanged when it fits."""
+    height, width = pixels.shape[:2]
+    if max(width, height) <= largest:
+        return pixels
+    scale = largest / max(width, height)
+    size = (max(1, min(largest, round(width * scale))), max(1, min(largest, round(height * scale))))
+    warn(f"{name}: {width}x{height} is over this GPU's GL_MAX_TEXTURE_SIZE ({largest}), "
+         f"downscaled to {size[0]}x{size[1]}")
+    return np.asarray(Image.fromarray(pixels).resize(size, Image.Resampling.BOX))
 
 
 def _refuse_bombs(path: Path, image: Image.Image) -> None:

@@ -75,7 +75,7 @@ class App:
         self.technique = technique
         self.states = {t.name: t.state() for t in TECHNIQUES}
         self.states[technique.name] = dict(state)
-        self.user_texture = user_texture
+        self.user_texture = self.renderer.fit(user_texture, args.texture)
         self.shots_dir = Path(args.shots_dir)
         self.time = args.time
         self.paused = args.paused
