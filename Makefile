@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup run test lint docs assets compare clean
+.PHONY: setup run test lint docs assets compare bench soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,15 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check app tests
+
+# The performance figures (several minutes; README.md's table is its --markdown output).
+bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/texlab bench
+
+# 2,000 headless switches across every technique and state: GL objects and RSS afterwards.
+soak: $(STAMP)
+	$(BIN)/texlab bench --only soak
 
 # The README's pictures: the gallery, and a few GPU | CPU | diff cases of the comparison.
 docs: $(STAMP)

@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from app.bench import ITEMS, markdown
+from app.bench import ITEMS, markdown, soak
 from app.cli import main
 from app.techniques import TECHNIQUES
 
@@ -39,5 +39,13 @@ def test_startup_times_texlab_shot_against_the_baseline(gl, capsys):
 
 def test_every_item_has_a_table_row_builder():
     assert list(ITEMS) == ["frames", "startup", "reference", "sampling", "mipchain",
-                           "normalmap", "bake", "memory", "suite"]
+                           "normalmap", "bake", "memory", "suite", "soak"]
     assert all(callable(rows) for _, rows in ITEMS.values())
+
+
+def test_the_soak_returns_to_its_baseline_without_growing(renderer):
+    """The bench soaks 2,000 switches; 150 here (every technique many times over)."""
+    figures = soak.soak(renderer, switches=150)
+    assert figures["objects_after"] == figures["baseline_objects"]
+    assert sum(figures["baseline_objects"].values()) == 0 and figures["most_live_objects"] > 0
+    assert figures["rss_growth_mb"] <= soak.RSS_GROWTH_TARGET_MB

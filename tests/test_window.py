@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.techniques import Inputs, get
+from app.techniques import TECHNIQUES, Inputs, get
 
 from conftest import ROOT
 
@@ -282,3 +282,41 @@ def test_lightmap_modes_in_the_window(window, renderer):
     window.key("m", "m", "m")  # texture, overbright, dynamic
     assert np.array_equal(window.screenshot(), headless(renderer, technique="lightmaps",
                                                         mode="dynamic"))
+
+
+def test_a_storm_of_random_keys_and_resizes_leaves_the_window_answering(display, tmp_path):
+    """5,000 random key presses (options both ways, techniques, split, help, pause, a few
+    reloads), in ten bursts that each end with the screenshot key, between resizes down to
+    1 x 1 and 0 x 0 (X refuses a zero size; unmapping gives glfw its 0 x 0 framebuffer): no
+    exception, every burst answered, and the window still itself at the end."""
+    import random
+
+    rng = random.Random(8)
+    letters = [chr(c) for c in range(ord("a"), ord("z") + 1) if chr(c) not in "prh"]
+    ordinary = letters + [f"shift+{k}" for k in letters] + list("12345678") + ["Tab", "space"]
+    keys = [rng.choice(ordinary) for _ in range(4980)] + ["r"] * 4 + ["h"] * 6
+    rng.shuffle(keys)
+    opened = Window(display, tmp_path / "shots")
+    try:
+        for start in range(0, len(keys), 499):
+            # A screenshot per burst: several in one frame make one picture, so only the
+            # burst's last key asks for one, and its answer says the burst was handled.
+            opened.xdotool("key", "--window", opened.id, "--delay", "0",
+                           *keys[start:start + 499], "p")
+            opened.expect("screenshot: ", timeout=60)
+            for width, height in ((1, 1), (0, 0), (rng.randint(2, 900), rng.randint(2, 700))):
+                subprocess.run(["xdotool", "windowsize", opened.id, str(width), str(height)],
+                               env=opened.env, capture_output=True)  # 0 x 0: X says no
+            opened.xdotool("windowunmap", opened.id)
+            opened.xdotool("windowmap", "--sync", opened.id)
+            opened.xdotool("windowfocus", "--sync", opened.id)  # no window manager gives it back
+        opened.xdotool("windowsize", opened.id, "300", "180")
+        time.sleep(0.5)
+        last_digit = next(k for k in reversed(keys) if k.isdigit())
+        title = TECHNIQUES[int(last_digit) - 1].title
+        assert opened.xdotool("getwindowname", opened.id).strip() == f"texlab: {title}"
+        assert opened.screenshot().shape == (180, 300, 3)
+        assert opened.process.poll() is None
+    finally:
+        opened.close()
+    assert "Traceback" not in opened.process.stderr.read()

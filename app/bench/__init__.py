@@ -13,13 +13,14 @@ normalmap  `texlab normalmap`'s CPU and GPU paths
 bake       the lightmap bake of the default room (app.bench.bake)
 memory     peak RSS of `texlab gallery` (app.bench.processes)
 suite      the test suite's wall time
+soak       2,000 headless switches: GL objects back to baseline, RSS growth (app.bench.soak)
 """
 
 from __future__ import annotations
 
 import os
 
-from app.bench import bake, frames, images, processes, reference, startup
+from app.bench import bake, frames, images, processes, reference, soak, startup
 from app.progress import Progress
 
 # name: (measure(renderer, options), rows(result) for the markdown table)
@@ -34,6 +35,7 @@ ITEMS = {
     "bake": (bake.bake, bake.rows),
     "memory": (processes.gallery_memory, processes.memory_rows),
     "suite": (processes.test_suite, processes.suite_rows),
+    "soak": (soak.soak, soak.rows),
 }
 
 
