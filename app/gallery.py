@@ -43,7 +43,9 @@ def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = 
     folder.mkdir(parents=True, exist_ok=True)
     progress = Progress("gallery", len(pictures))
     images, written, index = [], [], []
-    for technique, state, name in pictures:
+    for number, (technique, state, name) in enumerate(pictures):
+        if number and technique is not pictures[number - 1][0]:
+            renderer.release_all()  # as the window does: one technique's GL objects at a time
         image = renderer.render(technique.frame(state, Inputs(size, 0.0, user_texture)), size)
         written.append(write_picture(folder / name, image, force))
         images.append((image, caption(technique, state)))

@@ -1,7 +1,8 @@
 """Where start-up time goes: `texlab shot` marks the end of each phase, and with
 TEXLAB_PHASES=1 in the environment prints their lengths in seconds, from the moment this
-module was first imported (the first thing `python -m app` does), as one JSON line on
-stderr. `texlab bench` reads that line; nothing is recorded otherwise."""
+module was first imported (the first thing `python -m app` does), and the process's peak
+resident memory, as one JSON line on stderr. `texlab bench` reads that line; nothing is
+recorded otherwise."""
 
 from __future__ import annotations
 
@@ -28,4 +29,19 @@ def report() -> None:
     for name, at in _marks:
         phases[name] = round(at - last, 4)
         last = at
-    print(json.dumps({"texlab_phases": phases}), file=sys.stderr)
+    print(json.dumps({"texlab_phases": phases, "peak_rss_mb": peak_resident_mb()}),
+          file=sys.stderr)
+
+
+def peak_resident_mb() -> float | None:
+    """VmHWM, the high-water mark of this process's own address space. Not getrusage's
+    ru_maxrss: Linux carries that over an exec, so a child forked from a big parent (the
+    bench) would report the parent's size."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None

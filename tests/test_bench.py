@@ -49,3 +49,10 @@ def test_the_soak_returns_to_its_baseline_without_growing(renderer):
     assert figures["objects_after"] == figures["baseline_objects"]
     assert sum(figures["baseline_objects"].values()) == 0 and figures["most_live_objects"] > 0
     assert figures["rss_growth_mb"] <= soak.RSS_GROWTH_TARGET_MB
+
+
+def test_peak_memory_is_the_gallery_process_own(gl, capsys):
+    memory = _item(capsys, "--only", "memory")["memory"]
+    assert memory["peak_rss_mb"] > 40  # numpy, moderngl and llvmpipe at the least
+    assert "| peak memory of texlab gallery" in markdown({"machine": {"cores": 2, "renderer": ""},
+                                                       "memory": memory})

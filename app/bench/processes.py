@@ -3,6 +3,7 @@ wall time of the test suite."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -16,20 +17,20 @@ SUITE_TARGET_S = 240.0
 
 
 def gallery_memory(renderer=None, options=None) -> dict:
-    """Peak resident memory (RSS) of `texlab gallery` at its default size."""
+    """Peak resident memory (RSS) of `texlab gallery` at its default size, as the gallery
+    process itself reports it (TEXLAB_PHASES, see app.phases)."""
     with tempfile.TemporaryDirectory() as folder:
-        env = dict(os.environ, PYTHONPATH=str(ROOT))
+        env = dict(os.environ, PYTHONPATH=str(ROOT), TEXLAB_PHASES="1")
         start = time.perf_counter()
-        child = subprocess.Popen([sys.executable, "-m", "app", "gallery", "-o", folder],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-                                 cwd=ROOT)
-        _, status, usage = os.wait4(child.pid, 0)
-        child.returncode = os.waitstatus_to_exitcode(status)
-        stderr = child.stderr.read().decode()
+        done = subprocess.run([sys.executable, "-m", "app", "gallery", "-o", folder],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                              env=env, cwd=ROOT)
         seconds = time.perf_counter() - start
-    if child.returncode != 0:
-        raise RuntimeError(f"texlab gallery failed: {stderr.strip()[-300:]}")
-    return {"peak_rss_mb": usage.ru_maxrss / 1024.0, "seconds": seconds,
+    if done.returncode != 0:
+        raise RuntimeError(f"texlab gallery failed: {done.stderr.strip()[-300:]}")
+    report = next(json.loads(line) for line in done.stderr.splitlines()
+                  if line.startswith('{"texlab_phases"'))
+    return {"peak_rss_mb": report["peak_rss_mb"], "seconds": seconds,
             "targets": {"peak_rss_mb": MEMORY_TARGET_MB}}
 
 
