@@ -339,6 +339,10 @@ def cmd_shot(args) -> int:
     with open_renderer(args.backend) as renderer:
         phases.mark("context")  # moderngl and the OpenGL context
         user_texture = renderer.fit(user_texture, args.texture)
+        for shown in (state, left_state or state):
+            reason = technique.unavailable(shown, renderer.features)
+            if reason:
+                raise UsageError(f"{technique.name}: {reason}")
         pictures = []
         for n in range(frames):
             inputs = _inputs(args, user_texture, n / args.fps)
@@ -632,11 +636,14 @@ def cmd_compare(args) -> int:
                  if all(state[k] == v for k, v in wanted.items())]
     if not plan:
         raise UsageError("compare: no state has all the --set values asked for")
-    progress = Progress("compare", len(plan))
     cases = []
     with open_renderer(args.backend) as renderer:
         renderer_name, backend = renderer.gl.renderer, renderer.gl.backend
         user_texture = renderer.fit(user_texture, args.texture)
+        plan = _drawable(plan, renderer.features, "compare")
+        if not plan:
+            raise UsageError("compare: this context can draw none of the states asked for")
+        progress = Progress("compare", len(plan))
         for technique, state in plan:
             cases.append(compare_case(renderer, technique, state, args.size, user_texture,
                                       args.model))
@@ -661,6 +668,23 @@ def cmd_compare(args) -> int:
         print(f"{len(cases)} cases on {renderer_name}: {len(cases) - len(failed)} within "
               f"tolerance; largest difference outside ties {worst} LSB; ties at most {ties:.3%}")
     return EXIT_OK if not failed else EXIT_BUG
+
+
+def _drawable(plan, features, command: str) -> list:
+    """The (technique, state) pairs this context can draw; the others skipped, said once
+    per reason."""
+    from app.errors import warn
+
+    kept, skipped = [], {}
+    for technique, state in plan:
+        reason = technique.unavailable(state, features)
+        if reason:
+            skipped.setdefault(f"{technique.name} {reason}", []).append(state)
+        else:
+            kept.append((technique, state))
+    for reason, states in skipped.items():
+        warn(f"{command}: {len(states)} states skipped, {reason}")
+    return kept
 
 
 def cmd_run(args) -> int:

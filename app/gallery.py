@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from app.errors import UsageError
+from app.errors import UsageError, warn
 from app.imaging.io import write_json, write_picture, write_png
 from app.progress import Progress
 from app.techniques import TECHNIQUES, Inputs, Technique
@@ -46,6 +46,11 @@ def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = 
     for number, (technique, state, name) in enumerate(pictures):
         if number and technique is not pictures[number - 1][0]:
             renderer.release_all()  # as the window does: one technique's GL objects at a time
+        reason = technique.unavailable(state, renderer.features)
+        if reason:
+            warn(f"gallery: {name} skipped, {technique.name} {reason}")
+            progress.step(name)
+            continue
         image = renderer.render(technique.frame(state, Inputs(size, 0.0, user_texture)), size)
         written.append(write_picture(folder / name, image, force))
         images.append((image, caption(technique, state)))

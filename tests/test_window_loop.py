@@ -3,6 +3,7 @@
 from types import SimpleNamespace
 
 from app.techniques import get
+from app.techniques.base import Features
 from app.ui.window import App
 
 
@@ -42,6 +43,7 @@ def test_option_keys_cycle_forwards_and_backwards():
     app = App.__new__(App)
     app.technique = technique
     app.states = {technique.name: technique.state()}
+    app.renderer = SimpleNamespace(features=Features())
     app.step_option("f", 1)
     assert app.state["filter"] == "NEAREST"  # LINEAR is the default and the last value
     app.step_option("w", -1)
@@ -58,3 +60,16 @@ def test_switching_releases_the_previous_techniques_objects():
     app.switch(0)  # the same technique: nothing to release
     app.switch(8)  # no ninth technique
     assert released == []
+
+
+def test_values_the_context_cannot_show_are_skipped_by_their_key():
+    technique = get("minification")
+    app = App.__new__(App)
+    app.technique = technique
+    app.states = {technique.name: technique.state({"filter": "LINEAR_MIPMAP_LINEAR"})}
+    app.renderer = SimpleNamespace(features=Features(max_anisotropy=4.0))
+    seen = []
+    for _ in range(4):
+        app.step_option("a", 1)
+        seen.append(app.state["anisotropy"])
+    assert seen == [2, 4, 1, 2]  # 8 and 16 are beyond this context

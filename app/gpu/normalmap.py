@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
 from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
@@ -23,6 +24,10 @@ class GpuNormalMapper:
     """Makes the tool's maps with moderngl; keeps its programs between images."""
 
     def __init__(self, gl: GLContext, shaders: ShaderLibrary | None = None):
+        if gl.ctx.version_code < 400:  # the band loop indexes a sampler array (GLSL 4.00)
+            raise UsageError(f"normalmap --gpu: needs OpenGL 4.0, this context offers "
+                             f"{gl.ctx.version_code / 100:.1f}; without --gpu numpy makes "
+                             f"the same maps")
         self.ctx = gl.ctx
         self._owns_shaders = shaders is None
         self.shaders = shaders or ShaderLibrary(self.ctx)

@@ -38,6 +38,7 @@ from app.scene import (
     Sampler,
     TextureUnit,
 )
+from app.techniques.base import Features
 
 # Vertex attributes: shader input name -> Mesh field.
 ATTRIBUTES = (("in_position", "positions"), ("in_normal", "normals"), ("in_uv", "uv"),
@@ -64,6 +65,8 @@ class GpuRenderer:
         self.shaders = shaders or ShaderLibrary(self.ctx)
         self.max_texture_size = gl.gl.get_integer(GL_MAX_TEXTURE_SIZE)
         self.max_anisotropy = float(self.ctx.max_anisotropy or 1.0)
+        self.features = Features(max_anisotropy=self.max_anisotropy,
+                                 query_lod=self.ctx.version_code >= 400)
         self._meshes: dict[str, _MeshBuffers] = {}
         self._vaos: dict[tuple[str, str], moderngl.VertexArray] = {}
         self._textures: dict[str, moderngl.Texture] = {}

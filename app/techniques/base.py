@@ -15,7 +15,17 @@ from app.errors import UsageError
 from app.scene import Frame, ImageTexture
 
 State = Mapping[str, object]
+Needs = Callable[[object, "Features"], "str | None"]
 RESERVED_KEYS = frozenset("hpr")  # help, screenshot, reload: the window's own
+
+
+@dataclass(frozen=True)
+class Features:
+    """What the OpenGL context offers beyond the GL 3.3 core texlab needs: some option
+    values depend on more, and are shown as unavailable where it is missing."""
+
+    max_anisotropy: float = 16.0  # 1: no anisotropic filtering
+    query_lod: bool = True        # textureQueryLod, core since OpenGL 4.0 (GLSL 4.00)
 
 
 @dataclass(frozen=True)
@@ -23,7 +33,9 @@ class Option:
     """One setting: its values (the first listed is not special; `default` is), the key that
     cycles it in the window (Shift cycles backwards), a one-line doc, and `gl`, which says what
     a value means in OpenGL terms for the HUD. `used_when` tells in which states the option
-    matters; elsewhere it is shown as unused and the comparison grid does not vary it."""
+    matters; elsewhere it is shown as unused and the comparison grid does not vary it.
+    `needs`, given a value and the context's Features, says why the value cannot be shown
+    there (None: it can)."""
 
     name: str
     values: tuple
@@ -32,6 +44,7 @@ class Option:
     doc: str
     gl: Callable[[object], str] = str
     used_when: Callable[[State], bool] = field(default=lambda state: True)
+    needs: Needs | None = None
 
     def __post_init__(self):
         if self.default not in self.values:
@@ -47,9 +60,18 @@ class Option:
         choices = ", ".join(str(v) for v in self.values)
         raise UsageError(f"option {self.name}: unknown value {text!r} (choose {choices})")
 
-    def step(self, value, delta: int = 1):
-        """The next (delta = 1) or previous (delta = -1) value, wrapping around."""
-        return self.values[(self.values.index(value) + delta) % len(self.values)]
+    def step(self, value, delta: int = 1, features: Features | None = None):
+        """The next (delta = 1) or previous (delta = -1) value, wrapping around, skipping
+        those `features` cannot show."""
+        index = self.values.index(value)
+        for _ in self.values:
+            index = (index + delta) % len(self.values)
+            if features is None or self.missing(self.values[index], features) is None:
+                break
+        return self.values[index]
+
+    def missing(self, value, features: Features) -> str | None:
+        return self.needs(value, features) if self.needs else None
 
 
 @dataclass(frozen=True)
@@ -114,6 +136,15 @@ class Technique:
             if key not in seen:
                 seen.add(key)
                 yield state
+
+    def unavailable(self, state: State, features: Features) -> str | None:
+        """Why this context cannot draw `state` (`option=value: reason`), or None."""
+        for option in self.options:
+            if option.used_when(state):
+                reason = option.missing(state[option.name], features)
+                if reason:
+                    return f"{option.name}={state[option.name]}: {reason}"
+        return None
 
     def showcase_states(self) -> list[dict]:
         return [self.state(overrides) for overrides in self.showcase]

@@ -51,7 +51,9 @@ OPTIONS = (
            gl=lambda v: f"GL_TEXTURE_MIN_FILTER = GL_{v}"),
     Option("anisotropy", (1, 2, 4, 8, 16), 1, "a",
            "samples along the long side of a pixel's footprint (trilinear only here)",
-           gl=lambda v: f"GL_TEXTURE_MAX_ANISOTROPY = {v}", used_when=_trilinear),
+           gl=lambda v: f"GL_TEXTURE_MAX_ANISOTROPY = {v}", used_when=_trilinear,
+           needs=lambda v, features: None if v <= features.max_anisotropy else
+           f"this context filters at most {features.max_anisotropy:g}x anisotropically"),
     Option("bias", (-1, 0, 1), 0, "b",
            "LOD bias: -1 picks sharper (aliasing) levels, +1 blurrier ones",
            gl=lambda v: f"GL_TEXTURE_LOD_BIAS = {v}", used_when=_mipmapped),

@@ -62,7 +62,9 @@ OPTIONS = (
            gl=lambda v: {"colours": "each level a solid colour: which one is sampled where",
                          "lod": "textureQueryLod(sampler, uv).y: blue -1 ... purple 9",
                          "texture": "the texture on the ground plane",
-                         "chain": "GL_TEXTURE_MIN_LOD = GL_TEXTURE_MAX_LOD = k per level"}[v]),
+                         "chain": "GL_TEXTURE_MIN_LOD = GL_TEXTURE_MAX_LOD = k per level"}[v],
+           needs=lambda v, features: None if v != "lod" or features.query_lod else
+           "the heat map needs textureQueryLod (OpenGL 4.0), which this context lacks"),
     Option("filter", MIP_FILTERS, "NEAREST_MIPMAP_NEAREST", "f",
            "one level by distance, or the two closest blended",
            gl=lambda v: f"GL_TEXTURE_MIN_FILTER = GL_{v}", used_when=_on_ground),

@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from app.errors import EXIT_OK, ShaderError, TexlabError
+from app.errors import EXIT_OK, ShaderError, TexlabError, UsageError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
 from app.techniques import TECHNIQUES, Inputs
@@ -76,6 +76,9 @@ class App:
         self.states = {t.name: t.state() for t in TECHNIQUES}
         self.states[technique.name] = dict(state)
         self.user_texture = self.renderer.fit(user_texture, args.texture)
+        reason = technique.unavailable(state, self.renderer.features)
+        if reason:
+            raise UsageError(f"{technique.name}: {reason}")
         self.shots_dir = Path(args.shots_dir)
         self.time = args.time
         self.paused = args.paused
@@ -212,7 +215,9 @@ class App:
         for option in self.technique.options:
             if option.key == key:
                 self.last_change = (option.name, self.state[option.name])
-                self.state[option.name] = option.step(self.state[option.name], delta)
+                # values this context cannot show (16x anisotropy without it) are skipped
+                self.state[option.name] = option.step(self.state[option.name], delta,
+                                                      self.renderer.features)
                 return
 
     def reload_shaders(self) -> None:
