@@ -328,42 +328,69 @@ code {{ color: #9cf; }} .legend span {{ padding: 0 6px; }}
 <span style="background:#28dc5a">within tolerance</span>
 <span style="background:#ff2828">over</span> <span style="background:#6e6e6e">tie</span>
 <span style="background:#e63ce6">tie, differs</span></p>
-<table><tr><th>case</th><th>GPU</th><th>CPU reference</th><th>diff</th><th>metrics</th></tr>
-{rows}
-</table></body></html>
+{sections}
+</body></html>
 """
 
-_ROW = """<tr><td><b>{technique}</b><br><code>{state}</code></td>
-<td><img src="{gpu}" alt="GPU"></td><td><img src="{cpu}" alt="CPU"></td>
-<td><img src="{diff}" alt="diff"></td>
-<td class="{verdict}">{verdict_text}</td><td>max {max_lsb} LSB (tolerance {tol}),
+# One section per technique, so a reader finds a technique by its heading (and #anchor).
+_SECTION = """<section id="{technique}"><h2>{technique}</h2>
+<table><tr><th>state</th><th>GPU</th><th>CPU reference</th><th>diff</th><th>result</th>
+<th>metrics</th></tr>
+{rows}
+</table></section>"""
+
+_ROW = """<tr class="case"><td><code>{state}</code></td>
+<td><img src="{gpu}" alt="GPU: {state}"></td><td><img src="{cpu}" alt="CPU: {state}"></td>
+<td><img src="{diff}" alt="diff: {state}"></td>
+<td class="{verdict}">{verdict_text}</td><td class="metrics">max {max_lsb} LSB,
 within 1 LSB {within_1:.1%}, within 2 LSB {within_2:.1%}, ties {ties:.3%}, PSNR {psnr}
-<br><small>{reason}</small></td></tr>"""
+<br>tolerance: {bounds}<br><small>{reason}</small></td></tr>"""
 
 
 def write_report(folder: Path, cases: list[Case], renderer_name: str) -> Path:
     """folder/index.html with GPU | CPU | diff for every case, and the pictures beside it."""
-    rows = []
+    by_technique: dict[str, list[str]] = {}
     for case in cases:
-        case_folder = folder / case.technique / case.label
-        files = case.write(case_folder)
-        rel = {k: v.relative_to(folder).as_posix() for k, v in files.items()}
-        metrics = case.metrics
-        rows.append(_ROW.format(
-            technique=html.escape(case.technique),
-            state=html.escape(", ".join(f"{k}={v}" for k, v in case.state.items())),
-            gpu=rel["gpu"], cpu=rel["cpu"], diff=rel["diff"],
-            verdict="pass" if metrics.passed else "fail",
-            verdict_text="pass" if metrics.passed else "FAIL",
-            max_lsb=max(metrics.max_lsb), tol=case.tolerance.max_lsb, ties=metrics.tie_share,
-            within_1=metrics.within_1, within_2=metrics.within_2,
-            psnr="inf" if math.isinf(metrics.psnr_db) else f"{metrics.psnr_db:.1f} dB",
-            reason=html.escape(case.tolerance.reason)))
+        by_technique.setdefault(case.technique, []).append(_row(folder, case))
+    sections = [_SECTION.format(technique=html.escape(name), rows="\n".join(rows))
+                for name, rows in by_technique.items()]
     size = f"{cases[0].size[0]}x{cases[0].size[1]}" if cases else "-"
     models = "; ".join(f"<b>{name}</b>, {html.escape(MODELS[name].doc)}"
                        for name in sorted({case.model for case in cases}))
-    page = _PAGE.format(renderer=html.escape(renderer_name), rows="\n".join(rows),
+    page = _PAGE.format(renderer=html.escape(renderer_name), sections="\n".join(sections),
                         models=models,
                         passed=sum(c.metrics.passed for c in cases), total=len(cases),
                         size=size, thumb=max(128, cases[0].size[0]) if cases else 128)
     return write_bytes(folder / "index.html", page.encode(), force=True)
+
+
+def _row(folder: Path, case: Case) -> str:
+    """The case's table row; writes its pictures into folder/technique/label/."""
+    files = case.write(folder / case.technique / case.label)
+    rel = {k: v.relative_to(folder).as_posix() for k, v in files.items()}
+    metrics = case.metrics
+    return _ROW.format(
+        state=html.escape(", ".join(f"{k}={v}" for k, v in case.state.items())),
+        gpu=rel["gpu"], cpu=rel["cpu"], diff=rel["diff"],
+        verdict="pass" if metrics.passed else "fail",
+        verdict_text="PASS" if metrics.passed else "FAIL",
+        max_lsb=max(metrics.max_lsb), ties=metrics.tie_share,
+        within_1=metrics.within_1, within_2=metrics.within_2,
+        psnr="inf" if math.isinf(metrics.psnr_db) else f"{metrics.psnr_db:.1f} dB",
+        bounds=_bounds(case.tolerance), reason=html.escape(case.tolerance.reason))
+
+
+def _bounds(tolerance: Tolerance) -> str:
+    """The bounds `measure` decides PASS by, so the page shows what a verdict means; a tie
+    share of 1 or a minimum of 0 bounds nothing, so it is left out."""
+    scope = "on every pixel" if tolerance.statistical else "outside ties"
+    parts = [f"max {tolerance.max_lsb} LSB {scope}"]
+    if tolerance.max_tie_share < 1:
+        parts.append(f"ties &le; {tolerance.max_tie_share:.0%}")
+    for name, value in (("within 1 LSB", tolerance.min_within_1),
+                        ("within 2 LSB", tolerance.min_within_2)):
+        if value:
+            parts.append(f"{name} &ge; {value:.1%}")
+    if tolerance.min_psnr_db:
+        parts.append(f"PSNR &ge; {tolerance.min_psnr_db:.1f} dB")
+    return ", ".join(parts)
