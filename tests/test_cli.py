@@ -220,3 +220,21 @@ def test_python_dash_m_app_is_texlab():
     result = texlab("--help")
     assert result.returncode == 0 and "usage: texlab" in result.stdout
     assert zlib.crc32(result.stdout.encode()) == zlib.crc32(texlab("--help").stdout.encode())
+
+
+def test_the_same_state_gives_byte_identical_pictures_in_fresh_processes(gl, tmp_path):
+    """Same state, same driver: the same PNG bytes, run after run (no time, no randomness,
+    no encoder metadata leaks in), for an animated, an anisotropic and a lit state."""
+    shots = [("texture-mapping", "scale=2"), ("minification", "anisotropy=16"),
+             ("bump-mapping", "method=occlusion")]
+    for technique, setting in shots:
+        runs = []
+        for run in (1, 2):
+            out = tmp_path / f"{technique}-{run}.png"
+            result = texlab("shot", "--technique", technique, "--set", setting,
+                            *(["--set", "filter=LINEAR_MIPMAP_LINEAR"]
+                              if technique == "minification" else []),
+                            "--time", "1.5", "--size", "160x100", "-o", str(out))
+            assert result.returncode == 0, result.stderr
+            runs.append(out.read_bytes())
+        assert runs[0] == runs[1], technique
