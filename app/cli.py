@@ -73,7 +73,10 @@ def setting_type(text: str) -> tuple[str, str]:
 def build_parser() -> Parser:
     parser = Parser(prog="texlab", description="Texture mapping on real GPU hardware, checked "
                     "pixel by pixel against a CPU reference renderer written from the OpenGL "
-                    "specification.", epilog=EPILOG,
+                    "specification.\n\nexamples:\n  texlab run                      the window "
+                    "(keys: H for help)\n  texlab gallery -o gallery       every technique, "
+                    "headless\n  texlab COMMAND --help           what a command does, with "
+                    "an example", epilog=EPILOG,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(title="commands", metavar="COMMAND")
 

@@ -145,11 +145,15 @@ def test_list_json_describes_every_option(capsys):
 
 
 def test_help_explains_each_command_with_an_example():
-    for command in ("run", "shot", "gallery", "list", "compare", "mipchain", "normalmap",
-                    "seamless", "bake"):
+    from app.cli import build_parser
+
+    commands = build_parser()._subparsers._group_actions[0].choices
+    assert len(commands) == 10
+    for command in commands:
         result = texlab(command, "--help")
         assert result.returncode == 0
         assert "example:" in result.stdout and "exit codes" in result.stdout
+    assert "examples:\n  texlab run" in texlab("--help").stdout
 
 
 def test_compare_json_reports_every_case_within_tolerance(gl, capsys):
