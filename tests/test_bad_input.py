@@ -217,3 +217,26 @@ def test_an_image_over_the_gpu_limit_is_downscaled_with_a_warning(gl, tmp_path, 
     assert (f"texlab: warning: {wide}: {largest + 16}x2 is over this GPU's GL_MAX_TEXTURE_SIZE "
             f"({largest}), downscaled to {largest}x2") in err
     assert (np.asarray(Image.open(out)).reshape(-1, 3) == (0, 255, 0)).all(axis=1).mean() > .1
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 64 kB file system (tmpfs), mounted for the test where this user may mount."""
+    folder = tmp_path / "small-disk"
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)],
+                             capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (tests/test_images.py fakes a full disk)")
+    yield folder
+    subprocess.run(["umount", str(folder)], check=True)
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_partial_file(small_disk):
+    (small_disk / "filler.bin").write_bytes(b"\0" * 40_000)
+    result = texlab("shot", "--technique", "texture-mapping", "--set", "texture=procedural",
+                    "--size", "640x400", "-o", str(small_disk / "big.png"))
+    assert result.returncode == 2
+    assert one_line(result.stderr) == (f"texlab: {small_disk / 'big.png'}: cannot write "
+                                       "(No space left on device)")
+    assert sorted(p.name for p in small_disk.iterdir()) == ["filler.bin"]
