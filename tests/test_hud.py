@@ -54,3 +54,13 @@ def test_hud_shows_the_techniques_notes():
     state = technique.state({"mode": "ADD", "format": "INTENSITY"})
     lines = [text for text, _ in hud_lines(technique, state, 1.0, "gpu", False, None)]
     assert "unit 0: C = Cp + Cs,  A = Ap + As" in lines
+
+
+def test_help_shows_the_values_this_context_cannot_show():
+    from app.techniques.base import Features
+
+    lines = help_lines(get("minification"), Features(max_anisotropy=4.0, query_lod=False))
+    assert ("\tunavailable here (the key skips them): 8, 16: this context filters at most 4x "
+            "anisotropically", GREY) in lines
+    assert not any("unavailable" in line for line, _ in help_lines(get("minification"),
+                                                                    Features()))

@@ -15,7 +15,7 @@ from PIL import Image, ImageDraw, ImageFont
 from app.gpu.renderer import gl_rows
 from app.gpu.shaders import ShaderLibrary
 from app.techniques import TECHNIQUES, Technique
-from app.techniques.base import State
+from app.techniques.base import Features, State
 
 WHITE, GREY, YELLOW, RED = (235, 235, 235), (150, 150, 150), (255, 215, 90), (255, 110, 110)
 Line = tuple[str, tuple[int, int, int]]
@@ -44,13 +44,19 @@ def hud_lines(technique: Technique, state: State, frame_ms: float, renderer: str
     return lines
 
 
-def help_lines(technique: Technique) -> list[Line]:
+def help_lines(technique: Technique, features: Features | None = None) -> list[Line]:
     lines = [(f"{technique.title}: {technique.summary}", YELLOW)]
     for number, other in enumerate(TECHNIQUES, start=1):
         lines.append((f"{number}\t{other.title}", WHITE))
     for option in technique.options:
         lines.append((f"{option.key} / Shift+{option.key}\tnext / previous {option.name}: "
                       f"{option.doc}", WHITE))
+        missing = {option.missing(value, features) for value in option.values} - {None} \
+            if features else set()
+        for reason in sorted(missing):
+            values = [str(v) for v in option.values if option.missing(v, features) == reason]
+            lines.append((f"\tunavailable here (the key skips them): {', '.join(values)}: "
+                          f"{reason}", GREY))
     lines += [("P or F12\tscreenshot (the picture without this text) into the shots folder",
                WHITE),
               ("R\treload shaders (a broken one keeps the last good program)", WHITE),

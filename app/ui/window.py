@@ -132,7 +132,7 @@ class App:
         else:
             self.gl.ctx.screen.use()
             self.gl.ctx.clear(0.12, 0.02, 0.02)
-        lines = help_lines(self.technique) if self.show_help else hud_lines(
+        lines = help_lines(self.technique, self.renderer.features) if self.show_help else hud_lines(
             self.technique, self.state, self.frame_ms, self.gl.ctx.info["GL_RENDERER"],
             self.paused, self.message, self.split_state(), self.renderer.max_anisotropy)
         self.hud.draw(lines, size)
