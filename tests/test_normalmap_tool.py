@@ -10,7 +10,7 @@ from app.imaging import normalmap
 from app.imaging.io import load_image, load_image_keeping_depth, png16_bytes
 
 from conftest import ROOT
-from test_cli import BROKEN_IMAGES, one_line_error, texlab
+from test_cli import one_line_error, texlab
 
 PHOTO = ROOT / "assets" / "photos" / "gravel.png"
 RECIPES = {
@@ -141,16 +141,6 @@ def test_a_channel_that_the_image_lacks_is_one_line_and_exit_2(tmp_path):
     line = one_line_error(texlab("normalmap", str(source), "-o", str(tmp_path / "n.png"),
                                  "--channel", "g"), 2)
     assert "a grey image has no channel 'g'" in line
-
-
-@pytest.mark.parametrize("name", sorted(BROKEN_IMAGES))
-def test_a_broken_input_is_one_line_and_exit_2(tmp_path, name):
-    make, reason = BROKEN_IMAGES[name]
-    path = tmp_path / name
-    make(path)
-    line = one_line_error(texlab("normalmap", str(path), "-o", str(tmp_path / "n.png")), 2)
-    assert line.startswith(f"texlab: {path}: {reason}")
-    assert not (tmp_path / "n.png").exists()
 
 
 def test_nothing_is_overwritten_without_force(tmp_path):

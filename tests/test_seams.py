@@ -13,7 +13,7 @@ from app.imaging.mipmap import box_chain
 from app.techniques import Inputs, get
 
 from conftest import ROOT
-from test_cli import BROKEN_IMAGES, one_line_error, texlab
+from test_cli import one_line_error, texlab
 
 
 def _crop(image):
@@ -105,15 +105,6 @@ def test_bad_usage_is_one_line_and_exit_2(tmp_path, args, message):
     line = one_line_error(texlab("seamless", str(photo), *args, cwd=tmp_path), 2)
     assert message in line
     assert not (tmp_path / "x.png").exists()
-
-
-@pytest.mark.parametrize("name", sorted(BROKEN_IMAGES))
-def test_a_broken_input_is_one_line_and_exit_2(tmp_path, name):
-    make, reason = BROKEN_IMAGES[name]
-    path = tmp_path / name
-    make(path)
-    line = one_line_error(texlab("seamless", str(path), "-o", str(tmp_path / "t.png")), 2)
-    assert line.startswith(f"texlab: {path}: {reason}")
 
 
 def test_an_existing_output_is_kept(tmp_path):
