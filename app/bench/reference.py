@@ -1,7 +1,8 @@
 """Bench items on the CPU reference: its time per 256 x 256 frame over every state of every
 technique, and its bilinear sampling throughput against scipy's map_coordinates (order 1,
 each of the four channels) and OpenCV's remap, where those are installed (the `bench`
-extra). The reference computes in float64 and reports ties as well; the others only sample.
+extra). The reference filters 8-bit texels in float32 and reports ties as well; the others
+only sample.
 """
 
 from __future__ import annotations
@@ -15,6 +16,9 @@ from app.bench.timing import timings
 
 FRAME_SIZE = (256, 256)
 FRAME_TARGET_MS = 150.0
+# Each state is drawn this many times and its median taken: one draw of a state on a shared
+# machine is as likely as not to catch another process's burst, and the figure is a maximum.
+FRAME_REPEATS = 3
 SAMPLES = 1_000_000
 TEXTURE_SIDE = 1024
 SAMPLING_TARGET = 4.0  # times map_coordinates' throughput
@@ -22,7 +26,7 @@ SAMPLING_TARGET = 4.0  # times map_coordinates' throughput
 
 def reference_frames(renderer, options: dict, progress=None) -> dict:
     """Every state of every technique through the reference (the GPU supplies the levels it
-    generates, as in the comparison), timed once each."""
+    generates, as in the comparison), each the median of FRAME_REPEATS draws."""
     from app.compare import hardware_mipmapped
     from app.cpu import renderer as cpu
     from app.cpu.sampling import SPEC
@@ -36,9 +40,8 @@ def reference_frames(renderer, options: dict, progress=None) -> dict:
             device = cpu.Device(SPEC, renderer.max_anisotropy,
                                 {t.key: renderer.texture_levels(t)
                                  for t in hardware_mipmapped(frame)})
-            start = time.perf_counter()
-            cpu.render(frame, FRAME_SIZE, device)
-            elapsed = (time.perf_counter() - start) * 1000.0
+            elapsed = statistics.median(_draw_ms(cpu, frame, device)
+                                        for _ in range(FRAME_REPEATS))
             times.append(elapsed)
             slowest = max(slowest, (elapsed, state), key=lambda pair: pair[0])
             if progress:
@@ -48,7 +51,14 @@ def reference_frames(renderer, options: dict, progress=None) -> dict:
             "max_ms": max(times), "slowest_state": slowest[1],
             "over_target": sum(t > FRAME_TARGET_MS for t in times)}
     result["targets"] = {"max_ms": FRAME_TARGET_MS}
+    result["repeats_per_state"] = FRAME_REPEATS
     return result
+
+
+def _draw_ms(cpu, frame, device) -> float:
+    start = time.perf_counter()
+    cpu.render(frame, FRAME_SIZE, device)
+    return (time.perf_counter() - start) * 1000.0
 
 
 def state_count() -> int:
@@ -64,7 +74,7 @@ def sampling(renderer=None, options=None) -> dict:
 
     rng = np.random.default_rng(0)
     texture = rng.integers(0, 256, (TEXTURE_SIDE, TEXTURE_SIDE, 4), dtype=np.uint8)
-    texels = reference.Levels([texture]).floats[0]
+    texels = reference.Levels([texture]).texels[0]  # as the frames store it
     u, v = rng.random(SAMPLES) * TEXTURE_SIDE, rng.random(SAMPLES) * TEXTURE_SIDE
     repeat = Sampler("LINEAR", "LINEAR", "REPEAT", "REPEAT")
     no_error = np.zeros(SAMPLES)
@@ -111,7 +121,7 @@ def frame_rows(frames: dict) -> list[str]:
 def sampling_rows(figures: dict) -> list[str]:
     from app.bench.timing import milliseconds
 
-    found = [f"| bilinear, 1M samples of 1024x1024 RGBA: the reference (float64, with ties) "
+    found = [f"| bilinear, 1M samples of 1024x1024 RGBA: the reference (float32, with ties) "
              f"| | {milliseconds(figures['reference'])} |"]
     for key, label in (("map_coordinates", "scipy map_coordinates(order=1), 4 channels"),
                        ("opencv_remap", "OpenCV remap, INTER_LINEAR")):

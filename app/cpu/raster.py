@@ -55,6 +55,34 @@ SNAP_ULPS = 8.0
 
 
 @dataclass
+class _Piece:
+    """The fragments of one batch of triangles, like Fragments but with every varying side
+    by side (F x K, as _Layout stacks them)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    depth: np.ndarray
+    primitive: np.ndarray
+    values: np.ndarray
+    ddx: np.ndarray
+    ddy: np.ndarray
+    tie_pixels: tuple[np.ndarray, np.ndarray]
+    ulps: np.ndarray
+
+    @staticmethod
+    def empty(width: int, tie_pixels=None) -> _Piece:
+        """No fragments (but possibly tie pixels), with `width` varying components."""
+        none = np.zeros(0, dtype=int)
+        stacked = np.zeros((0, width))
+        return _Piece(none, none, np.zeros(0), none, stacked, stacked, stacked,
+                      tie_pixels or (none, none), np.zeros(0))
+
+    def parts(self) -> tuple:
+        return (self.x, self.y, self.depth, self.primitive, self.values, self.ddx, self.ddy,
+                *self.tie_pixels, self.ulps)
+
+
+@dataclass
 class Fragments:
     """The fragments of one draw: pixel positions (GL window coordinates), window depth, the
     primitive each came from (draw order), and per varying its value and quad derivatives.
@@ -92,9 +120,10 @@ def rasterize(clip: np.ndarray, varyings: dict[str, np.ndarray], indices: np.nda
     triangles, per_corner, primitive, cut = clip_near(triangles, per_corner, primitive,
                                                       perspective)
     window = to_window(triangles, size)
-    pieces = _triangles(window, triangles[..., 3], per_corner, size, perspective,
+    layout = _Layout(varyings)
+    pieces = _triangles(window, triangles[..., 3], layout.stack(per_corner), size, perspective,
                         cull_back_faces, cut, primitive)
-    return _concatenate(pieces, varyings)
+    return _concatenate(pieces, layout)
 
 
 def to_window(clip: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -165,7 +194,9 @@ def _clip_polygon(corners, distance, values, perspective):
 # quads) fit the same power-of-two size share one array with a leading triangle axis, so the
 # work is numpy's, not a Python loop per triangle.
 
-def _triangles(window, w, per_corner, size, perspective, cull_back_faces, cut, primitive):
+def _triangles(window, w, corners, size, perspective, cull_back_faces, cut, primitive):
+    """The fragments of triangles (window coordinates, clip w, the varyings side by side at
+    their corners), as one _Piece per batch."""
     fixed = np.round(window[..., :2] * SUBPIXEL).astype(np.int64)  # T x 3 x 2
     area = _edge(fixed[:, 0], fixed[:, 1], fixed[:, 2, 0], fixed[:, 2, 1])
     keep = (area != 0) & ~((area < 0) & cull_back_faces)
@@ -173,7 +204,7 @@ def _triangles(window, w, per_corner, size, perspective, cull_back_faces, cut, p
     order = np.where((area < 0)[:, None], [0, 2, 1], [0, 1, 2])[keep]
     rows = np.flatnonzero(keep)[:, None]
     fixed, window, w = fixed[rows, order], window[rows, order], w[rows, order]
-    per_corner = {name: values[rows, order] for name, values in per_corner.items()}
+    corners = corners[rows, order]
     cut, primitive = cut[keep], primitive[keep]
     low, high = _quad_boxes(fixed, size)
     extent = np.maximum(high - low + 1, 2)
@@ -182,67 +213,94 @@ def _triangles(window, w, per_corner, size, perspective, cull_back_faces, cut, p
     for shape in {tuple(b) for b in bucket}:
         chosen = np.flatnonzero((bucket == shape).all(axis=1) & (high >= low).all(axis=1))
         if len(chosen):
-            pieces.append(_batch(chosen, shape, low, fixed, window, w, per_corner, size,
+            pieces.append(_batch(chosen, shape, low, fixed, window, w, corners, size,
                                  perspective, cut, primitive))
     return [piece for piece in pieces if piece is not None]
 
 
-def _batch(chosen, shape, low, fixed, window, w, per_corner, size, perspective, cut, primitive):
-    """Triangles `chosen`, each on a grid of `shape` (width, height) pixels from its `low`."""
+class _Layout:
+    """Where each varying's components sit among all of them, side by side (T x 3 x K at
+    the corners): the varyings are interpolated as one."""
+
+    def __init__(self, varyings: dict[str, np.ndarray]):
+        widths = [values.shape[-1] for values in varyings.values()]
+        stops = np.cumsum(widths)
+        self.columns = {name: slice(stop - width, stop)
+                        for name, width, stop in zip(varyings, widths, stops, strict=True)}
+        self.width = int(sum(widths))
+
+    def stack(self, varyings: dict[str, np.ndarray]) -> np.ndarray:
+        return np.concatenate([varyings[name] for name in self.columns], axis=-1)
+
+    def split(self, stacked: np.ndarray) -> dict[str, np.ndarray]:
+        return {name: stacked[:, columns] for name, columns in self.columns.items()}
+
+
+def _batch(chosen, shape, low, fixed, window, w, corners, size, perspective, cut, primitive):
+    """Triangles `chosen`, each on a grid of `shape` (width, height) pixels from its `low`.
+    The grid's pixel columns are T x 1 x w and its rows T x h x 1: what is separable in x
+    and y is computed on those and only broadcast to T x h x w."""
     fixed, window, w = fixed[chosen], window[chosen], w[chosen]
-    grid_y, grid_x = np.mgrid[0:shape[1], 0:shape[0]]
-    px = low[chosen, 0, None, None] + grid_x  # T x h x w
-    py = low[chosen, 1, None, None] + grid_y
-    in_viewport = (px >= 0) & (py >= 0) & (px < size[0]) & (py < size[1])
+    px = low[chosen, 0, None, None] + np.arange(shape[0])[None, None, :]
+    py = low[chosen, 1, None, None] + np.arange(shape[1])[None, :, None]
+    in_viewport = ((px >= 0) & (px < size[0])) & ((py >= 0) & (py < size[1]))
     inside = _coverage(fixed, px, py)
     covered = inside & in_viewport
     gpu_clips = cut[chosen] | _reaches_outside(window, size)
-    ties = np.zeros(px.shape, dtype=bool)
+    ties = np.zeros(covered.shape, dtype=bool)
     if gpu_clips.any():
         ties[gpu_clips] = _near_edges(window[gpu_clips], px[gpu_clips] + 0.5,
                                       py[gpu_clips] + 0.5)
     ties[~gpu_clips] = _snap_ties(window[~gpu_clips], fixed[~gpu_clips], px[~gpu_clips],
                                   py[~gpu_clips], inside[~gpu_clips])
     ties &= in_viewport
-    tie_pixels = (px[ties], py[ties])
+    tie_pixels = (np.broadcast_to(px, ties.shape)[ties], np.broadcast_to(py, ties.shape)[ties])
     if not covered.any():
-        return _empty(per_corner, tie_pixels) if ties.any() else None
+        return _Piece.empty(corners.shape[-1], tie_pixels) if ties.any() else None
+    return _quad_fragments(covered, px[:, 0, 0], py[:, 0, 0], window, w, corners[chosen],
+                           perspective, gpu_clips, primitive[chosen], tie_pixels)
 
-    # Attributes only in the 2 x 2 quads that hold a covered pixel, at all four of their
-    # pixels (the uncovered ones are the helper pixels the derivatives need).
+
+def _quad_fragments(covered, left, bottom, window, w, corners, perspective, gpu_clips,
+                    primitive, tie_pixels) -> _Piece:
+    """Attributes only in the 2 x 2 quads that hold a covered pixel, at all four of their
+    pixels (the uncovered ones are the helper pixels the derivatives need). `left` and
+    `bottom`: each triangle's grid origin."""
     t, h, w_ = covered.shape
     live = covered.reshape(t, h // 2, 2, w_ // 2, 2).any(axis=(2, 4))
     owner, quad_y, quad_x = np.nonzero(live)  # one row per live quad
     offsets = np.arange(2)
-    qx = px[owner, 0, 0][:, None, None] + 2 * quad_x[:, None, None] + offsets[None, None, :]
-    qy = py[owner, 0, 0][:, None, None] + 2 * quad_y[:, None, None] + offsets[None, :, None]
-    quad_covered = covered[owner[:, None, None], qy - py[owner, 0, 0][:, None, None],
-                           qx - px[owner, 0, 0][:, None, None]]  # Q x 2 x 2
+    qx = left[owner][:, None, None] + 2 * quad_x[:, None, None] + offsets[None, None, :]
+    qy = bottom[owner][:, None, None] + 2 * quad_y[:, None, None] + offsets[None, :, None]
+    quad_covered = covered[owner[:, None, None], 2 * quad_y[:, None, None] + offsets[:, None],
+                           2 * quad_x[:, None, None] + offsets]  # Q x 2 x 2
     quad_window = window[owner]
     bary = _barycentrics(quad_window, qx + 0.5, qy + 0.5)  # Q x 2 x 2 x 3, window space
-    depth = np.einsum("qijv,qv->qij", bary, quad_window[..., 2])
     weights = bary
     if perspective:
         weights = bary / w[owner][:, None, None, :]
         weights /= weights.sum(axis=-1, keepdims=True)
-    values, ddx, ddy = {}, {}, {}
-    for name, corners in per_corner.items():
-        at_pixels = np.einsum("qijv,qvk->qijk", weights, corners[chosen][owner])
-        dx = at_pixels[:, 0, 1] - at_pixels[:, 0, 0]  # along the quad's first row
-        dy = at_pixels[:, 1, 0] - at_pixels[:, 0, 0]  # along its first column
-        values[name] = at_pixels[quad_covered]
-        spread = np.broadcast_to(np.arange(len(owner))[:, None, None], quad_covered.shape)
-        ddx[name], ddy[name] = dx[spread[quad_covered]], dy[spread[quad_covered]]
+    # The four pixels' values of every varying at once. (einsum, not matmul: its sums are
+    # the same per element whatever the batch, so coplanar draws get equal colours.)
+    at_pixels = np.einsum("qijv,qvk->qijk", weights, corners[owner])
+    depth = np.einsum("qijv,qv->qij", bary, quad_window[..., 2])
+    quad = np.broadcast_to(np.arange(len(owner))[:, None, None], quad_covered.shape)
+    fragment_quad = quad[quad_covered]
+    values = at_pixels[quad_covered]
+    ddx = (at_pixels[:, 0, 1] - at_pixels[:, 0, 0])[fragment_quad]  # along the first row
+    ddy = (at_pixels[:, 1, 0] - at_pixels[:, 0, 0])[fragment_quad]  # along its first column
     fragment_x = np.broadcast_to(qx, quad_covered.shape)[quad_covered]
     fragment_y = np.broadcast_to(qy, quad_covered.shape)[quad_covered]
-    fragment_owner = np.broadcast_to(owner[:, None, None], quad_covered.shape)[quad_covered]
-    keep = depth[quad_covered] <= 1.0  # beyond the far plane: dropped, as clipping would
+    fragment_depth = depth[quad_covered]
+    fragment_owner = owner[fragment_quad]
+    keep = fragment_depth <= 1.0  # beyond the far plane: dropped, as clipping would
+    if not keep.all():
+        fragment_x, fragment_y, fragment_depth, fragment_owner, values, ddx, ddy = (
+            part[keep] for part in (fragment_x, fragment_y, fragment_depth, fragment_owner,
+                                    values, ddx, ddy))
     ulps = np.where(gpu_clips, CLIPPED_INTERPOLATION_ULPS, INTERPOLATION_ULPS)
-    fragment_owner = fragment_owner[keep]
-    return Fragments(fragment_x[keep], fragment_y[keep], depth[quad_covered][keep],
-                     primitive[chosen][fragment_owner], {n: v[keep] for n, v in values.items()},
-                     {n: v[keep] for n, v in ddx.items()}, {n: v[keep] for n, v in ddy.items()},
-                     tie_pixels, ulps[fragment_owner])
+    return _Piece(fragment_x, fragment_y, fragment_depth, primitive[fragment_owner], values,
+                  ddx, ddy, tie_pixels, ulps[fragment_owner])
 
 
 def _edge(a, b, px, py):
@@ -269,14 +327,19 @@ def _per_triangle(values):
 
 def _coverage(fixed, px, py):
     """Which pixel centres each triangle covers: inside all three edges, or exactly on an
-    edge that the fill rule gives to it. Integer arithmetic, so ties are real ties."""
+    edge that the fill rule gives to it. Integer arithmetic, so ties are real ties. The
+    edge function (bx - ax)(cy - ay) - (by - ay)(cx - ax) is a term of the row minus a term
+    of the column, and for integers "> 0, or = 0 on an owned edge" is "> -owned": each edge
+    is one comparison of the two terms, broadcast over the grid."""
     cx = px.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
     cy = py.astype(np.int64) * SUBPIXEL + SUBPIXEL // 2
-    covered = np.ones(px.shape, dtype=bool)
+    covered = None
     for i in range(3):
         a, b = _per_triangle(fixed[:, i]), _per_triangle(fixed[:, (i + 1) % 3])
-        value = _edge(a, b, cx, cy)
-        covered &= (value > 0) | ((value == 0) & owns_edge(a, b))
+        row_term = (b[..., 0] - a[..., 0]) * (cy - a[..., 1]) + owns_edge(a, b)
+        column_term = (b[..., 1] - a[..., 1]) * (cx - a[..., 0])
+        inside_edge = row_term > column_term
+        covered = inside_edge if covered is None else covered & inside_edge
     return covered
 
 
@@ -291,18 +354,22 @@ def owns_edge(a, b):
 
 def _snap_ties(window, fixed, px, py, inside):
     """Pixels whose coverage changes when a vertex coordinate that float32 could round to
-    either neighbouring sub-pixel step is snapped to the other one."""
-    ties = np.zeros(px.shape, dtype=bool)
+    either neighbouring sub-pixel step is snapped to the other one: every such move at once,
+    one moved copy of its triangle each."""
+    ties = np.zeros(inside.shape, dtype=bool)
     scaled = window[..., :2] * SUBPIXEL
     doubt = SNAP_ULPS * FLOAT32_EPSILON * np.abs(scaled) + 1e-9
-    for triangle, vertex, axis in zip(*np.nonzero(np.abs(scaled - np.floor(scaled) - 0.5)
-                                                  < doubt), strict=True):
-        other = fixed[triangle:triangle + 1].copy()
-        step = 1 if scaled[triangle, vertex, axis] > fixed[triangle, vertex, axis] else -1
-        other[0, vertex, axis] += step
-        if _edge(other[:, 0], other[:, 1], other[:, 2, 0], other[:, 2, 1])[0] > 0:
-            moved = _coverage(other, px[triangle:triangle + 1], py[triangle:triangle + 1])
-            ties[triangle] |= moved[0] != inside[triangle]
+    triangle, vertex, axis = np.nonzero(np.abs(scaled - np.floor(scaled) - 0.5) < doubt)
+    moved = fixed[triangle]
+    moved[np.arange(len(triangle)), vertex, axis] += np.where(
+        scaled[triangle, vertex, axis] > fixed[triangle, vertex, axis], 1, -1)
+    still_ccw = _edge(moved[:, 0], moved[:, 1], moved[:, 2, 0], moved[:, 2, 1]) > 0
+    moved, triangle = moved[still_ccw], triangle[still_ccw]
+    if not len(triangle):
+        return ties
+    changed = _coverage(moved, px[triangle], py[triangle]) != inside[triangle]
+    first = np.flatnonzero(np.r_[True, triangle[1:] != triangle[:-1]])  # sorted, as nonzero
+    ties[triangle[first]] = np.logical_or.reduceat(changed, first, axis=0)  # gives them
     return ties
 
 
@@ -316,7 +383,7 @@ def _reaches_outside(window, size):
 def _near_edges(window, x, y):
     """Pixel centres within CLIPPED_EDGE_TIE_PIXELS of an edge of their triangle."""
     xy = window[..., :2]
-    near = np.zeros(x.shape, dtype=bool)
+    near = np.zeros(np.broadcast_shapes(x.shape, y.shape), dtype=bool)
     for i in range(3):
         a, b = _per_triangle(xy[:, i]), _per_triangle(xy[:, (i + 1) % 3])
         length = np.linalg.norm(b - a, axis=-1)
@@ -331,22 +398,12 @@ def _barycentrics(window, x, y):
         area[..., None]
 
 
-def _empty(varyings, tie_pixels=None) -> Fragments:
-    """No fragments (but possibly tie pixels), with varyings of the right widths."""
-    if tie_pixels is None:
-        tie_pixels = (np.zeros(0, int), np.zeros(0, int))
-    empty = {name: np.zeros((0, values.shape[-1])) for name, values in varyings.items()}
-    return Fragments(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0, int),
-                     empty, dict(empty), dict(empty), tie_pixels, np.zeros(0))
-
-
-def _concatenate(pieces, varyings) -> Fragments:
+def _concatenate(pieces, layout: _Layout) -> Fragments:
+    """The batches' fragments as one Fragments, each varying apart again."""
     if not pieces:
-        return _empty(varyings)
-    return Fragments(
-        np.concatenate([p.x for p in pieces]), np.concatenate([p.y for p in pieces]),
-        np.concatenate([p.depth for p in pieces]), np.concatenate([p.primitive for p in pieces]),
-        *({name: np.concatenate([getattr(p, part)[name] for p in pieces]) for name in varyings}
-          for part in ("values", "ddx", "ddy")),
-        tuple(np.concatenate([p.tie_pixels[k] for p in pieces]) for k in range(2)),
-        np.concatenate([p.ulps for p in pieces]))
+        pieces = [_Piece.empty(layout.width)]
+    joined = [np.concatenate(parts) for parts in zip(*(piece.parts() for piece in pieces),
+                                                     strict=True)]
+    x, y, depth, primitive, values, ddx, ddy, tie_x, tie_y, ulps = joined
+    return Fragments(x, y, depth, primitive, layout.split(values), layout.split(ddx),
+                     layout.split(ddy), (tie_x, tie_y), ulps)

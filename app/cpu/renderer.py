@@ -107,11 +107,13 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
 
 def _varyings(frame: Frame, draw: Draw) -> dict[str, np.ndarray]:
     """Per-vertex outputs of the vertex stage: primary colour, and per texture unit its
-    coordinates through the texture matrix; for the bump shader also the world-space
-    position, normal (by the normal matrix) and tangent (by the model matrix) with its
-    handedness."""
+    coordinates through the texture matrix; for the bump shader instead of the colour the
+    world-space position, normal (by the normal matrix) and tangent (by the model matrix)
+    with its handedness."""
     mesh = draw.mesh
-    varyings = {"color": mesh.colors.astype(np.float64)}
+    varyings = {}
+    if draw.material.shader != "bump":  # the bump shader does not read the primary colour
+        varyings["color"] = mesh.colors.astype(np.float64)
     if draw.material.shader == "bump":
         model = np.array(draw.model_matrix(), dtype=np.float64)
         normal_matrix = np.array(frame.normal_matrix(draw), dtype=np.float64)

@@ -12,7 +12,8 @@ comes with each sample: `error`, the bound on how far the GPU's coordinates may 
 these (app.cpu.raster's interpolation error model).
 
 Two precision models:
-- SPEC: the specification's arithmetic in float64: lambda = log2(rho), float weights.
+- SPEC: the specification's arithmetic: lambda = log2(rho) in float64, float weights (the
+  filters' lerps on the 8-bit texels in FILTER_FLOAT, float32, which is exact enough).
 - LLVMPIPE: what Mesa 22.3's llvmpipe was measured to do (docs in README): lambda =
   0.5 * fast_log2(rho^2) with fast_log2(x) = exponent + mantissa - 1; under REPEAT and
   CLAMP_TO_EDGE bilinear weights rounded to 8 bits and each lerp rounded to 8 bits; the
@@ -35,6 +36,16 @@ MAX_TEXTURE_LOD_BIAS = 16.0
 # changes there, could move it by more than this (in 8-bit steps).
 SENSITIVITY_TIE_LSB = 0.5
 FIXED_POINT_WRAPS = ("REPEAT", "CLAMP_TO_EDGE")
+# The filters' arithmetic on 0..255 texel values. float32 carries 24 bits: 8-bit texels,
+# their differences and lerps keep at least 14 bits below the last 8-bit step (error under
+# 1e-4 step, far inside ROUNDING_TIE_LSB), and lerps between equal texels stay exact.
+FILTER_FLOAT = np.float32
+# Samples filtered at once: a chunk's temporaries stay in the processor's cache and their
+# memory is reused, where whole-draw temporaries would each be fresh pages to fault in.
+CHUNK = 16384
+# Anisotropic probes set up at once: fewer than CHUNK, as each probe has several arrays of
+# its own (position, level, weight) besides its filtering.
+PROBE_CHUNK = 4096
 
 
 @dataclass(frozen=True)
@@ -49,8 +60,9 @@ class PrecisionModel:
 
 SPEC = PrecisionModel(
     "spec", fast_log2=False, fixed_point=False, log2_allowance=0.045,
-    doc="the specification in float64; the spec lets lambda be approximated, and llvmpipe's "
-        "differs from log2 by up to 0.043, so level choices that close to a boundary are ties")
+    doc="the specification in float64 (float32 lerps of 8-bit texels); the spec lets lambda "
+        "be approximated, and llvmpipe's differs from log2 by up to 0.043, so level choices "
+        "that close to a boundary are ties")
 LLVMPIPE = PrecisionModel(
     "llvmpipe", fast_log2=True, fixed_point=True, log2_allowance=1e-6,
     doc="llvmpipe's measured arithmetic: fast log2 of rho squared, 8-bit weights, rounded "
@@ -58,38 +70,85 @@ LLVMPIPE = PrecisionModel(
 MODELS = {model.name: model for model in (SPEC, LLVMPIPE)}
 
 
+class Texels:
+    """One level's 8-bit texels indexed [j, i] with j = 0 at the bottom, kept as one 32-bit
+    word per texel (its R, G, B, A bytes in memory order), so that a single take gathers the
+    four channels of a texel at once. `channels`: how many of them the sampler reads (a
+    shader that reads only red need not filter four)."""
+
+    def __init__(self, rows: np.ndarray, channels: int | None = None):
+        height, width, stored = rows.shape
+        rgba = np.zeros((height, width, 4), dtype=np.uint8)
+        rgba[..., :stored] = rows
+        self.words = rgba.view(np.uint32).reshape(height * width)
+        self.width, self.height = width, height
+        self.channels = channels or stored
+
+    def first_channels(self, count: int) -> Texels:
+        texels = Texels.__new__(Texels)
+        texels.__dict__.update(self.__dict__, channels=count)
+        return texels
+
+    def gather(self, i: np.ndarray, j: np.ndarray, border=None) -> np.ndarray:
+        """The texels at wrapped integer coordinates as channel planes (channels x N) of
+        0..255 values in FILTER_FLOAT. With a `border` colour (CLAMP_TO_BORDER), coordinates
+        outside the image read as that colour."""
+        if border is None:
+            index = j * self.width + i
+        else:
+            outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
+            index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
+        words = np.take(self.words, index)
+        planes = words.view(np.uint8).reshape(-1, 4)[:, :self.channels].T.astype(FILTER_FLOAT)
+        if border is not None and outside.any():
+            border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
+            planes = np.where(outside, border, planes)
+        return planes
+
+
+def as_texels(texels) -> Texels:
+    """Texels as given to the filters: a level of `Levels`, or an array indexed [j, i] of
+    8-bit values, as uint8 or as floats k / 255 (`texel_rows`)."""
+    if isinstance(texels, Texels):
+        return texels
+    values = np.asarray(texels)
+    if values.dtype != np.uint8:
+        scaled = np.round(values * 255.0)
+        if not np.array_equal(scaled / 255.0, values):
+            raise ValueError("the reference samples 8-bit texels: values must be k / 255")
+        values = scaled.astype(np.uint8)
+    return Texels(values)
+
+
 class Levels:
-    """A texture's mipmap levels as the sampler reads them: uint8 texels indexed [j, i]
-    with j = 0 at the bottom (the one row flip of the reference), level 0 first."""
+    """A texture's mipmap levels as the sampler reads them: `Texels` indexed [j, i] with
+    j = 0 at the bottom (the one row flip of the reference), level 0 first."""
 
     def __init__(self, images: list[np.ndarray]):
-        self.bytes = [np.ascontiguousarray(image[::-1]) for image in images]
-        self.floats = [level.astype(np.float64) / 255.0 for level in self.bytes]
+        self.texels = [Texels(np.asarray(image)[::-1]) for image in images]
 
     def first_channels(self, count: int) -> Levels:
-        """The same levels with only their first `count` channels (a shader that reads
-        only red need not filter four): sampled the same, channel by channel."""
+        """The same levels with only their first `count` channels read: sampled the same,
+        channel by channel."""
         levels = Levels([])
-        levels.bytes = [np.ascontiguousarray(level[..., :count]) for level in self.bytes]
-        levels.floats = [np.ascontiguousarray(level[..., :count]) for level in self.floats]
+        levels.texels = [level.first_channels(count) for level in self.texels]
         return levels
 
     @property
     def channels(self) -> int:
-        return self.bytes[0].shape[2]
+        return self.texels[0].channels
 
     @property
     def last(self) -> int:
-        return len(self.bytes) - 1
+        return len(self.texels) - 1
 
     def size(self, level: int) -> tuple[int, int]:
-        height, width = self.bytes[level].shape[:2]
-        return width, height
+        return self.texels[level].width, self.texels[level].height
 
 
 def texel_rows(pixels: np.ndarray) -> np.ndarray:
     """RGBA8 image (row 0 on top) to float texels indexed [j, i] with j = 0 at the bottom."""
-    return Levels([pixels]).floats[0]
+    return np.ascontiguousarray(pixels[::-1]).astype(np.float64) / 255.0
 
 
 # -- level of detail -----------------------------------------------------------------------
@@ -114,22 +173,32 @@ def lod_doubt(ddx, ddy, error, size, model=SPEC) -> np.ndarray:
     """How far the GPU's lambda may lie from the reference's: the derivatives are differences
     of two interpolated coordinates, each within `error`, so rho may be off by twice that,
     and lambda by that over rho ln 2; plus the model's own allowance."""
-    scale = np.asarray(size, dtype=np.float64)
-    rho = np.maximum(np.linalg.norm(ddx * scale, axis=-1), np.linalg.norm(ddy * scale, axis=-1))
+    rho = np.sqrt(_rho_squared(ddx, ddy, size))
     with np.errstate(divide="ignore", invalid="ignore"):
-        doubt = 2.0 * np.linalg.norm(error * scale, axis=-1) / (rho * np.log(2.0))
+        doubt = 2.0 * np.sqrt(_texel_length_squared(error, size)) / (rho * np.log(2.0))
     return np.where(rho > 0, doubt, np.inf) + model.log2_allowance
 
 
 def unclamped_lod(ddx, ddy, size, sampler, model=SPEC, shader_bias=0.0) -> np.ndarray:
     """lambda' (before the MIN_LOD/MAX_LOD clamp): what textureQueryLod reports as y."""
-    scale = np.asarray(size, dtype=np.float64)
-    rho2 = np.maximum(np.sum((ddx * scale) ** 2, axis=-1), np.sum((ddy * scale) ** 2, axis=-1))
+    rho2 = _rho_squared(ddx, ddy, size)
     bias = np.clip(sampler.lod_bias + shader_bias, -MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS)
     with np.errstate(divide="ignore"):
         base = 0.5 * (fast_log2(rho2) if model.fast_log2 else np.log2(rho2))
     base = np.where(rho2 > 0, base, -np.inf)
     return base + bias
+
+
+def _rho_squared(ddx, ddy, size) -> np.ndarray:
+    """rho^2: the longer of the two derivatives (N x 2, in s and t), in base-level texels."""
+    return np.maximum(_texel_length_squared(ddx, size), _texel_length_squared(ddy, size))
+
+
+def _texel_length_squared(st: np.ndarray, size) -> np.ndarray:
+    """|(u, v)|^2 of (s, t) vectors (N x 2): column by column, not a reduction over rows of
+    two, which numpy does far slower."""
+    u, v = st[:, 0] * size[0], st[:, 1] * size[1]
+    return u * u + v * v
 
 
 # -- texel selection -----------------------------------------------------------------------
@@ -138,6 +207,8 @@ def wrap(index: np.ndarray, size: int, mode: str) -> np.ndarray:
     """Integer texel coordinates after the wrap mode (table 8.20). CLAMP_TO_BORDER keeps -1
     and `size` to stand for the border."""
     if mode == "REPEAT":
+        if size & (size - 1) == 0:  # a power of two: the mod is the low bits (two's complement)
+            return index & (size - 1)
         return np.mod(index, size)
     if mode == "CLAMP_TO_EDGE":
         return np.clip(index, 0, size - 1)
@@ -149,27 +220,17 @@ def wrap(index: np.ndarray, size: int, mode: str) -> np.ndarray:
     raise ValueError(f"unknown wrap mode {mode}")
 
 
-def fetch(texels: np.ndarray, i: np.ndarray, j: np.ndarray, border) -> np.ndarray:
-    """Texels at wrapped integer coordinates; outside the image (only CLAMP_TO_BORDER gets
-    there) the border colour."""
-    height, width = texels.shape[:2]
-    outside = (i < 0) | (i >= width) | (j < 0) | (j >= height)
-    flat = texels.reshape(height * width, -1)  # one gather of whole texels: far faster
-    result = np.take(flat, np.clip(j, 0, height - 1) * width + np.clip(i, 0, width - 1), axis=0)
-    if not outside.any():
-        return result
-    border = np.asarray(border, dtype=np.float64)[:texels.shape[2]]
-    return np.where(outside[:, None], border, result)
+def _border(sampler: Sampler):
+    """The border colour where a wrap mode can reach it, else None (nothing to test)."""
+    return sampler.border_color if "CLAMP_TO_BORDER" in (sampler.wrap_s, sampler.wrap_t) else None
 
 
 def nearest(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     """GL_NEAREST: the texel containing (u, v). Returns colours (0..1), and ties where a
     texel edge lies within the coordinates' error bounds (in texels)."""
-    height, width = texels.shape[:2]
-    i = wrap(np.floor(u).astype(np.int64), width, sampler.wrap_s)
-    j = wrap(np.floor(v).astype(np.int64), height, sampler.wrap_t)
-    ties = (_distance_to_integer(u) <= error_u) | (_distance_to_integer(v) <= error_v)
-    return fetch(texels, i, j, sampler.border_color), ties
+    texels = as_texels(texels)
+    return _in_chunks(len(u), texels.channels, lambda part: _nearest_planes(
+        texels, u[part], v[part], sampler, error_u[part], error_v[part]))
 
 
 def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
@@ -177,41 +238,100 @@ def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     Ties where the colour's slope times the coordinates' error bound reaches half a step
     (on nearly edge-on surfaces, where one pixel spans thousands of texels), and, under the
     fixed-point model, where a weight sits on a rounding step within the error bound."""
-    height, width = texels.shape[:2]
-    u0, v0 = np.floor(u - 0.5), np.floor(v - 0.5)
-    alpha, beta = (u - 0.5 - u0)[:, None], (v - 0.5 - v0)[:, None]
-    i0 = wrap(u0.astype(np.int64), width, sampler.wrap_s)
-    i1 = wrap(u0.astype(np.int64) + 1, width, sampler.wrap_s)
-    j0 = wrap(v0.astype(np.int64), height, sampler.wrap_t)
-    j1 = wrap(v0.astype(np.int64) + 1, height, sampler.wrap_t)
-    border = sampler.border_color
-    t00, t10 = fetch(texels, i0, j0, border), fetch(texels, i1, j0, border)
-    t01, t11 = fetch(texels, i0, j1, border), fetch(texels, i1, j1, border)
-    # Written as lerps, which share their differences with the slopes below.
+    texels = as_texels(texels)
+    fixed_point = _fixed_point(model, sampler)
+    return _in_chunks(len(u), texels.channels, lambda part: _bilinear_planes(
+        texels, u[part], v[part], sampler, error_u[part], error_v[part], fixed_point))
+
+
+def _in_chunks(count: int, channels: int, planes_of):
+    """Colours (count x channels, 0..1) and ties from `planes_of(chunk)`, which filters the
+    samples of one slice into channel planes of 0..255 values and their ties. Chunks of
+    CHUNK samples keep the filters' temporaries in the processor's cache."""
+    colour = np.empty((count, channels))
+    ties = np.empty(count, dtype=bool)
+    for part in _chunks(count):
+        planes, ties[part] = planes_of(part)
+        np.divide(planes.T, 255.0, out=colour[part], dtype=np.float64)
+    return colour, ties
+
+
+def _nearest_planes(texels: Texels, u, v, sampler, error_u, error_v, fixed_point=False):
+    """nearest() of some samples as channel planes of 0..255 values, and their ties
+    (`fixed_point` changes nothing: there are no weights to round)."""
+    i = wrap(np.floor(u).astype(np.intp), texels.width, sampler.wrap_s)
+    j = wrap(np.floor(v).astype(np.intp), texels.height, sampler.wrap_t)
+    ties = (_distance_to_integer(u) <= error_u) | (_distance_to_integer(v) <= error_v)
+    return texels.gather(i, j, _border(sampler)), ties
+
+
+def _chunks(count: int):
+    """Slices of CHUNK samples covering `count`."""
+    return (slice(start, start + CHUNK) for start in range(0, count, CHUNK))
+
+
+def _bilinear_planes(texels: Texels, u, v, sampler, error_u, error_v, fixed_point):
+    """bilinear() of some samples as channel planes of 0..255 values, and their ties."""
+    (t00, t10, t01, t11), alpha, beta = _footprint(texels, u, v, sampler)
+    weight_u, weight_v = alpha.astype(FILTER_FLOAT), beta.astype(FILTER_FLOAT)
+    # Written as lerps, which share their differences with the slopes of the ties.
     across_bottom, across_top = t10 - t00, t11 - t01
-    bottom = t00 + alpha * across_bottom
-    top = t01 + alpha * across_top
+    bottom = weight_u * across_bottom
+    bottom += t00
+    top = weight_u * across_top
+    top += t01
     up = top - bottom
+    ties = _slope_ties(across_bottom, across_top, up, weight_v, error_u, error_v)
+    if fixed_point:  # its 8-bit weights from the exact fractions
+        return _bilinear_fixed_point((t00, t10, t01, t11), alpha, beta, error_u, error_v, ties)
+    up *= weight_v
+    up += bottom
+    return up, ties
+
+
+def _footprint(texels: Texels, u, v, sampler):
+    """The four texels around (u, v) - 1/2 as channel planes, (i0, j0), (i1, j0), (i0, j1),
+    (i1, j1), and the weights alpha = frac(u - 1/2), beta = frac(v - 1/2) (8.14.2)."""
+    x, y = u - 0.5, v - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    alpha, beta = x - x0, y - y0
+    i0, j0 = x0.astype(np.intp), y0.astype(np.intp)
+    i0, i1 = wrap(i0, texels.width, sampler.wrap_s), wrap(i0 + 1, texels.width, sampler.wrap_s)
+    j0, j1 = wrap(j0, texels.height, sampler.wrap_t), wrap(j0 + 1, texels.height, sampler.wrap_t)
+    border = _border(sampler)
+    corners = [texels.gather(i, j, border) for i, j in ((i0, j0), (i1, j0), (i0, j1), (i1, j1))]
+    return corners, alpha, beta
+
+
+def _slope_ties(across_bottom, across_top, up, beta, error_u, error_v):
+    """Samples whose colour could move by SENSITIVITY_TIE_LSB within the coordinates' error:
+    the slopes along u and v (in steps per texel) times the error bounds. A slope is at most
+    255 steps per texel, so where (error_u + error_v) 255 stays below the threshold no sample
+    can be a tie, and the slopes are not needed."""
+    candidates = (error_u + error_v) * 255.0 >= SENSITIVITY_TIE_LSB
+    if not candidates.any():
+        return candidates
     slope_u = across_bottom + beta * (across_top - across_bottom)
-    drift = np.abs(slope_u) * error_u[:, None] + np.abs(up) * error_v[:, None]
-    ties = np.max(drift, axis=1) * 255.0 >= SENSITIVITY_TIE_LSB
-    if model.fixed_point and _fixed_point_wraps(sampler):
-        texels8 = [t * 255 for t in (t00, t10, t01, t11)]
-        scaled_u, scaled_v = alpha * 256, beta * 256
-        weight_u, weight_v = np.round(scaled_u), np.round(scaled_v)
-        result = _bilinear8(*texels8, weight_u, weight_v)
-        # A weight within the coordinates' error of a rounding step may be the neighbouring
-        # one on the GPU: a tie where that neighbour gives another result.
-        for scaled, error, other in ((scaled_u, error_u, lambda w: (w, weight_v)),
-                                     (scaled_v, error_v, lambda w: (weight_u, w))):
-            near = _on_half_step(scaled[:, 0], error * 256)
-            if near.any():
-                neighbour = np.where(scaled > np.floor(scaled) + 0.5, np.floor(scaled),
-                                     np.floor(scaled) + 1)
-                alternative = _bilinear8(*texels8, *other(neighbour))
-                ties |= near & np.any(alternative != result, axis=1)
-        return result / 255.0, ties
-    return bottom + beta * up, ties
+    drift = np.abs(slope_u) * error_u + np.abs(up) * error_v
+    return candidates & (np.max(drift, axis=0) >= SENSITIVITY_TIE_LSB)
+
+
+def _bilinear_fixed_point(corners, alpha, beta, error_u, error_v, ties):
+    """llvmpipe's bilinear under REPEAT and CLAMP_TO_EDGE (planes of 0..255 values): the
+    weights rounded to 8 bits. A weight within the coordinates' error of a rounding step may
+    be the neighbouring one on the GPU: a tie where that neighbour gives another result."""
+    scaled_u, scaled_v = alpha * 256, beta * 256
+    weight_u, weight_v = np.round(scaled_u), np.round(scaled_v)
+    result = _bilinear8(*corners, weight_u, weight_v)
+    for scaled, error, other in ((scaled_u, error_u, lambda w: (w, weight_v)),
+                                 (scaled_v, error_v, lambda w: (weight_u, w))):
+        near = _on_half_step(scaled, error * 256)
+        if near.any():
+            neighbour = np.where(scaled > np.floor(scaled) + 0.5, np.floor(scaled),
+                                 np.floor(scaled) + 1)
+            alternative = _bilinear8(*corners, *other(neighbour))
+            ties |= near & np.any(alternative != result, axis=0)
+    return result, ties
 
 
 def _bilinear8(t00, t10, t01, t11, weight_u, weight_v):
@@ -224,8 +344,11 @@ def _lerp8(a, b, weight256):
     return np.floor(a + (b - a) * weight256 / 256.0 + 0.5)
 
 
-def _fixed_point_wraps(sampler: Sampler) -> bool:
-    return sampler.wrap_s in FIXED_POINT_WRAPS and sampler.wrap_t in FIXED_POINT_WRAPS
+def _fixed_point(model: PrecisionModel, sampler: Sampler) -> bool:
+    """Whether the model's fixed-point filtering applies: llvmpipe uses it only under REPEAT
+    and CLAMP_TO_EDGE."""
+    return model.fixed_point and sampler.wrap_s in FIXED_POINT_WRAPS and \
+        sampler.wrap_t in FIXED_POINT_WRAPS
 
 
 def _on_half_step(scaled: np.ndarray, error: np.ndarray) -> np.ndarray:
@@ -236,7 +359,7 @@ def _distance_to_integer(x: np.ndarray) -> np.ndarray:
     return np.abs(x - np.round(x))
 
 
-_FILTERS = {"NEAREST": nearest, "LINEAR": bilinear}
+_FILTERS = {"NEAREST": _nearest_planes, "LINEAR": _bilinear_planes}
 
 
 # -- one texture() call --------------------------------------------------------------------
@@ -255,16 +378,23 @@ def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarr
     colour = np.empty((len(st), levels.channels))
     ties = np.zeros(len(st), dtype=bool)
     if magnified.any():
-        colour[magnified], ties[magnified] = _filter_level(
-            levels, 0, sampler.mag_filter, sampler, st[magnified], error[magnified], model)
+        where = _selection(magnified)
+        colour[where], ties[where] = _filter_level(
+            levels, 0, sampler.mag_filter, sampler, st[where], error[where], model)
     minified = ~magnified
     if minified.any():
-        colour[minified], ties[minified] = _minify(
-            levels, sampler, st[minified], ddx[minified], ddy[minified], error[minified],
-            lod[minified], doubt[minified], model, max_anisotropy)
+        where = _selection(minified)
+        colour[where], ties[where] = _minify(
+            levels, sampler, st[where], ddx[where], ddy[where], error[where], lod[where],
+            doubt[where], model, max_anisotropy)
     if sampler.mag_filter != _level_filter(sampler.min_filter):
         ties |= np.abs(lod) <= doubt  # magnified or minified: either filter
     return colour, ties
+
+
+def _selection(mask: np.ndarray):
+    """A mask as an index: all of the samples (a slice, no copies) when it holds them all."""
+    return slice(None) if mask.all() else mask
 
 
 def _level_filter(min_filter: str) -> str:
@@ -294,37 +424,60 @@ def _mipmapped(levels, sampler, st, error, lod, doubt, model):
         chosen = np.clip(np.ceil(lod + 0.5) - 1, 0, q).astype(int)
         below = lod < q + 0.5
         ties |= below & (np.abs(lod - np.floor(lod) - 0.5) <= doubt)
-        for level in np.unique(chosen):
-            where = chosen == level
+        for level, where in _groups(chosen):
             colour[where], ties_here = _filter_level(levels, level, within, sampler, st[where],
                                                      error[where], model)
             ties[where] |= ties_here
         return colour, ties
     lower = np.clip(np.floor(lod), 0, q).astype(int)
     fraction = np.where(lod >= q, 0.0, lod - np.floor(lod))
-    for level in np.unique(lower):
-        where = lower == level
-        first, ties_a = _filter_level(levels, level, within, sampler, st[where], error[where],
-                                      model)
-        second, ties_b = _filter_level(levels, min(level + 1, q), within, sampler, st[where],
-                                       error[where], model)
-        colour[where] = _blend_levels(first, second, fraction[where], sampler, model)
-        ties[where] |= ties_a | ties_b
-        if model.fixed_point and _fixed_point_wraps(sampler):
-            ties[where] |= _weight_step_ties(first, second, fraction[where], doubt[where])
+    for level, where in _groups(lower):
+        colour[where], ties[where] = _two_levels(levels, level, min(level + 1, q), within,
+                                                 sampler, st[where], error[where],
+                                                 fraction[where], doubt[where], model)
     return colour, ties
 
 
-def _blend_levels(first, second, fraction, sampler, model):
-    if model.fixed_point and _fixed_point_wraps(sampler):
-        weight = np.floor(fraction * 256)[:, None]  # llvmpipe truncates the mip weight
-        return _lerp8(first * 255, second * 255, weight) / 255.0
-    return first + (second - first) * fraction[:, None]
+def _two_levels(levels, first, second, name, sampler, st, error, fraction, doubt, model):
+    """Levels `first` and `second` through the filter `name`, blended by `fraction`, a chunk
+    at a time (no whole-draw colours of either level), with the ties of both and, under the
+    fixed-point model, of the 8-bit mip weight."""
+    fixed_point = _fixed_point(model, sampler)
+
+    def blended(part):
+        planes_a, ties_a = _level_planes(levels, first, name, sampler, st[part], error[part],
+                                         fixed_point)
+        planes_b, ties_b = _level_planes(levels, second, name, sampler, st[part], error[part],
+                                         fixed_point)
+        ties = ties_a | ties_b
+        if not fixed_point:
+            return planes_a + (planes_b - planes_a) * fraction[part], ties
+        weight = np.floor(fraction[part] * 256)  # llvmpipe truncates the mip weight
+        ties |= _weight_step_ties(planes_a, planes_b, fraction[part], doubt[part])
+        return _lerp8(planes_a, planes_b, weight), ties
+
+    return _in_chunks(len(st), levels.channels, blended)
+
+
+def _groups(levels: np.ndarray):
+    """(level, where) for each level chosen among the samples, `where` indexing its samples:
+    a slice where the levels come in ascending runs (as the anisotropic probes do), else
+    indices from one stable sort of the levels as bytes (a radix sort), rather than a
+    comparison of every sample with every level."""
+    if not len(levels):
+        return
+    changes = np.flatnonzero(levels[1:] != levels[:-1]) + 1
+    if not np.all(levels[changes] > levels[changes - 1]):
+        order = np.argsort(levels.astype(np.uint8), kind="stable")
+        yield from ((level, order[where]) for level, where in _groups(levels[order]))
+        return
+    for start, stop in zip(np.r_[0, changes], np.r_[changes, len(levels)], strict=True):
+        yield int(levels[start]), slice(start, stop)
 
 
 def _weight_step_ties(first, second, fraction, doubt):
     """Where lambda's doubt reaches over a step of the truncated 8-bit mip weight and the
-    neighbouring weight gives another result."""
+    neighbouring weight gives another result (`first`, `second`: channel planes, 0..255)."""
     steps = fraction * 256
     nearest_step = np.round(steps)
     near = np.abs(steps - nearest_step) <= doubt * 256
@@ -332,9 +485,9 @@ def _weight_step_ties(first, second, fraction, doubt):
         return near
     weight = np.floor(steps)
     neighbour = np.where(nearest_step > steps, nearest_step, nearest_step - 1)
-    chosen = _lerp8(first * 255, second * 255, weight[:, None])
-    other = _lerp8(first * 255, second * 255, neighbour[:, None])
-    return near & np.any(chosen != other, axis=1)
+    chosen = _lerp8(first, second, weight)
+    other = _lerp8(first, second, neighbour)
+    return near & np.any(chosen != other, axis=0)
 
 
 def sample_base_level(levels: Levels, sampler: Sampler, st: np.ndarray, error: np.ndarray,
@@ -348,9 +501,18 @@ def sample_base_level(levels: Levels, sampler: Sampler, st: np.ndarray, error: n
 
 
 def _filter_level(levels: Levels, level: int, name: str, sampler, st, error, model):
-    width, height = levels.size(level)
-    return _FILTERS[name](levels.floats[level], st[:, 0] * width, st[:, 1] * height, sampler,
-                          error[:, 0] * width, error[:, 1] * height, model)
+    """One level through the filter `name` (NEAREST or LINEAR) at coordinates (s, t)."""
+    fixed_point = _fixed_point(model, sampler)
+    return _in_chunks(len(st), levels.channels, lambda part: _level_planes(
+        levels, level, name, sampler, st[part], error[part], fixed_point))
+
+
+def _level_planes(levels: Levels, level: int, name: str, sampler, st, error, fixed_point):
+    """Channel planes (0..255) and ties of one level's filter at (s, t), in its texels."""
+    texels = levels.texels[level]
+    width, height = texels.width, texels.height
+    return _FILTERS[name](texels, st[:, 0] * width, st[:, 1] * height, sampler,
+                          error[:, 0] * width, error[:, 1] * height, fixed_point)
 
 
 def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy):
@@ -358,10 +520,48 @@ def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy)
     probes spread along the longer axis of the footprint, each a trilinear sample at
     lambda' = log2(Pmax / N), averaged. Hardware is free to do otherwise (llvmpipe weighs
     an elliptical footprint), so anisotropic results are compared statistically, and the
-    probes' ties are not reported: they would be ties of another algorithm."""
-    base = np.asarray(levels.size(0), dtype=np.float64)
-    length_x = np.linalg.norm(ddx * base, axis=1)
-    length_y = np.linalg.norm(ddy * base, axis=1)
+    probes' ties are not reported: they would be ties of another algorithm (so the probes
+    are sampled as if their coordinates were exact, which spares finding them)."""
+    probes, lod, axis = _probe_footprint(levels, sampler, ddx, ddy, anisotropy)
+    # Fragments in order of lambda, so that their probes come in runs of one level, and
+    # about PROBE_CHUNK probes at a time, so that the probes' arrays stay small.
+    order = np.argsort(lod, kind="stable")
+    probes, lod, axis, st, doubt = (part[order] for part in (probes, lod, axis, st, doubt))
+    colour = np.empty((len(st), levels.channels))
+    for part in _probe_chunks(probes):
+        colour[order[part]] = _probe_average(levels, sampler, st[part], probes[part],
+                                             lod[part], axis[part], doubt[part], model)
+    return colour, np.zeros(len(st), dtype=bool)
+
+
+def _probe_chunks(probes: np.ndarray):
+    """Slices of consecutive fragments with about PROBE_CHUNK probes in each."""
+    total = np.cumsum(probes)
+    ends = np.searchsorted(total, np.arange(PROBE_CHUNK, total[-1], PROBE_CHUNK)) + 1
+    bounds = np.concatenate([[0], ends, [len(probes)]])
+    return [slice(start, stop) for start, stop in zip(bounds[:-1], bounds[1:], strict=True)
+            if start < stop]
+
+
+def _probe_average(levels, sampler, st, probes, lod, axis, doubt, model):
+    """The mean of each fragment's probes: probe k of N (k = 1..N) sits at offset
+    k / (N + 1) - 1/2 along the axis, all probes of all these fragments in one call."""
+    owner = np.repeat(np.arange(len(st)), probes)
+    first_probe = np.cumsum(probes) - probes
+    count = probes[owner]
+    k = np.arange(len(owner)) - first_probe[owner] + 1
+    offset = (k / (count + 1) - 0.5)[:, None] * axis[owner]
+    sample, _ = _mipmapped(levels, sampler, st[owner] + offset, np.zeros((len(owner), 2)),
+                           lod[owner], doubt[owner], model)
+    return np.add.reduceat(sample / count[:, None], first_probe, axis=0)
+
+
+def _probe_footprint(levels, sampler, ddx, ddy, anisotropy):
+    """Per fragment: the number of probes N, their lambda' and the axis they spread along
+    (the longer of the derivatives in texels, in (s, t))."""
+    base = levels.size(0)
+    length_x = np.sqrt(_texel_length_squared(ddx, base))
+    length_y = np.sqrt(_texel_length_squared(ddy, base))
     longer, shorter = np.maximum(length_x, length_y), np.minimum(length_x, length_y)
     probes = np.minimum(np.ceil(longer / np.maximum(shorter, 1e-12)), anisotropy)
     probes = np.maximum(probes, 1).astype(int)
@@ -369,16 +569,7 @@ def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy)
         lod = np.log2(longer / probes) + sampler.lod_bias
     lod = np.clip(lod, max(sampler.min_lod, 0.0), sampler.max_lod)
     axis = np.where((length_x >= length_y)[:, None], ddx, ddy)
-    colour = np.zeros((len(st), levels.channels))
-    ties = np.zeros(len(st), dtype=bool)
-    for count in np.unique(probes):
-        where = probes == count
-        for k in range(1, count + 1):
-            offset = (k / (count + 1) - 0.5) * axis[where]
-            sample, _ = _mipmapped(levels, sampler, st[where] + offset, error[where],
-                                   lod[where], doubt[where], model)
-            colour[where] += sample / count
-    return colour, ties
+    return probes, lod, axis
 
 
 # -- procedural textures -------------------------------------------------------------------
