@@ -30,6 +30,7 @@ def frame_cost(renderer, options: dict) -> dict:
     techniques = {}
     try:
         for technique in TECHNIQUES:
+            renderer.release_all()  # as the window switches: only this technique's objects
             techniques[technique.name] = _technique(renderer, technique, tiny, full, size)
     finally:
         for framebuffer in (tiny, full):

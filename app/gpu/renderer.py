@@ -160,8 +160,12 @@ class GpuRenderer:
     def _bind_units(self, program: moderngl.Program, units: tuple[TextureUnit, ...]) -> None:
         uniform = self.uniforms.set
         uniform(program, "u_unit_count", len(units))
-        for name, column in unit_columns(units):
-            uniform(program, name, column)
+        columns = unit_columns(units)
+        # Draws that differ only in their textures share every unit uniform: one comparison
+        # of the group instead of one per array.
+        if self.uniforms.changed(program, "unit columns", columns):
+            for name, column in columns:
+                uniform(program, name, column)
         for index, unit in enumerate(units):
             uniform(program, f"u_texture{index}", index)
             if isinstance(unit.texture, ImageTexture):
@@ -401,13 +405,8 @@ class Uniforms:
         if members is None:
             members = self._members[id(program)] = {key: program[key] for key in program}
         uniform = members.get(name)
-        if uniform is None:
+        if uniform is None or not self.changed(program, name, value):
             return
-        key = (id(program), name)
-        last = self._last.get(key, _UNSET)
-        if last is value or (last is not _UNSET and last == value):
-            return
-        self._last[key] = value
         if isinstance(value, (glm.mat4, glm.mat3)):
             uniform.write(value.to_bytes())
         elif isinstance(value, list) and uniform.array_length > 1:
@@ -416,6 +415,16 @@ class Uniforms:
             uniform.value = value[0]
         else:
             uniform.value = value
+
+    def changed(self, program: moderngl.Program, name: str, value) -> bool:
+        """Whether `value` differs from the last one recorded under `name` for `program`
+        (and record it): a uniform, or a group of them under one name."""
+        key = (id(program), name)
+        last = self._last.get(key, _UNSET)
+        if last is value or (last is not _UNSET and last == value):
+            return False
+        self._last[key] = value
+        return True
 
     def forget(self) -> None:
         self._members.clear()

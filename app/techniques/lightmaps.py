@@ -76,10 +76,18 @@ class Lightmaps(Technique):
                 {"mode": "dynamic"}, {"mode": "density"}, {"mode": "lightmap", "filter": "NEAREST"})
 
     def frame(self, state: State, inputs: Inputs) -> Frame:
-        draws = tuple(Draw(mesh, material_for(material, state))
-                      for material, mesh in room.meshes(baked_resolution()).items())
-        return Frame(CAMERA, draws, lights=(Light((*LAMP_CENTRE, 1.0)),),
-                     clear_color=(0.0, 0.0, 0.0, 1.0))
+        return room_frame(tuple(state.items()))
+
+
+@lru_cache(maxsize=16)
+def room_frame(state_items: tuple) -> Frame:
+    """The room is still (the window's orbit moves the camera on top): its frame depends on
+    the state alone, so each state's is built once, not every frame."""
+    state = dict(state_items)
+    draws = tuple(Draw(mesh, material_for(material, state))
+                  for material, mesh in room.meshes(baked_resolution()).items())
+    return Frame(CAMERA, draws, lights=(Light((*LAMP_CENTRE, 1.0)),),
+                 clear_color=(0.0, 0.0, 0.0, 1.0))
 
 
 def material_for(material: str, state: State) -> Material:
