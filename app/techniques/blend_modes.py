@@ -179,10 +179,8 @@ class BlendModes(Technique):
     )
 
     def frame(self, state: State, inputs: Inputs) -> Frame:
-        if state["view"] == "table":
-            return modes_table(state, inputs.size)
-        if state["view"] == "combine":
-            return combine_table(state, inputs.size)
+        if state["view"] in ("table", "combine"):
+            return table_frame(tuple(state.items()), tuple(inputs.size))
         return scene(state, inputs.size)
 
     def notes(self, state: State) -> list[str]:
@@ -373,6 +371,16 @@ CELL_UV = tuple((u + 0.37 / 128, v + 0.37 / 128) for u, v in ((0, 0), (1, 0), (1
 def _cell(key, x, y, side, units):
     corners = ((x, y, 0), (x + side, y, 0), (x + side, y + side, 0), (x, y + side, 0))
     return Draw(quad(key, corners, uv=CELL_UV, colors=QUAD_COLOURS), Material(units))
+
+
+@lru_cache(maxsize=8)
+def table_frame(state_items: tuple, size: tuple[int, int]) -> Frame:
+    """The tables stand still: 30 to 60 cells built once per state and size, not at every
+    frame (building them took 12 ms)."""
+    state = dict(state_items)
+    if state["view"] == "table":
+        return modes_table(state, size)
+    return combine_table(state, size)
 
 
 def modes_table(state: State, size) -> Frame:
