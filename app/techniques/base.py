@@ -103,6 +103,14 @@ class Technique:
             raise ValueError(f"technique {self.name}: two options share a key")
 
     def frame(self, state: State, inputs: Inputs) -> Frame:
+        """The picture of `state`, built from its canonical form: the window's keys reach raw
+        combinations the comparison grid never draws, and an option that does not matter
+        must not leak into the frame (an unused anisotropy once stalled llvmpipe for a
+        minute per frame)."""
+        return self.build(self.canonical(state), inputs)
+
+    def build(self, state: State, inputs: Inputs) -> Frame:
+        """The Frame of a canonical state: what each technique writes."""
         raise NotImplementedError
 
     def option(self, name: str) -> Option:

@@ -178,7 +178,7 @@ class BlendModes(Technique):
         {"mode": "COMBINE", "recipe": "dot3"},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         if state["view"] in ("table", "combine"):
             return table_frame(tuple(state.items()), tuple(inputs.size))
         return scene(state, inputs.size)

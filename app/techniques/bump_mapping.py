@@ -122,8 +122,7 @@ class BumpMapping(Technique):
         {"view": "normals", "surface": "torus", "height": "pebbles"},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
-        state = self.canonical(state)  # e.g. the frames view lights with the default light
+    def build(self, state: State, inputs: Inputs) -> Frame:
         if state["view"] == "height":
             return height_view(state, inputs)
         surface = state["surface"]

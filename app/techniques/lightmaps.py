@@ -75,7 +75,7 @@ class Lightmaps(Technique):
     showcase = ({"mode": "lightmap"}, {"mode": "texture"}, {}, {"mode": "overbright"},
                 {"mode": "dynamic"}, {"mode": "density"}, {"mode": "lightmap", "filter": "NEAREST"})
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         return room_frame(tuple(state.items()))
 
 

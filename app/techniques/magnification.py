@@ -73,7 +73,7 @@ class Magnification(Technique):
         {"texture": "checker8", "zoom": 16},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         width, height = inputs.size
         texture = textures.shipped(TEXTURES[state["texture"]])
         texels = texture.size[0]

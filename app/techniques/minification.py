@@ -78,14 +78,12 @@ class Minification(Technique):
         {"filter": "NEAREST_MIPMAP_NEAREST", "bias": -1},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         scene = state["scene"]
         texture = scene_texture(SCENES[scene], state["mips"])
-        # Anisotropy only with trilinear, as the option says: llvmpipe's anisotropic path
-        # without mipmaps takes every texel under the footprint, a minute per frame here.
-        anisotropy = float(state["anisotropy"]) if _trilinear(state) else 1.0
         sampler = Sampler(min_filter=state["filter"], mag_filter="LINEAR",
-                          lod_bias=float(state["bias"]), max_anisotropy=anisotropy)
+                          lod_bias=float(state["bias"]),
+                          max_anisotropy=float(state["anisotropy"]))
         scroll = SPEED[scene] * inputs.time
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"),
                            uv_transform=(1.0, 1.0, 0.0, scroll))

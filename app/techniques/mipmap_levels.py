@@ -103,7 +103,7 @@ class MipmapLevels(Technique):
         {"view": "chain", "texture": "fine", "averaging": "srgb"},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         size = SIZES[state["size"]]
         if state["view"] == "chain":
             return chain_view(picture(state["texture"], size, state["source"],

@@ -115,7 +115,7 @@ class Seams(Technique):
         {"scene": "sphere", "seam": "welded"},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         return SCENES[state["scene"]](state, inputs)
 
 

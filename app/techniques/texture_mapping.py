@@ -100,7 +100,7 @@ class TextureMapping(Technique):
         {"texture": "image", "filter": "NEAREST", "env": "REPLACE"},
     )
 
-    def frame(self, state: State, inputs: Inputs) -> Frame:
+    def build(self, state: State, inputs: Inputs) -> Frame:
         unit = texture_unit(state, inputs)
         if state["view"] == "texture-space":
             return texture_space(state, unit, inputs.size)
