@@ -3,6 +3,9 @@ keys: 1 is the first)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
 from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
@@ -14,8 +17,40 @@ from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
 from app.techniques.seams import TECHNIQUE as SEAMS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
-TECHNIQUES: tuple[Technique, ...] = (TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION,
-                                     MINIFICATION, MIPMAP_LEVELS, LIGHTMAPS, BUMP_MAPPING)
+
+
+class Registry(Sequence):
+    """The techniques in key order. Everything that lists techniques (the window's number
+    keys, the HUD, `texlab list`, the gallery, the comparison grid) iterates this one object,
+    so a technique added here is found by all of them."""
+
+    def __init__(self, techniques: Sequence[Technique]):
+        self._techniques: list[Technique] = list(techniques)
+
+    def __getitem__(self, index):
+        return tuple(self._techniques)[index]
+
+    def __len__(self) -> int:
+        return len(self._techniques)
+
+    def add(self, technique: Technique) -> Technique:
+        if any(t.name == technique.name for t in self._techniques):
+            raise ValueError(f"a technique named {technique.name!r} is registered already")
+        self._techniques.append(technique)
+        return technique
+
+    @contextmanager
+    def registered(self, technique: Technique) -> Iterator[Technique]:
+        """`technique` registered for the duration of a with-block (a test's example)."""
+        self.add(technique)
+        try:
+            yield technique
+        finally:
+            self._techniques.remove(technique)
+
+
+TECHNIQUES = Registry((TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION, MINIFICATION,
+                       MIPMAP_LEVELS, LIGHTMAPS, BUMP_MAPPING))
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
 
