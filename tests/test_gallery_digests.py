@@ -62,6 +62,6 @@ if __name__ == "__main__":
 
     with tempfile.TemporaryDirectory() as folder:
         renderer_string = render(Path(folder))
-        FIXTURE.write_text(json.dumps(
-            {"renderer": renderer_string, "digests": gallery_digests(Path(folder))}, indent=1) + "\n")
+        recorded = {"renderer": renderer_string, "digests": gallery_digests(Path(folder))}
+        FIXTURE.write_text(json.dumps(recorded, indent=1) + "\n")
     print(f"recorded {FIXTURE} on {renderer_string}", file=sys.stderr)

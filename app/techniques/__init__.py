@@ -18,7 +18,6 @@ from app.techniques.seams import TECHNIQUE as SEAMS
 from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
 
 
-
 class Registry(Sequence):
     """The techniques in key order. Everything that lists techniques (the window's number
     keys, the HUD, `texlab list`, the gallery, the comparison grid) iterates this one object,
