@@ -339,7 +339,8 @@ technique = get("minification")
 args = SimpleNamespace(texture=None, shots_dir="shots", time=0.0, paused=True)
 app = App(glfw, window, technique, technique.state(), args, None)
 for shot in (False, True):  # a frame, and one that is saved
-    app.shot_requested = shot
+    if shot:
+        app.session.press("p")
     app.save_screenshot = lambda image, size: None
     app.draw_scene(size)
     pixels = np.frombuffer(app.gl.ctx.screen.read(components=4), np.uint8)

@@ -1,10 +1,12 @@
-"""The window loop's bookkeeping with a stand-in for glfw (no display needed)."""
+"""The window's shell with a stand-in for glfw (no display needed): the loop's bookkeeping,
+glfw's keys translated into the session's key names, and what the shell does when the
+session changes. What the keys themselves do is tests/test_session.py."""
 
 from types import SimpleNamespace
 
 from app.techniques import get
-from app.techniques.base import Features
-from app.ui.window import App
+from app.ui.session import Session
+from app.ui.window import App, key_name
 
 
 class FakeGlfw:
@@ -38,38 +40,57 @@ def test_a_minimised_window_is_not_drawn_into():
     assert app.glfw.waited == 5 and app.glfw.swapped == 0
 
 
-def test_option_keys_cycle_forwards_and_backwards():
-    technique = get("texture-mapping")
+def test_glfw_keys_become_the_key_tables_names():
+    import glfw
+
+    assert [key_name(glfw, k) for k in (glfw.KEY_W, glfw.KEY_1, glfw.KEY_PAGE_DOWN,
+                                        glfw.KEY_KP_ENTER, glfw.KEY_F12, glfw.KEY_ESCAPE)] \
+        == ["w", "1", "PageDown", "Enter", "F12", "Escape"]
+    assert key_name(glfw, glfw.KEY_LEFT_SHIFT) is None
+
+
+def shell(technique="texture-mapping"):
+    """An App around a session, its glfw and renderer stand-ins recording what it asks."""
+    import glfw
+
+    asked = []
     app = App.__new__(App)
-    app.technique = technique
-    app.states = {technique.name: technique.state()}
-    app.renderer = SimpleNamespace(features=Features())
-    app.step_option("f", 1)
-    assert app.state["filter"] == "NEAREST"  # LINEAR is the default and the last value
-    app.step_option("w", -1)
-    assert app.state["wrap"] == "CLAMP_TO_BORDER"
-    app.step_option("q", 1)  # no option has this key: nothing changes
-    assert app.state == technique.state({"filter": "NEAREST", "wrap": "CLAMP_TO_BORDER"})
+    app.glfw = SimpleNamespace(**{name: getattr(glfw, name) for name in dir(glfw)
+                                  if name.startswith(("KEY_", "MOD_", "PRESS"))},
+                               get_framebuffer_size=lambda window: (64, 40),
+                               set_window_should_close=lambda window, close: asked.append(
+                                   "close"),
+                               set_window_title=lambda window, title: asked.append(title))
+    app.window, app.panel, app.broken = object(), None, None
+    app.renderer = SimpleNamespace(release_all=lambda: asked.append("release"),
+                                   reload_shaders=lambda: [])
+    app.session = Session.start(get(technique), get(technique).state())
+    app.shown = (app.session.technique, app.session.title)
+    return app, asked
 
 
-def test_switching_releases_the_previous_techniques_objects():
-    released = []
-    app = App.__new__(App)
-    app.technique = get("texture-mapping")
-    app.renderer = SimpleNamespace(release_all=lambda: released.append(True))
-    app.switch(0)  # the same technique: nothing to release
-    app.switch(8)  # no ninth technique
-    assert released == []
+def test_the_shell_passes_keys_on_and_carries_out_the_sessions_requests(capsys):
+    app, asked = shell()
+    press = app.glfw.PRESS
+    app.on_key(app.window, app.glfw.KEY_W, 0, press, app.glfw.MOD_SHIFT)
+    assert app.session.state["wrap"] == "CLAMP_TO_BORDER"  # Shift: the previous value
+    app.on_key(app.window, app.glfw.KEY_W, 0, press + 1, 0)  # a release (or repeat): nothing
+    assert app.session.state["wrap"] == "CLAMP_TO_BORDER"
+    app.on_key(app.window, app.glfw.KEY_R, 0, press, 0)
+    assert app.session.message.text == "shaders reloaded" and "shaders reloaded" in \
+        capsys.readouterr().out
+    app.on_key(app.window, app.glfw.KEY_ESCAPE, 0, press, 0)
+    assert asked == ["close"] and not app.session.pending
 
 
-def test_values_the_context_cannot_show_are_skipped_by_their_key():
-    technique = get("minification")
-    app = App.__new__(App)
-    app.technique = technique
-    app.states = {technique.name: technique.state({"filter": "LINEAR_MIPMAP_LINEAR"})}
-    app.renderer = SimpleNamespace(features=Features(max_anisotropy=4.0))
-    seen = []
-    for _ in range(4):
-        app.step_option("a", 1)
-        seen.append(app.state["anisotropy"])
-    assert seen == [2, 4, 4, 4]  # the range stops at this context's maximum: 8 is beyond it
+def test_a_switch_releases_the_last_techniques_objects_once_and_retitles():
+    app, asked = shell()
+    app.follow_session()
+    assert asked == []  # nothing changed
+    app.session.press("1")  # the same technique
+    app.follow_session()
+    assert asked == []
+    app.session.press("4")
+    app.session.press("2")  # two switches between frames: one release
+    app.follow_session()
+    assert asked == ["release", "texlab: Blend modes"]

@@ -87,12 +87,12 @@ def measure(size: tuple[int, int]) -> dict:
         techniques = {}
         try:
             for index, technique in enumerate(TECHNIQUES):
-                app.switch(index)
+                app.session.switch(index)
                 states = []
                 for state in technique.showcase_states():
                     if technique.unavailable(state, app.renderer.features):
                         continue  # an OpenGL 3.3 context cannot draw the LOD heat map
-                    app.states[technique.name] = dict(state)
+                    app.session.states[technique.name] = dict(state)
                     interval = _frame_interval(glfw, window, app, size)
                     states.append({"state": state_label(state), "window_ms": interval,
                                    "hud_ms": app.frame_ms, "draw_ms": _draw_ms(app, size)})
@@ -125,7 +125,7 @@ def _draw_ms(app, size) -> float:
     """The renderer's part alone, finish-synchronised: what the frames and floor items time."""
     from app.techniques import Inputs
 
-    frame = app.technique.frame(app.state, Inputs(size, app.time))
+    frame = app.session.technique.frame(app.session.state, Inputs(size, app.session.time))
     target, ctx, samples = app.presenter.target(size), app.gl.ctx, []
     for _ in range(FRAMES):
         ctx.finish()

@@ -1,11 +1,15 @@
 """The heads-up display: text drawn with Pillow into a texture and put over the picture.
 
-What it says is built by plain functions (hud_lines, help_lines) so it can be tested without
-a window: the technique, every option's value with its OpenGL meaning, the frame time.
+What it says is typed rows (`Row`: a label, the values beside it, and its kind, which gives
+its colour), built by plain functions so it can be tested without a window: the technique,
+every option's value with its OpenGL meaning, the frame time. The help's rows come from the
+key table (app.ui.session).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from enum import Enum
 from functools import lru_cache
 
 import moderngl
@@ -15,63 +19,78 @@ from PIL import Image, ImageDraw, ImageFont
 from app.gpu.renderer import gl_rows
 from app.gpu.shaders import ShaderLibrary
 from app.techniques import TECHNIQUES, Technique
-from app.techniques.base import Features, State, format_value
+from app.techniques.base import State, format_value
 
 WHITE, GREY, YELLOW, RED = (235, 235, 235), (150, 150, 150), (255, 215, 90), (255, 110, 110)
 Line = tuple[str, tuple[int, int, int]]
 MARGIN = 10
 
 
-def hud_lines(technique: Technique, state: State, frame_ms: float, renderer: str,
-              paused: bool, message: Line | None, split_left: State | None = None,
-              max_anisotropy: float | None = None) -> list[Line]:
+class Kind(Enum):
+    """What a HUD row is; its colour follows from it."""
+
+    TITLE = "title"  # the technique, the tour's stop, a caption's title
+    OPTION = "option"  # an option that shapes this picture, a key in the help
+    UNUSED = "unused"  # an option that does nothing in this state, greyed
+    NOTE = "note"  # a technique's note, the split, a caption's formula
+    STATUS = "status"  # frame time, renderer; the help's "unavailable here"
+    TEXT = "text"  # a caption's point
+    MESSAGE = "message"  # a screenshot's path, "shaders reloaded"
+    ERROR = "error"  # a shader error, a failed screenshot
+
+
+COLOURS = {Kind.TITLE: YELLOW, Kind.OPTION: WHITE, Kind.UNUSED: GREY, Kind.NOTE: YELLOW,
+           Kind.STATUS: GREY, Kind.TEXT: WHITE, Kind.MESSAGE: WHITE, Kind.ERROR: RED}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One HUD row: a label and the values beside it (tab-aligned columns), and its kind."""
+
+    label: str
+    values: tuple[str, ...] = ()
+    kind: Kind = Kind.TEXT
+
+    @property
+    def text(self) -> str:
+        return "\t".join((self.label, *self.values))
+
+    @property
+    def line(self) -> Line:
+        return self.text, COLOURS[self.kind]
+
+
+def hud_rows(technique: Technique, state: State, frame_ms: float, renderer: str,
+             paused: bool, message: Row | None, split_left: State | None = None,
+             max_anisotropy: float | None = None) -> list[Row]:
     number = [t.name for t in TECHNIQUES].index(technique.name) + 1  # configured copies too
-    lines = [(f"{number}  {technique.title}", YELLOW)]
-    for option, value, meaning in technique.describe(state):
-        colour = GREY if meaning == "unused here" else WHITE
-        lines.append((f"[{option.key}] {option.name}\t{value}\t{meaning}", colour))
-    lines += [(note, YELLOW) for note in technique.notes(state)]
+    rows = [Row(f"{number}  {technique.title}", kind=Kind.TITLE)]
+    rows += option_rows(technique, state)
+    rows += [Row(note, kind=Kind.NOTE) for note in technique.notes(state)]
     if split_left is not None:
         changed = [f"{k}={v}" for k, v in split_left.items() if v != state[k]]
-        lines.append((f"split\tleft: {', '.join(changed)}\tright: as above (Tab: off)", YELLOW))
-    status = f"{frame_ms:5.1f} ms/frame\t{renderer}"
-    if max_anisotropy is not None:
-        status += f", max anisotropy {max_anisotropy:g}"
-    status += "\tpaused" if paused else ""
-    lines.append((status + "\tH: help", GREY))
+        rows.append(Row("split", (f"left: {', '.join(changed)}", "right: as above (Tab: off)"),
+                        Kind.NOTE))
+    renderer_cell = renderer if max_anisotropy is None else \
+        f"{renderer}, max anisotropy {max_anisotropy:g}"
+    status = (renderer_cell, "paused") if paused else (renderer_cell,)
+    rows.append(Row(f"{frame_ms:5.1f} ms/frame", (*status, "H: help"), Kind.STATUS))
     if message is not None:
-        lines.append(message)
-    return lines
+        rows.append(message)
+    return rows
 
 
-def help_lines(technique: Technique, features: Features | None = None) -> list[Line]:
-    lines = [(f"{technique.title}: {technique.summary}", YELLOW)]
-    for number, other in enumerate(TECHNIQUES, start=1):
-        lines.append((f"{number}\t{other.title}", WHITE))
+def option_rows(technique: Technique, state: State) -> list[Row]:
+    """`[f] filter  NEAREST  GL_... = GL_NEAREST` per option; one that does nothing in this
+    state says so, greyed."""
+    rows = []
     for option in technique.options:
-        lines.append((f"{option.key} / Shift+{option.key}\tnext / previous {option.name}: "
-                      f"{option.doc}", WHITE))
-        missing = {option.missing(value, features) for value in option.values} - {None} \
-            if features else set()
-        for reason in sorted(missing):
-            values = [format_value(v) for v in option.values
-                      if option.missing(v, features) == reason]
-            keys = "the key skips them" if option.domain is None else "the key stops short"
-            lines.append((f"\tunavailable here ({keys}): {', '.join(values)}: "
-                          f"{reason}", GREY))
-    lines += [("P or F12\tscreenshot (the picture without this text) into the shots folder",
-               WHITE),
-              ("R\treload shaders (a broken one keeps the last good program)", WHITE),
-              ("Space\tpause the animation", WHITE),
-              ("F1\thide or show the panel (sliders, colours, the code of the picture)", WHITE),
-              ("Tab\tsplit screen: the last changed option, before (left) and now (right)",
-               WHITE),
-              ("drag / wheel\torbit / zoom the camera", WHITE),
-              ("click / F2\tinspect a pixel: its trace (arrows move, PgUp/PgDn + Enter fold)",
-               WHITE),
-              ("F3\treference view: GPU | CPU reference | difference of this state", WHITE),
-              ("H\thide this help      Esc  quit", WHITE)]
-    return lines
+        value = state[option.name]
+        used = option.used_when(state)
+        rows.append(Row(f"[{option.key}] {option.name}",
+                        (format_value(value), option.gl(value) if used else "unused here"),
+                        Kind.OPTION if used else Kind.UNUSED))
+    return rows
 
 
 @lru_cache(maxsize=1)
@@ -119,9 +138,9 @@ class Hud:
         self.texture: moderngl.Texture | None = None
         self.shown: tuple[Line, ...] | None = None
 
-    def draw(self, lines: list[Line], viewport: tuple[int, int], bottom: bool = False) -> None:
-        """The panel in the top-left corner (`bottom`: the bottom-left one)."""
-        lines = tuple(lines)
+    def draw(self, rows: list[Row], viewport: tuple[int, int], bottom: bool = False) -> None:
+        """The rows on a panel in the top-left corner (`bottom`: the bottom-left one)."""
+        lines = tuple(row.line for row in rows)
         if lines != self.shown:
             self._upload(render_text(lines))
             self.shown = lines

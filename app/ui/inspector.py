@@ -30,6 +30,7 @@ from app.gpu.renderer import read_rgba
 from app.probe import Trace, probe_frame
 from app.scene import ImageTexture
 from app.ui.hud import GREY, MARGIN, WHITE, YELLOW, Hud, render_text
+from app.ui.keys import Binding, Layer
 from app.ui.reference_view import MODEL, reduced_size, reference_view
 
 INSET = 168  # the footprint inset's side in pixels
@@ -39,6 +40,20 @@ PANEL_SHARE = 0.55  # of the window's width, at most, for the panel (the HUD is 
 PIXELS_PER_CHARACTER = 7.0  # the HUD font's average advance
 REFERENCE_VIEW_INTERVAL_S = 1.0
 CLICK_SLOP = 3.0  # a press and release closer than this (pixels) is a click, not a drag
+
+
+ARROWS = {"Left": (-1, 0), "Right": (1, 0), "Up": (0, -1), "Down": (0, 1)}
+KEYS = Layer("inspector", (  # while the inspector is on, before every other layer
+    Binding(tuple(ARROWS), "move (Shift: 10)", shown="arrows", act=lambda session, press:
+            session.inspector.move(*(d * (10 if press.shift else 1) for d in ARROWS[press.key]),
+                                   session.size)),
+    Binding(("PageUp", "PageDown"), "pick", shown="PgUp/PgDn", act=lambda session, press:
+            session.inspector.pick(1 if press.key == "PageDown" else -1)),
+    Binding(("Enter",), "folds", lambda session, press: session.inspector.fold()),
+    Binding(("End", "Home"), "all", shown="End/Home", act=lambda session, press:
+            session.inspector.unfold_all(press.key == "End")),
+    Binding((), "off", shown="F2"),  # F2 is the window's key: it turns the inspector on too
+))
 
 
 def panel_lines(trace: Trace, open_steps: set[int], selected: int,
@@ -67,8 +82,7 @@ def _panel_lines(trace: Trace, open_steps: set[int], selected: int):
         if is_open:
             lines.append((f"      [{step.spec}]", GREY))
             lines += [(f"      {line}", WHITE) for line in step.lines]
-    lines.append(("arrows move (Shift: 10), PgUp/PgDn pick, Enter folds, End/Home all, "
-                  "F2 off", GREY))
+    lines.append((KEYS.hint(), GREY))
     return lines
 
 
@@ -114,40 +128,31 @@ class Inspector:
 
     # -- input -------------------------------------------------------------------------------
 
-    def on_key(self, glfw, key, mods, size) -> bool:
-        """Handle the inspector's keys; False for every other key."""
-        if key == glfw.KEY_F2:
-            self.on = not self.on
-            if self.on and self.pixel is None:
-                self.pixel = (size[0] // 2, size[1] // 2)
-            return True
-        if key == glfw.KEY_F3:
-            self.reference_on = not self.reference_on
-            return True
-        if not self.on:
-            return False
-        step = 10 if mods & glfw.MOD_SHIFT else 1
-        moves = {glfw.KEY_LEFT: (-step, 0), glfw.KEY_RIGHT: (step, 0),
-                 glfw.KEY_UP: (0, -step), glfw.KEY_DOWN: (0, step)}
-        if key in moves:
-            dx, dy = moves[key]
-            self.pixel = (min(max(self.pixel[0] + dx, 0), size[0] - 1),
-                          min(max(self.pixel[1] + dy, 0), size[1] - 1))
-            return True
+    def toggle(self, size) -> None:
+        """F2: on (at the window's middle the first time) or off."""
+        self.on = not self.on
+        if self.on and self.pixel is None:
+            self.pixel = (size[0] // 2, size[1] // 2)
+
+    def toggle_reference(self) -> None:
+        self.reference_on = not self.reference_on
+
+    def move(self, dx: int, dy: int, size) -> None:
+        """The crosshair by (dx, dy) pixels, kept inside the window."""
+        self.pixel = (min(max(self.pixel[0] + dx, 0), size[0] - 1),
+                      min(max(self.pixel[1] + dy, 0), size[1] - 1))
+
+    def pick(self, delta: int) -> None:
+        """The step `delta` below (up: above) the selected one, within the trace."""
         count = len(self.trace.steps) if self.trace else 0
-        if key == glfw.KEY_PAGE_DOWN:
-            self.selected = min(self.selected + 1, max(count - 1, 0))
-        elif key == glfw.KEY_PAGE_UP:
-            self.selected = max(self.selected - 1, 0)
-        elif key in (glfw.KEY_ENTER, glfw.KEY_KP_ENTER):
-            self.open_steps ^= {self.selected}
-        elif key == glfw.KEY_END:
-            self.open_steps = set(range(count))
-        elif key == glfw.KEY_HOME:
-            self.open_steps = set()
-        else:
-            return False
-        return True
+        self.selected = min(max(self.selected + delta, 0), max(count - 1, 0))
+
+    def fold(self) -> None:
+        self.open_steps ^= {self.selected}
+
+    def unfold_all(self, is_open: bool) -> None:
+        self.open_steps = set(range(len(self.trace.steps) if self.trace else 0)) if is_open \
+            else set()
 
     def click(self, x: int, y: int, size) -> None:
         if 0 <= x < size[0] and 0 <= y < size[1]:

@@ -2,33 +2,50 @@
 
 PageDown or Right goes to the next stop, PageUp or Left to the one before, Home back to the
 current stop as the tour set it. Every other key explores as in `texlab run`; the next
-PageDown resumes the tour from where it was. The top-left panel says "stop 7 of 35" above
-the usual HUD; the caption (the slide's title, the point, the formula, what to look at) sits
-in the bottom-left corner.
+PageDown resumes the tour from where it was. While the inspector is open its keys come first
+(arrows, PgUp/PgDn, Home are its own there): F2 closes it and the tour's keys page again.
+The top-left panel says "stop 7 of 35" above the usual HUD; the caption (the slide's title,
+the point, the formula, what to look at) sits in the bottom-left corner.
 """
 
 from __future__ import annotations
 
 import textwrap
+from dataclasses import dataclass
 
 from app.techniques import TECHNIQUES
-from app.ui.hud import GREY, WHITE, YELLOW, Hud
+from app.ui import inspector
+from app.ui.hud import Hud, Kind, Row
+from app.ui.keys import Binding, Layer
+from app.ui.session import Session
 from app.ui.window import App
 
 CAPTION_COLUMNS = 100  # characters per caption line
 
+KEYS = Layer("tour", (  # after the inspector's (while it is open), before the window's
+    Binding(("PageDown", "Right"), "next", lambda session, press: session.page(1),
+            shown="PageDown"),
+    Binding(("PageUp", "Left"), "back", lambda session, press: session.page(-1),
+            shown="PageUp"),
+    Binding(("Home",), "this stop again", lambda session, press: session.go(session.index)),
+))
 
-class TourApp(App):
-    def __init__(self, glfw, window, technique, state, args, user_texture, tour=None):
-        super().__init__(glfw, window, technique, state, args, user_texture)
-        self.tour = tour
-        self.index = 0
-        self.caption = Hud(self.gl)
-        self.go(max(0, min(len(tour.stops), getattr(args, "start", 1)) - 1))
+
+@dataclass
+class TourSession(Session):
+    """A Session that is also at a stop of a tour."""
+
+    tour: object = None
+    index: int = 0
 
     @property
     def stop(self):
         return self.tour.stops[self.index]
+
+    def layers(self) -> list[Layer]:
+        layers = super().layers()
+        layers.insert(1 if self.inspector.on else 0, KEYS)
+        return layers
 
     def go(self, index: int) -> None:
         """Show stop `index` (0-based) as the tour file sets it."""
@@ -41,40 +58,53 @@ class TourApp(App):
         self.last_change = stop.split
         self.split = stop.split is not None
         self.message = None
-        self.glfw.set_window_title(self.window, f"texlab: {stop.title}")
+        self.title = f"texlab: {stop.title}"
         print(f"stop {stop.number} of {len(self.tour.stops)}: {stop.title}", flush=True)
 
-    def on_key(self, window, key, scancode, action, mods) -> None:
-        glfw = self.glfw
-        if action == glfw.PRESS and key in (glfw.KEY_PAGE_DOWN, glfw.KEY_RIGHT):
-            if self.index + 1 < len(self.tour.stops):  # the last stop stays as explored
-                self.go(self.index + 1)
-        elif action == glfw.PRESS and key in (glfw.KEY_PAGE_UP, glfw.KEY_LEFT):
-            if self.index > 0:
-                self.go(self.index - 1)
-        elif action == glfw.PRESS and key == glfw.KEY_HOME:
-            self.go(self.index)
-        else:
-            super().on_key(window, key, scancode, action, mods)
+    def page(self, delta: int) -> None:
+        """The next stop (1) or the one before (-1); the first and last stay as explored."""
+        if 0 <= self.index + delta < len(self.tour.stops):
+            self.go(self.index + delta)
 
-    def draw_hud(self, lines, size) -> None:
-        stop = self.stop
-        where = (f"stop {stop.number} of {len(self.tour.stops)}\t{self.tour.title}\t"
-                 "PageDown / PageUp: next / back, Home: this stop again", YELLOW)
-        super().draw_hud([where, *lines], size)
-        if not self.show_help:
-            self.caption.draw(caption_lines(stop), size, bottom=True)
+    def where_row(self) -> Row:
+        """`stop 7 of 35`, the tour's title and its keys (from KEYS)."""
+        forth, back, again = KEYS.bindings
+        keys = f"{forth.label} / {back.label}: {forth.does} / {back.does}, {again.label}: " \
+            f"{again.does}"
+        if self.inspector.on:
+            keys = f"{inspector.KEYS.bindings[-1].label} closes the inspector first; {keys}"
+        return Row(f"stop {self.stop.number} of {len(self.tour.stops)}",
+                   (self.tour.title, keys), Kind.TITLE)
+
+
+class TourApp(App):
+    def __init__(self, glfw, window, technique, state, args, user_texture, tour=None):
+        self.tour, self.first = tour, getattr(args, "start", 1)
+        super().__init__(glfw, window, technique, state, args, user_texture)
+        self.caption = Hud(self.gl)
+
+    def start_session(self, technique, state, **settings) -> TourSession:
+        session = TourSession.start(technique, state, tour=self.tour, **settings)
+        session.go(max(0, min(len(self.tour.stops), self.first) - 1))
+        return session
+
+    def draw_hud(self, rows, size) -> None:
+        super().draw_hud([self.session.where_row(), *rows], size)
+        if not self.session.show_help:
+            self.caption.draw(caption_rows(self.session.stop), size, bottom=True)
 
     def release(self) -> None:
         self.caption.release()
         super().release()
 
 
-def caption_lines(stop) -> list[tuple[str, tuple[int, int, int]]]:
-    """The stop's caption as HUD lines, wrapped."""
-    lines = [(stop.title, YELLOW)]
-    lines += [(text, WHITE) for text in textwrap.wrap(stop.point, CAPTION_COLUMNS)]
+def caption_rows(stop) -> list[Row]:
+    """The stop's caption as HUD rows, wrapped."""
+    rows = [Row(stop.title, kind=Kind.TITLE)]
+    rows += [Row(text) for text in textwrap.wrap(stop.point, CAPTION_COLUMNS)]
     if stop.formula:
-        lines += [(text, YELLOW) for text in textwrap.wrap(stop.formula, CAPTION_COLUMNS)]
-    lines += [(text, GREY) for text in textwrap.wrap(f"look: {stop.look}", CAPTION_COLUMNS)]
-    return lines
+        rows += [Row(text, kind=Kind.NOTE) for text in textwrap.wrap(stop.formula,
+                                                                    CAPTION_COLUMNS)]
+    rows += [Row(text, kind=Kind.STATUS) for text in textwrap.wrap(f"look: {stop.look}",
+                                                                  CAPTION_COLUMNS)]
+    return rows
