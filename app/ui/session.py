@@ -97,8 +97,10 @@ class View:
                                size)
 
 
-@dataclass
+@dataclass(eq=False)
 class Session:
+    """What the window shows and what its input has changed; one per window."""
+
     technique: Technique
     states: dict[str, dict]
     features: Features = field(default_factory=Features)

@@ -31,7 +31,7 @@ KEYS = Layer("tour", (  # after the inspector's (while it is open), before the w
 ))
 
 
-@dataclass
+@dataclass(eq=False)
 class TourSession(Session):
     """A Session that is also at a stop of a tour."""
 
