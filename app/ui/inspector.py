@@ -43,15 +43,31 @@ CLICK_SLOP = 3.0  # a press and release closer than this (pixels) is a click, no
 
 
 ARROWS = {"Left": (-1, 0), "Right": (1, 0), "Up": (0, -1), "Down": (0, 1)}
+
+
+def _move(session, press) -> None:
+    step = 10 if press.shift else 1
+    dx, dy = ARROWS[press.key]
+    session.inspector.move(dx * step, dy * step, session.size)
+
+
+def _pick(session, press) -> None:
+    session.inspector.pick(1 if press.key == "PageDown" else -1)
+
+
+def _fold(session, press) -> None:
+    session.inspector.fold()
+
+
+def _all(session, press) -> None:
+    session.inspector.open_all(press.key == "End")
+
+
 KEYS = Layer("inspector", (  # while the inspector is on, before every other layer
-    Binding(tuple(ARROWS), "move (Shift: 10)", shown="arrows", act=lambda session, press:
-            session.inspector.move(*(d * (10 if press.shift else 1) for d in ARROWS[press.key]),
-                                   session.size)),
-    Binding(("PageUp", "PageDown"), "pick", shown="PgUp/PgDn", act=lambda session, press:
-            session.inspector.pick(1 if press.key == "PageDown" else -1)),
-    Binding(("Enter",), "folds", lambda session, press: session.inspector.fold()),
-    Binding(("End", "Home"), "all", shown="End/Home", act=lambda session, press:
-            session.inspector.unfold_all(press.key == "End")),
+    Binding(tuple(ARROWS), "move (Shift: 10)", _move, shown="arrows"),
+    Binding(("PageUp", "PageDown"), "pick", _pick, shown="PgUp/PgDn"),
+    Binding(("Enter",), "folds", _fold),
+    Binding(("End", "Home"), "all", _all, shown="End/Home"),
     Binding((), "off", shown="F2"),  # F2 is the window's key: it turns the inspector on too
 ))
 
@@ -150,9 +166,10 @@ class Inspector:
     def fold(self) -> None:
         self.open_steps ^= {self.selected}
 
-    def unfold_all(self, is_open: bool) -> None:
-        self.open_steps = set(range(len(self.trace.steps) if self.trace else 0)) if is_open \
-            else set()
+    def open_all(self, is_open: bool) -> None:
+        """Every step open (End) or folded (Home)."""
+        count = len(self.trace.steps) if self.trace else 0
+        self.open_steps = set(range(count)) if is_open else set()
 
     def click(self, x: int, y: int, size) -> None:
         if 0 <= x < size[0] and 0 <= y < size[1]:
