@@ -8,9 +8,9 @@ key table (app.ui.session).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
+from typing import NamedTuple
 
 import moderngl
 import numpy as np
@@ -43,9 +43,9 @@ COLOURS = {Kind.TITLE: YELLOW, Kind.OPTION: WHITE, Kind.UNUSED: GREY, Kind.NOTE:
            Kind.STATUS: GREY, Kind.TEXT: WHITE, Kind.MESSAGE: WHITE, Kind.ERROR: RED}
 
 
-@dataclass(frozen=True)
-class Row:
-    """One HUD row: a label and the values beside it (tab-aligned columns), and its kind."""
+class Row(NamedTuple):
+    """One HUD row: a label and the values beside it (tab-aligned columns), and its kind.
+    (A named tuple: the HUD compares a frame's rows with the last frame's, every frame.)"""
 
     label: str
     values: tuple[str, ...] = ()
@@ -136,14 +136,14 @@ class Hud:
         self.program = ShaderLibrary(self.ctx).program("hud")
         self.vao = self.ctx.vertex_array(self.program, [])
         self.texture: moderngl.Texture | None = None
-        self.shown: tuple[Line, ...] | None = None
+        self.shown: tuple[Row, ...] | None = None
 
     def draw(self, rows: list[Row], viewport: tuple[int, int], bottom: bool = False) -> None:
         """The rows on a panel in the top-left corner (`bottom`: the bottom-left one)."""
-        lines = tuple(row.line for row in rows)
-        if lines != self.shown:
-            self._upload(render_text(lines))
-            self.shown = lines
+        rows = tuple(rows)
+        if rows != self.shown:
+            self._upload(render_text(tuple(row.line for row in rows)))
+            self.shown = rows
         width, height = self.texture.size
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
