@@ -237,3 +237,15 @@ def test_the_help_is_written_from_the_key_table():
         assert any(binding.does in row.text for row in rows)
     assert all(row.kind in (Kind.TITLE, Kind.OPTION, Kind.STATUS) for row in rows)
     assert rows[-1].text == "H\thide this help      Esc  quit"
+
+
+def test_the_huds_own_key_words_name_bound_keys():
+    """The status row's "H: help" and the split row's "Tab: off" name window keys."""
+    from app.ui.hud import hud_rows
+
+    shown = session()
+    shown.press("f")
+    rows = hud_rows(shown.technique, shown.state, 1.0, "gpu", False, None, shown.state)
+    labels = {binding.label: binding for binding in WINDOW_KEYS.bindings}
+    assert rows[-1].values[-1] == "H: help" and labels["H"].does == "hide this help"
+    assert rows[-2].values[-1].endswith("(Tab: off)") and "split" in labels["Tab"].does
