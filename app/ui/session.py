@@ -22,9 +22,9 @@ from app.scene import Frame
 from app.split import labelled_halves
 from app.techniques import TECHNIQUES, Inputs, Technique
 from app.techniques.base import Features, State, format_value
-from app.ui import inspector as inspecting
 from app.ui.hud import Kind, Row
 from app.ui.inspector import CLICK_SLOP, Inspector
+from app.ui.inspector import KEYS as INSPECTOR_KEYS
 from app.ui.keys import Binding, Layer, Press, dispatch
 from app.ui.orbit import Orbit
 from app.ui.reproduce import screenshot_text
@@ -43,7 +43,7 @@ def _toggle(attribute):
     return act
 
 
-_ARROWS, _PICK, _FOLD = inspecting.KEYS.bindings[:3]
+_ARROWS, _PICK, _FOLD = INSPECTOR_KEYS.bindings[:3]
 WINDOW_KEYS = Layer("window", (
     Binding(("p", "F12"), "screenshot (the picture without this text) into the shots folder",
             _request(SCREENSHOT), shown="P or F12"),
@@ -144,7 +144,7 @@ class Session:
 
     def layers(self) -> list[Layer]:
         """The active key tables, first match wins."""
-        first = [inspecting.KEYS] if self.inspector.on else []
+        first = [INSPECTOR_KEYS] if self.inspector.on else []
         return [*first, WINDOW_KEYS, technique_keys(), option_keys(self.technique)]
 
     def press(self, key: str, shift: bool = False) -> Binding | None:
