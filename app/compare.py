@@ -303,7 +303,7 @@ def judged_statistically(frame, max_anisotropy: float = 16.0) -> bool:
     the bump shader's normals perturbed from filtered heights. They are judged against the
     spec model's statistical tolerances instead."""
     for draw in _all_draws(frame):
-        if draw.material.shader == "bump" and draw.material.lighting.method != "off":
+        if not draw.material.model.bounded(draw.material):
             return True
         if any(min(unit.sampler.max_anisotropy, max_anisotropy) > 1.0
                and unit.sampler.uses_mipmaps for unit in draw.material.units):

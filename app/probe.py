@@ -20,6 +20,7 @@ import numpy as np
 from app.cpu import renderer as cpu
 from app.cpu import trace
 from app.errors import UsageError
+from app.shading.bump import Lighting
 
 # The specification sections each step follows (OpenGL 4.6 core, and 2.1 for the texture
 # environment), in one place. Where the section's number moved between 4.x revisions and was
@@ -341,7 +342,7 @@ class _Shading:
     def __init__(self, story: _Story, draw, events):
         self.story, self.draw, self.events = story, draw, events
         self.unit = None
-        self.lighting = draw.material.lighting
+        self.lighting = draw.material.shading
         self.anisotropic = False
         self.in_texture = False
 
@@ -595,7 +596,8 @@ class _Shading:
     def _quiet(self) -> bool:
         """Texel fetches told elsewhere: the anisotropic probes (their own step) and the bump
         shader's height samples (the bump step lists them)."""
-        return self.anisotropic or (self.draw.material.shader == "bump" and not self.in_texture)
+        return self.anisotropic or (isinstance(self.draw.material.shading, Lighting)
+                                    and not self.in_texture)
 
     def _sampler(self):
         return self.unit_record.sampler

@@ -19,6 +19,7 @@ Conventions, decided once for the whole project:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from pyglm import glm
@@ -48,9 +49,6 @@ RGB_OPERANDS = ("SRC_COLOR", "ONE_MINUS_SRC_COLOR", "SRC_ALPHA", "ONE_MINUS_SRC_
 ALPHA_OPERANDS = ("SRC_ALPHA", "ONE_MINUS_SRC_ALPHA")
 SCALES = (1.0, 2.0, 4.0)
 INTERPOLATIONS = ("perspective", "affine")
-SHADERS = ("fixed_function", "lod", "bump")
-BUMP_METHODS = ("off", "bump", "normal-map", "parallax", "occlusion")
-BUMP_OUTPUTS = ("lit", "normals")
 # Where a texture's mipmap levels come from: none (level 0 only), glGenerateMipmap on the GPU,
 # or a chain built on the CPU (ImageTexture.levels) and uploaded level by level.
 MIP_SOURCES = ("none", "hardware", "chain")
@@ -232,54 +230,77 @@ class TextureUnit:
             raise ValueError("GL_TEXTURE_BASE_LEVEL and GL_TEXTURE_MAX_LEVEL are not negative")
 
 
+class ShadingModel(Protocol):
+    """How a material's fragments are shaded: the fixed-function texture environment, the
+    LOD heat map, Blinn-Phong bump mapping (app.shading, one module each). Both renderers
+    draw through the material's model and name none of them: the GPU compiles its
+    `programs` (vertex and fragment file under shaders/) with its `defines` and `choices`
+    (app.gpu.variants) and sets its `uniforms`; the reference runs its `varyings` (the
+    vertex stage) and its fragment stage, `shade` (one picture and its ties) or `span` (the
+    conformance model's intervals; `bounded` says whether those constrain the material)."""
+
+    name: str
+    programs: tuple[str, str]
+    defines: str
+    choices: tuple
+
+    def choice_values(self, material: Material) -> tuple[tuple[str, object], ...]: ...
+    def unit_columns(self, units: tuple[TextureUnit, ...]) -> tuple[tuple[str, list], ...]: ...
+    def uniforms(self, frame: Frame, draw: Draw) -> dict: ...
+    def varyings(self, frame: Frame, draw: Draw) -> dict[str, np.ndarray]: ...
+    def shade(self, material: Material, fragments, device, levels_cache, frame: Frame): ...
+    def span(self, material: Material, fragments, device, levels_cache, frame: Frame): ...
+    def bounded(self, material: Material) -> bool: ...
+
+
+# A shading model by the type of the parameters a Material holds, registered once by the
+# model's module (app.shading imports all of them).
+_SHADING_MODELS: dict[type, ShadingModel] = {}
+
+
+def register_shading(parameters: type, model: ShadingModel) -> None:
+    if parameters in _SHADING_MODELS:
+        raise ValueError(f"{parameters.__name__} already has a shading model")
+    _SHADING_MODELS[parameters] = model
+
+
+def shading_model(parameters) -> ShadingModel:
+    """The model that draws a material with these parameters."""
+    try:
+        return _SHADING_MODELS[type(parameters)]
+    except KeyError:
+        raise LookupError(f"no shading model draws {type(parameters).__name__} (the models "
+                          "register when app.shading is imported)") from None
+
+
 @dataclass(frozen=True)
-class Lighting:
-    """Per-fragment local illumination for the "bump" shader: Blinn-Phong (ambient, diffuse,
-    specular; 0 turns a term off) of the surface normal perturbed by `method` (off; bump
-    from unit 0's heights with the lecture's differences; unit 1's normal map; parallax or
-    occlusion parallax mapping over unit 0's heights, then bump). `output` "normals" shows
-    the perturbed normal as a colour instead of the light. With `albedo_texture` (method off)
-    unit 0 holds the surface's texture, and albedo is that texel times `albedo`. The light
-    is the frame's first: directional (w = 0) or a point (w = 1, no attenuation)."""
-
-    method: str = "off"
-    strength: float = 1.0
-    parallax_depth: float = 0.05  # how deep the heights reach, in texture coordinates
-    layers: int = 16  # parallax occlusion mapping's layers
-    albedo: Vec3 = (0.8, 0.8, 0.8)
-    ambient: float = 0.15
-    diffuse: float = 0.85
-    specular: float = 0.35
-    shininess: float = 32.0
-    output: str = "lit"
-    albedo_texture: bool = False
-
-    def __post_init__(self):
-        _check(self.method, BUMP_METHODS, "bump method")
-        _check(self.output, BUMP_OUTPUTS, "lighting output")
-        if self.albedo_texture and self.method != "off":
-            raise ValueError("a textured albedo takes unit 0, which bump methods read heights from")
+class TextureEnvironment:
+    """The fixed-function shading model's parameters: none beyond the material's units,
+    whose environments (TexEnvStage) say how each texel combines (GL 2.1 section 3.8.13).
+    Drawn by app.shading.texture_environment."""
 
 
 @dataclass(frozen=True)
 class Material:
     """How a draw is shaded. With no units the fragment colour is the primary colour.
     `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL).
-    `shader` names the fragment stage: "fixed_function" (texture units and their
-    environments) or "lod" (unit 0's level of detail as a colour, textureQueryLod)."""
+    `shading` holds the parameters of the shading model that draws it (`model`): the
+    fixed-function texture environment unless told otherwise (app.shading)."""
 
     units: tuple[TextureUnit, ...] = ()
     interpolation: str = "perspective"
     alpha_test: float | None = None
     cull_back_faces: bool = False
-    shader: str = "fixed_function"
-    lighting: Lighting = field(default_factory=Lighting)
+    shading: object = TextureEnvironment()
 
     def __post_init__(self):
         _check(self.interpolation, INTERPOLATIONS, "interpolation")
-        _check(self.shader, SHADERS, "shader")
         if len(self.units) > MAX_TEXTURE_UNITS:
             raise ValueError(f"at most {MAX_TEXTURE_UNITS} texture units")
+
+    @property
+    def model(self) -> ShadingModel:
+        return shading_model(self.shading)
 
 
 @dataclass(frozen=True, eq=False)

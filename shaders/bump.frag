@@ -9,8 +9,9 @@
 //   occlusion:  march the view ray down through the height field in u_layers layers, take where
 //               it crosses (interpolated between the two layers around it), then bump
 // Keep in step with app/cpu/shading.py. The choices u_method (METHOD_*), u_show_normals and
-// u_albedo_texture are the variant's (app/gpu/variants.py): constants of the state drawn, so
-// only its method is compiled, or uniforms in the generic variant.
+// u_albedo_texture are the variant's (app/shading/bump.py declares them, app/gpu/variants.py
+// writes them): constants of the state drawn, so only its method is compiled, or uniforms
+// in the generic variant.
 
 
 uniform sampler2D u_texture0;  // heights (red)

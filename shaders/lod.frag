@@ -2,7 +2,7 @@
 // The level of detail the hardware computes for unit 0, as a heat map: textureQueryLod's y,
 // which is lambda with the LOD bias, before it is clamped to the levels the texture has.
 // Six colours over lambda = -1 (magnified twice) .. 9, linear between them; keep in step
-// with app.cpu.renderer.lod_colour. Drawn with fixed_function.vert, and with its
+// with app.shading.lod.lod_colour. Drawn with fixed_function.vert, and with its
 // variant's choices (u_affine: see fixed_function.frag).
 
 const vec3 RAMP[6] = vec3[](vec3(0.10, 0.15, 0.60), vec3(0.05, 0.65, 0.85),

@@ -62,7 +62,7 @@ def _colours(picture):
 
 def test_legends_show_the_level_colours_the_lambda_scale_and_the_frame_colours(gl4):
     renderer = gl4  # the lambda legend is drawn beside the heat map
-    from app.cpu.renderer import lod_colour
+    from app.shading.lod import lod_colour
     from app.techniques.bump_mapping import FRAME_COLOURS
     from app.techniques.mipmap_levels import LAMBDAS, LEVEL_COLOURS
 
@@ -102,7 +102,7 @@ def test_the_nine_by_nine_in_the_slide_units_tilts_bu_4_by_76_degrees(renderer):
     for units, degrees in (("scaled", 21.4), ("slide", 76.0)):
         state = technique.state({"height": "nine", "surface": "quad", "units": units})
         frame = technique.frame(state, Inputs(SIZE))
-        strength = frame.draws[0].material.lighting.strength
+        strength = frame.draws[0].material.shading.strength
         heights = frame.draws[0].material.units[0].texture.pixels[..., 0] / 255.0
         bu = heights[8 - 7, 4] - heights[8 - 7, 6]  # the slide's texel (5, 7): bU = 4
         assert math.degrees(math.atan(strength * bu)) == pytest.approx(degrees, abs=0.5)

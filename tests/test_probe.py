@@ -16,7 +16,8 @@ from PIL import Image
 from app.cpu import renderer as cpu
 from app.cpu import sampling
 from app.probe import probe_frame
-from app.scene import ImageTexture
+from app.scene import ImageTexture, TextureEnvironment
+from app.shading.lod import LodHeatMap
 from app.techniques import TECHNIQUES, Inputs, get
 
 from conftest import ROOT
@@ -90,7 +91,7 @@ def _check_lambda(frame, trace, device, whole_picture):
         texture_unit = material.units[unit["unit"]]
         name = f"coord{unit['unit']}"
         # the heat map shows textureQueryLod's lambda', before MIN_LOD and MAX_LOD clamp it
-        lod_of = sampling.unclamped_lod if material.shader == "lod" else \
+        lod_of = sampling.unclamped_lod if isinstance(material.shading, LodHeatMap) else \
             sampling.level_of_detail
         lod = lod_of(fragments.ddx[name][index], fragments.ddy[name][index],
                      texture_unit.texture.size, texture_unit.sampler, device.model)
@@ -105,7 +106,7 @@ def _check_texels(frame, trace):
     if triangle is None or trace.steps[0].data["inset"]:
         return 0
     material = frame.draws[triangle["draw"]].material
-    if material.shader != "fixed_function":
+    if not isinstance(material.shading, TextureEnvironment):
         return 0
     checked = 0
     for unit in trace.facts["units"]:

@@ -107,12 +107,16 @@ def test_failed_reload_keeps_the_last_good_program(gl, shader_root):
 def test_the_shipped_shaders_compile(gl):
     """Every shader whose #version the context offers (lod.frag needs GLSL 4.00, for
     textureQueryLod: the techniques do not draw it on an OpenGL 3.3 context)."""
+    from app.gpu.variants import generic
+    from app.shading import MODELS
+
     library = ShaderLibrary(gl.ctx)
+    models = {model.programs[1]: generic(model) for model in MODELS}  # with their choices
     compiled = 0
-    for stem in sorted({path.stem for path in SHADER_DIR.glob("*.frag")}):
-        version = int((SHADER_DIR / f"{stem}.frag").read_text().split()[1])
+    for path in sorted(SHADER_DIR.glob("*.frag")):
+        version = int(path.read_text().split()[1])
         if version <= gl.ctx.version_code:
-            library.program(stem)
+            library.program(models.get(path.name, path.stem))
             compiled += 1
     library.release()
     assert compiled >= 3

@@ -9,7 +9,8 @@ import pytest
 from app.bench.frames import settle
 from app.gpu import renderer as gpu
 from app.gpu.shaders import SHADER_DIR
-from app.gpu.variants import ENUMERATIONS, enumeration_defines
+from app.gpu.variants import ENUMERATIONS, enumeration_defines, generic
+from app.shading import BUMP, FIXED_FUNCTION
 from app.techniques import TECHNIQUES, Inputs, get
 
 SIZE = (48, 48)
@@ -20,7 +21,7 @@ def _render(renderer, technique, state, time=0.0):
 
 
 def test_no_shader_file_spells_out_an_enumeration_the_prelude_defines():
-    prefixes = "|".join(prefix for prefix, _ in ENUMERATIONS)
+    prefixes = "|".join([prefix for prefix, _ in ENUMERATIONS] + ["METHOD", "SOURCE"])
     by_hand = re.compile(rf"(const\s+int|#\s*define)\s+({prefixes})_\w+\s*=?\s*\d")
     for path in SHADER_DIR.rglob("*.*"):
         assert not by_hand.search(path.read_text()), path.name
@@ -29,7 +30,9 @@ def test_no_shader_file_spells_out_an_enumeration_the_prelude_defines():
 def test_the_defines_are_the_python_ordinals():
     defines = enumeration_defines()
     assert "#define ENV_COMBINE 5" in defines and "#define FN_DOT3_RGBA 7" in defines
-    assert "#define METHOD_NORMAL_MAP 2" in defines and "#define MAX_UNITS 2" in defines
+    assert "#define MAX_UNITS 2" in defines
+    assert "#define METHOD_NORMAL_MAP 2" in generic(BUMP).prelude()
+    assert "#define SOURCE_PROCEDURAL 1" in generic(FIXED_FUNCTION).prelude()
 
 
 def _settled(renderer, technique, state):

@@ -25,7 +25,7 @@ import numpy as np
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
 from app.gpu.renderer import _intersection, read_rgba, variant_of
-from app.scene import Combine, Draw, Frame, ImageTexture, Material
+from app.scene import Combine, Draw, Frame, ImageTexture, Material, TextureEnvironment
 
 # Interleaved pairs per state: as many as fit in PAIR_BUDGET_MS, within these bounds. The
 # ratio is the median of the pairs' ratios, which follows the shared machine's load.
@@ -88,7 +88,7 @@ class FloorDraw:
 def minimal_body(material: Material) -> str | None:
     """The fragment statements of the simplest shader for a material, or None when it needs
     more than REPLACE and MODULATE of RGB(A) images (and GL_COMBINE MODULATE, scaled)."""
-    if material.shader != "fixed_function":
+    if not isinstance(material.shading, TextureEnvironment):
         return None
     lines = []
     for index, unit in enumerate(material.units):

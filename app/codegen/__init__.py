@@ -15,7 +15,8 @@ import re
 from pathlib import Path
 
 from app.codegen import c
-from app.scene import Frame, ImageTexture, TextureUnit
+from app.scene import Frame, ImageTexture, TextureEnvironment, TextureUnit
+from app.shading.bump import Lighting
 
 LANGUAGES = ("c", "python", "glsl")
 SHADERS = Path(__file__).resolve().parents[2] / "shaders"
@@ -40,7 +41,7 @@ MODERNGL_FILTERS = {name: f"moderngl.{name}" for name in (
 
 
 def python(frame: Frame, command: str) -> str:
-    from app.gpu.renderer import unit_uniforms
+    from app.shading.texture_environment import unit_uniforms
 
     lines = [f"# Written by: {command}", "# The texture and sampler state of each unit, in "
              "moderngl; `ctx` is the context, `program` texlab's fixed_function program.",
@@ -115,7 +116,7 @@ COMBINE_FUNCTIONS = [("include/texenv.glsl", name) for name in (
 
 
 def glsl(frame: Frame, command: str) -> str:
-    from app.gpu.renderer import unit_uniforms
+    from app.shading.texture_environment import unit_uniforms
 
     lines = [f"// Written by: {command}",
              "// The sampler filters (texture() reads through the sampler object's state);",
@@ -123,27 +124,28 @@ def glsl(frame: Frame, command: str) -> str:
     wanted = []
     for number, draw in enumerate(frame.draws):
         material = draw.material
+        model = material.model
         lines.append(f"// draw {number} (the {c.mesh_name(draw.mesh)}): shaders/"
-                     f"{material.shader}.frag")
+                     f"{model.programs[1]}")
         for index, unit in enumerate(material.units):
             sampler = unit.sampler
             lines.append(f"//   unit {index}: texture(u_texture{index}, st) with "
                          f"MIN_FILTER {sampler.min_filter}, MAG_FILTER {sampler.mag_filter}, "
                          f"WRAP {sampler.wrap_s}/{sampler.wrap_t}, LOD_BIAS {sampler.lod_bias:g}")
-            if material.shader == "fixed_function":
+            if isinstance(material.shading, TextureEnvironment):
                 uniforms = unit_uniforms(unit)
                 lines.append(f"//   u_env_mode = {uniforms['u_env_mode']} (GL_{unit.env.mode}), "
                              f"u_base_format = {uniforms['u_base_format']} "
                              f"(GL_{getattr(unit.texture, 'base_format', 'RGBA')})")
                 if unit.env.mode == "COMBINE":
                     wanted += COMBINE_FUNCTIONS
-        if material.shader == "bump":
-            lighting = material.lighting
+        if isinstance(material.shading, Lighting):
+            lighting = material.shading
             lines.append(f"//   u_method = {lighting.method}, u_strength = {lighting.strength:g}, "
                          f"u_parallax_depth = {lighting.parallax_depth:g}, "
                          f"u_layers = {lighting.layers}")
             wanted += BUMP_EXTRA.get(lighting.method, [])
-        wanted = GLSL_FUNCTIONS[material.shader] + wanted
+        wanted = GLSL_FUNCTIONS[model.name] + wanted
     for file, name in dict.fromkeys(wanted):
         lines += ["", f"// shaders/{file}", glsl_function(SHADERS / file, name)]
     return "\n".join(lines) + "\n"

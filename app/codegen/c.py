@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from app.errors import UsageError
-from app.scene import Draw, Frame, ImageTexture, Mesh, TextureUnit
+from app.scene import Draw, Frame, ImageTexture, Mesh, TextureEnvironment, TextureUnit
 
 
 class Program:
@@ -69,8 +69,8 @@ def check_fixed_function(frame: Frame, technique: str) -> None:
                          "single views only (use --lang python or glsl)")
     for draw in frame.draws:
         material = draw.material
-        if material.shader != "fixed_function":
-            raise UsageError(f"{technique}: this picture needs texlab's {material.shader!r} "
+        if not isinstance(material.shading, TextureEnvironment):
+            raise UsageError(f"{technique}: this picture needs texlab's {material.model.name!r} "
                              "fragment shader, which fixed-function OpenGL has no equivalent "
                              "of (use --lang glsl or python)")
         if material.interpolation != "perspective":

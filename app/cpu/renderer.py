@@ -6,7 +6,8 @@ Along with the picture it returns a *tie mask*: pixels where the reference itsel
 which of two answers a conforming float32 implementation must give (a NEAREST sample on a
 texel edge, a colour exactly between two 8-bit values, two surfaces at the same depth).
 Comparisons hold every other pixel to the technique's tolerance and report how many were
-ties.
+ties. Rasterisation, the alpha and depth tests are this module's; each draw's vertex outputs
+and fragment stage are its material's shading model's (app.shading).
 """
 
 from __future__ import annotations
@@ -16,11 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.conformance import Precision, unconstrained_mask
-from app.cpu import intervals, sampling, shading, texenv, trace
+from app.cpu import intervals, sampling, trace
 from app.cpu.raster import rasterize
 from app.cpu.sampling import SPEC, Levels, PrecisionModel
 from app.cpu.span import Span
-from app.scene import Draw, Frame, ImageTexture, Material
+from app.scene import Draw, Frame, ImageTexture
 
 # A result this close to the middle between two 8-bit values may round either way on
 # float32 hardware (its arithmetic differs from float64 in about the 7th digit). Measured
@@ -142,19 +143,19 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     index in the box, depth, order, colour, ties) of those that survive the alpha test, or
     None when there are none."""
     mesh, material = draw.mesh, draw.material
+    model = material.model  # its vertex and fragment stages (app.shading)
     mvp = np.array(frame.mvp(draw, size), dtype=np.float64)
     positions = np.concatenate([mesh.positions, np.ones((len(mesh.positions), 1))], axis=1)
     clip = positions.astype(np.float64) @ mvp.T
     precision = device.precision
     band = 0.0 if precision is None else coverage_band(precision)
-    fragments = rasterize(clip, _varyings(frame, draw), mesh.indices, size,
+    fragments = rasterize(clip, _varyings(frame, draw, model), mesh.indices, size,
                           perspective=material.interpolation == "perspective",
                           cull_back_faces=material.cull_back_faces, scissor=box, band=band)
     if not len(fragments):
         return fragments, None
     if precision is not None:
-        colour = CONFORMANCE_STAGES[material.shader](material, fragments, device,
-                                                      levels_cache, frame)
+        colour = model.span(material, fragments, device, levels_cache, frame)
         certain, keep = fragments.certain.copy(), np.ones(len(fragments), dtype=bool)
         if material.alpha_test is not None:  # kept where it may pass, certain where it must
             keep = colour.hi[:, 3] >= material.alpha_test
@@ -163,7 +164,7 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
         order = draw_index * (1 << 32) + fragments.primitive
         return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order,
                                                         colour.lo, colour.hi, certain))
-    shade = FRAGMENT_STAGES[material.shader]
+    shade = model.shade
     if trace.active():  # one fragment at a time, so each one's steps are its own
         colour, ties = _shaded_one_by_one(shade, material, fragments, device, levels_cache,
                                           frame)
@@ -175,7 +176,7 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
         keep = colour[:, 3] >= material.alpha_test
     trace.record("fragments", x=fragments.x, y=fragments.y, depth=fragments.depth,
                  primitive=fragments.primitive, colour=colour, ties=ties, kept=keep,
-                 alpha_test=material.alpha_test, shader=material.shader)
+                 alpha_test=material.alpha_test, shader=model.name)
     pixel = (fragments.y - box[1]) * box[2] + (fragments.x - box[0])
     order = draw_index * (1 << 32) + fragments.primitive
     return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order, colour, ties))
@@ -192,23 +193,12 @@ def _shaded_one_by_one(shade, material, fragments, device, levels_cache, frame):
             np.concatenate([ties for _, ties in results]))
 
 
-def _varyings(frame: Frame, draw: Draw) -> dict[str, np.ndarray]:
-    """Per-vertex outputs of the vertex stage: primary colour, and per texture unit its
-    coordinates through the texture matrix; for the bump shader instead of the colour the
-    world-space position, normal (by the normal matrix) and tangent (by the model matrix)
-    with its handedness."""
+def _varyings(frame: Frame, draw: Draw, model) -> dict[str, np.ndarray]:
+    """Per-vertex outputs of the vertex stage: the shading model's own (the primary colour,
+    or the bump shader's world-space frame), and per texture unit its coordinates through
+    the texture matrix."""
     mesh = draw.mesh
-    varyings = {}
-    if draw.material.shader != "bump":  # the bump shader does not read the primary colour
-        varyings["color"] = mesh.colors.astype(np.float64)
-    if draw.material.shader == "bump":
-        model = np.array(draw.model_matrix(), dtype=np.float64)
-        normal_matrix = np.array(frame.normal_matrix(draw), dtype=np.float64)
-        positions = mesh.positions.astype(np.float64)
-        varyings["position"] = positions @ model[:3, :3].T + model[:3, 3]
-        varyings["normal"] = mesh.normals.astype(np.float64) @ normal_matrix.T
-        varyings["tangent"] = mesh.tangents[:, :3].astype(np.float64) @ model[:3, :3].T
-        varyings["handedness"] = mesh.tangents[:, 3:].astype(np.float64)
+    varyings = model.varyings(frame, draw)
     for index, unit in enumerate(draw.material.units):
         uv = (mesh.uv if unit.uv_set == 0 else mesh.uv2).astype(np.float64)
         scale_u, scale_v, offset_u, offset_v = unit.uv_transform
@@ -218,121 +208,16 @@ def _varyings(frame: Frame, draw: Draw) -> dict[str, np.ndarray]:
     return varyings
 
 
-def _levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
+def texture_levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
+    """A texture's levels as the reference samples them, kept in `cache` by its key."""
     if texture.key not in cache:
         cache[texture.key] = sampling.image_levels(texture, device.read_back)
     return cache[texture.key]
 
 
-def _unit_levels(unit, device: Device, cache: dict) -> Levels:
+def unit_levels(unit, device: Device, cache: dict) -> Levels:
     """The levels a unit samples: its texture's, from its base level to its max level."""
-    return _levels(unit.texture, device, cache).between(unit.base_level, unit.max_level)
-
-
-def shade_fixed_function(material: Material, fragments, device: Device, levels_cache, frame):
-    """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
-    any unit), then the primary colour through each unit's environment in turn."""
-    primary = np.clip(fragments.values["color"], 0.0, 1.0)
-    ties = np.zeros(len(fragments), dtype=bool)
-    texels, formats = [], []
-    for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st, error = fragments.values[name], fragments.error_bound(name)
-        trace.record("unit", unit=index, st=st, ddx=fragments.ddx[name],
-                     ddy=fragments.ddy[name], error=error)
-        if isinstance(unit.texture, ImageTexture):
-            texel, unit_ties = sampling.sample_image(
-                _unit_levels(unit, device, levels_cache), unit.sampler, st,
-                fragments.ddx[name], fragments.ddy[name], error, device.model,
-                device.max_anisotropy)
-            formats.append(unit.texture.base_format)
-        else:
-            texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler, st, error)
-            formats.append("RGBA")
-        texels.append(texel)
-        ties |= unit_ties
-    colour, undefined = primary, np.zeros(len(fragments), dtype=bool)
-    for index, unit in enumerate(material.units):
-        colour, stage_undefined = texenv.apply(unit.env, index, colour, primary, texels,
-                                               formats)
-        undefined |= stage_undefined
-    colour = np.clip(colour, 0.0, 1.0)
-    colour[undefined] = undefined_pattern(fragments.x[undefined], fragments.y[undefined])
-    trace.record("fixed function", primary=primary, colour=colour, undefined=undefined)
-    return colour, ties
-
-
-def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """What texlab draws where the GL tables leave the result undefined: magenta stripes,
-    4-pixel squares alternating in window coordinates (shaders/fixed_function.frag)."""
-    light = ((x // 4 + y // 4) % 2 == 0)[:, None]
-    return np.where(light, [1.0, 0.0, 1.0, 1.0], [0.25, 0.0, 0.25, 1.0])
-
-
-# lod_colour's range: lambda from -1 (magnified twice) to 9 (a 512-texel footprint).
-LOD_RANGE = (-1.0, 9.0)
-LOD_RAMP = np.array([[0.10, 0.15, 0.60], [0.05, 0.65, 0.85], [0.35, 0.85, 0.25],
-                     [0.98, 0.85, 0.15], [0.90, 0.30, 0.10], [0.55, 0.05, 0.35]])
-
-
-def lod_colour(lod: np.ndarray) -> np.ndarray:
-    """The heat map of shaders/lod.frag: lambda through a ramp of six colours over LOD_RANGE,
-    linear between them (keep the two in step)."""
-    position = np.clip((lod - LOD_RANGE[0]) / (LOD_RANGE[1] - LOD_RANGE[0]), 0.0, 1.0)
-    scaled = position * (len(LOD_RAMP) - 1)
-    low = np.minimum(np.floor(scaled).astype(int), len(LOD_RAMP) - 2)
-    fraction = (scaled - low)[:, None]
-    rgb = LOD_RAMP[low] * (1 - fraction) + LOD_RAMP[low + 1] * fraction
-    return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
-
-
-def shade_lod(material: Material, fragments, device: Device, levels_cache, frame):
-    """textureQueryLod(unit 0, coords).y as a colour: the level of detail the hardware
-    computes, before it is clamped to the levels the texture has."""
-    unit = material.units[0]
-    levels = _unit_levels(unit, device, levels_cache)
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=None)
-    lod = sampling.unclamped_lod(fragments.ddx["coord0"], fragments.ddy["coord0"],
-                                 levels.size(0), unit.sampler, device.model)
-    colour = lod_colour(lod)
-    trace.record("lod colour", lod=lod, colour=colour, range=LOD_RANGE)
-    return colour, np.zeros(len(fragments), dtype=bool)
-
-
-def shade_bump(material: Material, fragments, device: Device, levels_cache, frame):
-    """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights (or, for a
-    textured albedo, the surface texture), unit 1 the normal map."""
-    error = fragments.error_bound("coord0")
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=error)
-
-    def channels_of(index, channels):
-        unit = material.units[index]
-        key = (unit.texture.key, channels)
-        if key not in levels_cache:
-            levels = _levels(unit.texture, device, levels_cache)
-            levels_cache[key] = levels.first_channels(channels)
-        return levels_cache[key]
-
-    def field(index, channels):
-        return shading.HeightField(channels_of(index, channels), material.units[index].sampler,
-                                   error, device.model)
-
-    normal_map = field(1, 3) if material.lighting.method == "normal-map" else None
-    albedo = None
-    if material.lighting.albedo_texture:  # texture() with the quad's derivatives, as GLSL
-        albedo = sampling.sample_image(channels_of(0, 3), material.units[0].sampler,
-                                       fragments.values["coord0"], fragments.ddx["coord0"],
-                                       fragments.ddy["coord0"], error, device.model,
-                                       device.max_anisotropy)
-    values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
-    return shading.shade_bump(material.lighting, values, error, field(0, 1), normal_map,
-                              np.asarray(frame.light_vector()), np.asarray(frame.camera.eye),
-                              albedo)
-
-
-FRAGMENT_STAGES = {"fixed_function": shade_fixed_function, "lod": shade_lod, "bump": shade_bump}
+    return texture_levels(unit.texture, device, cache).between(unit.base_level, unit.max_level)
 
 
 def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:
@@ -387,101 +272,12 @@ def varying_error(fragments, name: str, precision: Precision) -> np.ndarray:
     return fragments.error_bound(name, precision.relative_error) + moved
 
 
-def _conformance_lod(fragments, name, size, sampler, precision, clamp=True):
+def conformance_lod(fragments, name, size, sampler, precision, clamp=True):
+    """The interval of lambda another implementation may compute for varying `name`."""
     return intervals.lod_bounds(fragments.ddx[name], fragments.ddy[name],
                                 fragments.other_ddx[name], fragments.other_ddy[name],
                                 varying_error(fragments, name, precision), size,
                                 sampler, precision, clamp=clamp)
-
-
-def span_fixed_function(material: Material, fragments, device: Device, levels_cache, frame):
-    """shade_fixed_function as ranges: each unit's texel a Span (app.cpu.intervals), the
-    primary colour within its interpolation error, the environment's formulas on Spans."""
-    precision = device.precision
-    colour = fragments.values["color"]
-    slack = varying_error(fragments, "color", precision)
-    primary = Span(np.clip(colour - slack, 0.0, 1.0), np.clip(colour + slack, 0.0, 1.0))
-    texels, formats = [], []
-    for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st = fragments.values[name]
-        error = varying_error(fragments, name, precision)
-        if isinstance(unit.texture, ImageTexture):
-            levels = _unit_levels(unit, device, levels_cache)
-            # no level at the base: incomplete whatever lambda is (sample_span says so)
-            base = levels.size(0) if levels.base_defined else (1, 1)
-            lam_lo, lam_hi = _conformance_lod(fragments, name, base, unit.sampler, precision)
-            anisotropy = min(unit.sampler.max_anisotropy, device.max_anisotropy)
-            texels.append(intervals.sample_span(levels, unit.sampler, st, lam_lo, lam_hi, error,
-                                                precision, anisotropy))
-            formats.append(unit.texture.base_format)
-        else:
-            texels.append(intervals.procedural_span(
-                lambda coords, unit=unit: sampling.procedural_at(unit.texture, unit.sampler,
-                                                                 coords), st, error, precision))
-            formats.append("RGBA")
-    result, undefined = primary, np.zeros(len(fragments), dtype=bool)
-    for index, unit in enumerate(material.units):
-        result, stage_undefined = texenv.apply(unit.env, index, result, primary, texels,
-                                               formats)
-        undefined |= stage_undefined
-    result = np.clip(Span.of(result), 0.0, 1.0)
-    if undefined.any():
-        result[undefined] = undefined_pattern(fragments.x[undefined], fragments.y[undefined])
-    return result
-
-
-def span_lod(material: Material, fragments, device: Device, levels_cache, frame):
-    """shade_lod as ranges: the ramp's hull over [lambda_lo, lambda_hi] (lambda before the
-    MIN_LOD / MAX_LOD clamp), at both ends and at each of the ramp's knots between."""
-    unit = material.units[0]
-    levels = _unit_levels(unit, device, levels_cache)
-    lam_lo, lam_hi = _conformance_lod(fragments, "coord0", levels.size(0), unit.sampler,
-                                      device.precision, clamp=False)
-    result = Span(lod_colour(lam_lo)).hull(lod_colour(lam_hi))
-    knots = np.linspace(*LOD_RANGE, len(LOD_RAMP))
-    for knot in knots:
-        inner = (lam_lo < knot) & (knot < lam_hi)
-        if inner.any():
-            result = result.hull(np.where(inner[:, None], lod_colour(np.full(len(inner), knot)),
-                                          result.lo))
-    slack = device.precision.shader_lsb / 255.0
-    return Span(result.lo - slack, result.hi + slack)
-
-
-def span_bump(material: Material, fragments, device: Device, levels_cache, frame):
-    """The bump shader as ranges where its normal is the interpolated one (method "off"):
-    the albedo texel a Span, the lighting of a normal within its interpolation error (the
-    diffuse and specular terms move by at most their weights times the normal's error,
-    specular times its exponent), float32's `shader_lsb`. The methods that perturb the normal
-    from filtered heights have no interval model: every value, each pixel unconstrained, and
-    app.compare judges those states statistically against the spec model."""
-    count, lighting, precision = len(fragments), material.lighting, device.precision
-    if lighting.method != "off":
-        return Span(np.zeros((count, 4)), np.ones((count, 4)))
-    albedo = None
-    if lighting.albedo_texture:
-        levels = _levels(material.units[0].texture, device, levels_cache).first_channels(3)
-        lam_lo, lam_hi = _conformance_lod(fragments, "coord0", levels.size(0),
-                                          material.units[0].sampler, precision)
-        albedo = (intervals.sample_span(levels, material.units[0].sampler,
-                                        fragments.values["coord0"], lam_lo, lam_hi,
-                                        varying_error(fragments, "coord0", precision),
-                                        precision), None)
-    values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
-    colour = Span.of(shading.shade_bump(lighting, values, None, None, None,
-                                        np.asarray(frame.light_vector()),
-                                        np.asarray(frame.camera.eye), albedo)[0])
-    normal = fragments.values["normal"]
-    turn = np.linalg.norm(varying_error(fragments, "normal", precision), axis=1) / \
-        np.linalg.norm(normal, axis=1)
-    slack = (precision.shader_lsb / 255.0 + (lighting.diffuse + lighting.specular *
-                                              lighting.shininess) * 2.0 * turn)[:, None]
-    return Span(np.clip(colour.lo - slack, 0, 1), np.clip(colour.hi + slack, 0, 1))
-
-
-CONFORMANCE_STAGES = {"fixed_function": span_fixed_function, "lod": span_lod,
-                      "bump": span_bump}
 
 
 def _resolve_depth_spans(layers, colour: Span) -> None:

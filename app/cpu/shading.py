@@ -1,13 +1,13 @@
 """The bump shader's fragment stage in numpy: the tangent frame, the lecture's bump from
 height differences, normal maps, parallax and parallax occlusion mapping, and Blinn-Phong.
-The same steps as shaders/bump.frag, written again from the formulas."""
+The same steps as shaders/bump.frag, written again from the formulas. `lighting` is the
+bump model's parameters (app.shading.bump.Lighting)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from app.cpu import sampling, trace
-from app.scene import Lighting
 
 # A layer test of occlusion mapping whose two sides differ by less than this is a tie. A
 # height filtered with float weights, or one whose 8-bit weight is itself a tie, may differ
@@ -51,7 +51,7 @@ class HeightField:
         return np.where(exact, ROUNDING_DOUBT, STEP_DOUBT)
 
 
-def shade_bump(lighting: Lighting, values: dict, error: np.ndarray, heights: HeightField,
+def shade_bump(lighting, values: dict, error: np.ndarray, heights: HeightField,
                normal_map: HeightField | None, light: np.ndarray, eye: np.ndarray,
                albedo: tuple[np.ndarray, np.ndarray] | None = None):
     """Colours (N x 4) and ties of fragments with interpolated world `position`, `normal`,
@@ -151,7 +151,7 @@ def occlusion(uv, view, heights: HeightField, depth: float, layers: int):
     return crossing, ties
 
 
-def blinn_phong(lighting: Lighting, normal, light, v, albedo) -> np.ndarray:
+def blinn_phong(lighting, normal, light, v, albedo) -> np.ndarray:
     """albedo (ambient + diffuse (N.L)) + specular (N.H)^shininess where the light reaches;
     `light` and `albedo` per fragment or one for all."""
     diffuse = np.maximum(_dot(normal, light), 0.0)

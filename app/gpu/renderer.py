@@ -18,19 +18,11 @@ from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
 from app.gpu.shaders import ShaderLibrary
-from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
+from app.gpu.variants import Variant, generic, specialised
 from app.imaging.io import fit_to_texture_size
 from app.imaging.mipmap import level_sizes
 from app.scene import (
-    BASE_FORMATS,
-    COMBINE_RGB_FUNCTIONS,
-    COMBINE_SOURCES,
     MAX_TEXTURE_UNITS,
-    PROCEDURAL_PATTERNS,
-    RGB_OPERANDS,
-    TEXENV_MODES,
-    WRAP_MODES,
-    Combine,
     Draw,
     Frame,
     ImageTexture,
@@ -137,7 +129,7 @@ class GpuRenderer:
         if self._compiles_left > 0:
             self._compiles_left -= 1
             return variant
-        return generic(material.shader)
+        return generic(material.model)
 
     def prepare_programs(self, frame: Frame) -> None:
         """Compile the programs `frame` needs, ahead of drawing it (start-up timings can
@@ -149,6 +141,7 @@ class GpuRenderer:
     def _draw(self, frame: Frame, draw: Draw, size: tuple[int, int],
               variant: Variant | None = None) -> None:
         material = draw.material
+        model = material.model  # its programs and uniforms (app.shading)
         variant = variant or self.variant(material)
         program = self.shaders.program(variant)
         if material.cull_back_faces:
@@ -158,35 +151,18 @@ class GpuRenderer:
         uniform = self.uniforms.set
         uniform(program, "u_mvp", frame.mvp(draw, size))
         if variant.generic:  # a specialised program holds them as constants
-            for name, value in draw_choices(material):
+            for name, value in model.choice_values(material):
                 uniform(program, name, value)
-        if material.shader == "bump":
-            self._set_lighting(program, frame, draw)
+        for name, value in model.uniforms(frame, draw).items():
+            uniform(program, name, value)
         if material.alpha_test is not None:
             uniform(program, "u_alpha_test", material.alpha_test)
-        self._bind_units(program, material.units)
+        self._bind_units(program, material)
         self._vertex_array(variant, program, draw.mesh).render(moderngl.TRIANGLES)
 
-    def _set_lighting(self, program: moderngl.Program, frame: Frame, draw: Draw) -> None:
-        """The bump shader's uniforms: model and normal matrices, light, eye, Blinn-Phong."""
-        lighting, units = draw.material.lighting, draw.material.units
+    def _bind_units(self, program: moderngl.Program, material: Material) -> None:
         uniform = self.uniforms.set
-        uniform(program, "u_model", draw.model_matrix())
-        uniform(program, "u_normal_matrix", frame.normal_matrix(draw))
-        uniform(program, "u_strength", lighting.strength)
-        uniform(program, "u_parallax_depth", lighting.parallax_depth)
-        uniform(program, "u_layers", lighting.layers)
-        width, height = units[0].texture.size
-        uniform(program, "u_texel", (1.0 / width, 1.0 / height))
-        uniform(program, "u_light", frame.light_vector())
-        uniform(program, "u_eye", frame.camera.eye)
-        uniform(program, "u_albedo", lighting.albedo)
-        uniform(program, "u_terms", (lighting.ambient, lighting.diffuse, lighting.specular,
-                                     lighting.shininess))
-
-    def _bind_units(self, program: moderngl.Program, units: tuple[TextureUnit, ...]) -> None:
-        uniform = self.uniforms.set
-        columns = unit_columns(units)
+        columns, units = unit_columns(material), material.units
         # Draws that differ only in their textures share every unit uniform: one comparison
         # of the group instead of one per array.
         if self.uniforms.changed(program, "unit columns", columns):
@@ -371,49 +347,11 @@ class ByIdentity:
 
 @ByIdentity
 @lru_cache(maxsize=256)
-def unit_columns(units: tuple[TextureUnit, ...]) -> tuple[tuple[str, list], ...]:
-    """The per-unit uniform arrays for a material's units (unused units padded): computed
-    once per distinct set of units, and the same lists each time, which Uniforms then
-    recognises without comparing them."""
-    rows = [unit_uniforms(unit) for unit in units]
-    rows += [_UNUSED_UNIT] * (MAX_TEXTURE_UNITS - len(units))
-    return tuple((name, [row[name] for row in rows]) for name in _UNUSED_UNIT)
-
-
-def unit_uniforms(unit: TextureUnit) -> dict:
-    """The fixed_function shader's per-unit uniforms for one texture unit."""
-    texture, sampler = unit.texture, unit.sampler
-    image = isinstance(texture, ImageTexture)
-    return {
-        "u_uv_transform": unit.uv_transform,
-        "u_uv_skew": unit.uv_skew,
-        "u_uv_set": unit.uv_set,
-        "u_source": TEXTURE_SOURCES.index("image" if image else "procedural"),
-        "u_pattern": 0 if image else PROCEDURAL_PATTERNS.index(texture.pattern),
-        "u_wrap": (WRAP_MODES.index(sampler.wrap_s), WRAP_MODES.index(sampler.wrap_t)),
-        "u_border": sampler.border_color,
-        "u_env_mode": TEXENV_MODES.index(unit.env.mode),
-        "u_base_format": BASE_FORMATS.index(texture.base_format if image else "RGBA"),
-        "u_env_color": unit.env.color,
-        **combine_uniforms(unit.env.combine),
-    }
-
-
-def combine_uniforms(combine) -> dict:
-    """GL_COMBINE's state as the fixed_function shader's per-unit uniforms (enum indices)."""
-    def sources(args):
-        return tuple(COMBINE_SOURCES.index(arg.source) for arg in args)
-
-    def operands(args):
-        return tuple(RGB_OPERANDS.index(arg.operand) for arg in args)
-
-    return {"u_combine_rgb": COMBINE_RGB_FUNCTIONS.index(combine.rgb),
-            "u_combine_alpha": COMBINE_RGB_FUNCTIONS.index(combine.alpha),
-            "u_rgb_sources": sources(combine.rgb_args),
-            "u_rgb_operands": operands(combine.rgb_args),
-            "u_alpha_sources": sources(combine.alpha_args),
-            "u_alpha_operands": operands(combine.alpha_args),
-            "u_combine_scale": (combine.rgb_scale, combine.alpha_scale)}
+def unit_columns(material: Material) -> tuple[tuple[str, list], ...]:
+    """The per-unit uniform arrays of a material's model for its units: computed once per
+    distinct material, and the same lists each time, which Uniforms then recognises without
+    comparing them."""
+    return material.model.unit_columns(material.units)
 
 
 CACHE_LIMIT = 64
@@ -426,17 +364,11 @@ MAX_NEW_VARIANTS_PER_FRAME = 4
 @lru_cache(maxsize=512)
 def variant_of(material: Material) -> Variant:
     """A material's specialised program (its choices read from its unit uniforms)."""
-    return specialised(material, dict(unit_columns(material.units)))
+    return specialised(material, dict(unit_columns(material)))
 
 
 def _all_draws(frame: Frame) -> list[Draw]:
     return [*frame.draws, *(d for inset in frame.insets for d in _all_draws(inset.frame))]
-
-_UNUSED_UNIT = {"u_uv_transform": (1.0, 1.0, 0.0, 0.0), "u_uv_skew": (0.0, 0.0),
-                "u_uv_set": 0, "u_source": 0,
-                "u_pattern": 0, "u_wrap": (0, 0), "u_border": (0.0, 0.0, 0.0, 0.0),
-                "u_env_mode": 0, "u_base_format": BASE_FORMATS.index("RGBA"),
-                "u_env_color": (0.0, 0.0, 0.0, 0.0), **combine_uniforms(Combine())}
 
 
 def _intersection(a, b):

@@ -23,9 +23,9 @@ from app.gpu.variants import Variant, generic
 SHADER_DIR = Path(os.environ.get("TEXLAB_SHADERS", Path(__file__).resolve().parents[2] / "shaders"))
 LINE_BLOCK = 10000
 STAGES = (("vertex_shader", ".vert"), ("fragment_shader", ".frag"))
-# Programs whose stage comes from another program's file (stem -> {stage: file}).
-SHARED_STAGES = {"lod": {"vertex_shader": "fixed_function.vert"},
-                 "present": {"vertex_shader": "fullscreen.vert"},
+# Programs whose stage comes from another program's file (stem -> {stage: file}); a shading
+# model's variants name both their files (ShadingModel.programs).
+SHARED_STAGES = {"present": {"vertex_shader": "fullscreen.vert"},
                  **{f"normalmap_{step}": {"vertex_shader": "fullscreen.vert"}
                     for step in ("box", "prepare", "normals", "grey")}}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -114,8 +114,8 @@ def with_prelude(text: str, prelude: str) -> str:
 
 
 class ShaderLibrary:
-    """Compiles programs by variant (shaders/STEM.vert + shaders/STEM.frag, after the
-    variant's prelude, app.gpu.variants) when first asked for, and caches them. A plain
+    """Compiles programs by variant (its files, or shaders/STEM.vert + shaders/STEM.frag,
+    after the variant's prelude, app.gpu.variants) when first asked for, and caches them. A plain
     stem means its generic variant. `compile_ms` records each compile, for the bench.
     `reload()` recompiles every cached program; one that fails keeps its last good version."""
 
@@ -139,7 +139,8 @@ class ShaderLibrary:
         if isinstance(variant, str):
             variant = generic(variant)
         stem, prelude = variant.stem, variant.prelude()
-        borrowed = SHARED_STAGES.get(stem, {})
+        borrowed = SHARED_STAGES.get(stem, {}) if not variant.files else \
+            dict(zip((stage for stage, _ in STAGES), variant.files, strict=True))
         sources = {stage: preprocess(self.root / borrowed.get(stage, f"{stem}{suffix}"),
                                      self.root)
                    for stage, suffix in STAGES}

@@ -10,16 +10,17 @@ and serves frames that show many states at once (the blend-modes tables), where 
 is cheaper than a compile per cell. The formulas read the same names either way.
 
 The prelude also defines the enumerations the shaders branch on (ENV_MODULATE, FN_DOT3_RGB,
-WRAP_REPEAT, METHOD_PARALLAX, ...) from app.scene's tuples, so no ordinal is written twice.
+WRAP_REPEAT, ...) from app.scene's tuples, and each model's own constants (METHOD_PARALLAX,
+the LOD heat map's ramp, ...) from its module's Python values, so no value is written twice.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from app.scene import (
     BASE_FORMATS,
-    BUMP_METHODS,
     COMBINE_RGB_FUNCTIONS,
     COMBINE_SOURCES,
     MAX_TEXTURE_UNITS,
@@ -28,62 +29,74 @@ from app.scene import (
     TEXENV_MODES,
     WRAP_MODES,
     Material,
+    ShadingModel,
 )
 
-# Where a unit's texel comes from: an image through its sampler, or a pattern computed per
-# fragment (app.scene.ProceduralTexture).
-TEXTURE_SOURCES = ("image", "procedural")
-
-# GLSL name prefix -> the Python enumeration its values index.
+# GLSL name prefix -> the Python enumeration its values index (every program's prelude; a
+# shading model adds its own in its `defines`).
 ENUMERATIONS = (("ENV", TEXENV_MODES), ("FORMAT", BASE_FORMATS), ("FN", COMBINE_RGB_FUNCTIONS),
                 ("SRC", COMBINE_SOURCES), ("OP", RGB_OPERANDS), ("WRAP", WRAP_MODES),
-                ("PATTERN", PROCEDURAL_PATTERNS), ("METHOD", BUMP_METHODS),
-                ("SOURCE", TEXTURE_SOURCES))
+                ("PATTERN", PROCEDURAL_PATTERNS))
 
-# Per-unit choices of the fixed-function programs (arrays over MAX_UNITS), with their GLSL
-# types; the values come from app.gpu.renderer.unit_uniforms, under the same names.
-UNIT_CHOICES = (("u_uv_set", "int"), ("u_source", "int"), ("u_pattern", "int"),
-                ("u_wrap", "ivec2"), ("u_env_mode", "int"), ("u_base_format", "int"),
-                ("u_combine_rgb", "int"), ("u_combine_alpha", "int"),
-                ("u_rgb_sources", "ivec3"), ("u_rgb_operands", "ivec3"),
-                ("u_alpha_sources", "ivec3"), ("u_alpha_operands", "ivec3"))
-_FIXED_FUNCTION_CHOICES = (("u_unit_count", "int"), ("u_affine", "bool"),
-                           ("u_alpha_tested", "bool"))
-# Per-draw choices of each shading model (stem: (name, GLSL type)).
-DRAW_CHOICES = {"fixed_function": _FIXED_FUNCTION_CHOICES, "lod": _FIXED_FUNCTION_CHOICES,
-                "bump": (("u_method", "int"), ("u_show_normals", "bool"),
-                         ("u_albedo_texture", "bool"))}
+
+@dataclass(frozen=True)
+class Choice:
+    """One choice of a shading model's programs, by its GLSL name and type: a constant in a
+    specialised variant, a uniform in the generic one; `per_unit`: an array over the units."""
+
+    name: str
+    glsl_type: str
+    per_unit: bool = False
+
+
+def enumeration(prefix: str, values: tuple[str, ...]) -> list[str]:
+    """`#define PREFIX_VALUE index` for each value (dashes become underscores)."""
+    return [f"#define {prefix}_{value.upper().replace('-', '_')} {index}"
+            for index, value in enumerate(values)]
+
+
+def constant(name: str, value) -> str:
+    """A Python number, vector or table of vectors as a GLSL constant of the same value:
+    `const float X = 9.0;`, `const vec3 X[6] = vec3[](vec3(...), ...);`, ints as `#define`."""
+    if isinstance(value, int):
+        return f"#define {name} {value}"
+    if isinstance(value, float):
+        return f"const float {name} = {_float(value)};"
+    if isinstance(value[0], (int, float)):
+        return f"const vec{len(value)} {name} = {_vector(tuple(float(x) for x in value))};"
+    rows = [tuple(float(x) for x in row) for row in value]
+    vectors = ", ".join(_vector(row) for row in rows)
+    return f"const vec{len(rows[0])} {name}[{len(rows)}] = vec{len(rows[0])}[]({vectors});"
+
+
+def _float(value: float) -> str:
+    return repr(float(value))  # the shortest text that reads back as the same double
+
+
+def _vector(values: tuple[float, ...]) -> str:
+    return f"vec{len(values)}({', '.join(_float(v) for v in values)})"
 
 
 def enumeration_defines() -> str:
-    """`#define ENV_REPLACE 0` ... for every enumeration, and MAX_UNITS."""
+    """`#define ENV_REPLACE 0` ... for every shared enumeration, and MAX_UNITS."""
     lines = [f"#define MAX_UNITS {MAX_TEXTURE_UNITS}"]
     for prefix, values in ENUMERATIONS:
-        lines += [f"#define {prefix}_{value.upper().replace('-', '_')} {index}"
-                  for index, value in enumerate(values)]
+        lines += enumeration(prefix, values)
     return "\n".join(lines)
-
-
-def draw_choices(material: Material) -> tuple[tuple[str, object], ...]:
-    """A material's per-draw choices (name, value), for the variant or its uniforms."""
-    if material.shader == "bump":
-        lighting = material.lighting
-        return (("u_method", BUMP_METHODS.index(lighting.method)),
-                ("u_show_normals", lighting.output == "normals"),
-                ("u_albedo_texture", lighting.albedo_texture))
-    return (("u_unit_count", len(material.units)),
-            ("u_affine", material.interpolation == "affine"),
-            ("u_alpha_tested", material.alpha_test is not None))
 
 
 @dataclass(frozen=True)
 class Variant:
-    """A program: its stem and, for a specialised variant, the value of every choice
-    ((name, GLSL type, value), arrays as lists per unit); values None: the generic one."""
+    """A program: its stem, its files (vertex, fragment; none: STEM.vert and STEM.frag),
+    its model's defines and, for a specialised variant, the value of every choice ((name,
+    GLSL type, per unit, value), per-unit values as one per unit); values None: the generic
+    one."""
 
     stem: str
-    choices: tuple[tuple[str, str, object], ...] = ()
+    choices: tuple[tuple[str, str, bool, object], ...] = ()
     generic: bool = True
+    files: tuple[str, ...] = ()
+    defines: str = ""
     _hash: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -94,9 +107,9 @@ class Variant:
         return self._hash
 
     def prelude(self) -> str:
-        lines = [enumeration_defines()]
-        for name, glsl_type, value in self.choices:
-            array = "[MAX_UNITS]" if name in _UNIT_NAMES else ""
+        lines = [enumeration_defines()] + ([self.defines] if self.defines else [])
+        for name, glsl_type, per_unit, value in self.choices:
+            array = "[MAX_UNITS]" if per_unit else ""
             if self.generic:
                 lines.append(f"uniform {glsl_type} {name}{array};")
             elif array:
@@ -111,26 +124,27 @@ class Variant:
         return self.stem if self.generic else f"{self.stem} ({len(self.choices)} constants)"
 
 
-_UNIT_NAMES = {name for name, _ in UNIT_CHOICES}
-
-
-def generic(stem: str) -> Variant:
-    """The variant whose choices are uniforms (stems without choices: just the defines)."""
-    choices = DRAW_CHOICES.get(stem, ())
-    if stem in ("fixed_function", "lod"):
-        choices = (*choices, *UNIT_CHOICES)
-    return Variant(stem, tuple((name, glsl_type, None) for name, glsl_type in choices))
+@lru_cache(maxsize=64)
+def generic(program: ShadingModel | str) -> Variant:
+    """The variant whose choices are uniforms: of a shading model, or of a program by its
+    stem (no choices: just the defines)."""
+    if isinstance(program, str):
+        return Variant(program)
+    return Variant(program.name, tuple((c.name, c.glsl_type, c.per_unit, None)
+                                       for c in program.choices),
+                   files=program.programs, defines=program.defines)
 
 
 def specialised(material: Material, columns: dict) -> Variant:
     """The variant of one material: every choice a constant. `columns` holds the per-unit
-    uniform arrays (app.gpu.renderer.unit_columns) the unit choices are read from."""
-    types = dict(DRAW_CHOICES[material.shader])
-    choices = [(name, types[name], value) for name, value in draw_choices(material)]
-    if material.shader != "bump":
-        choices += [(name, glsl_type, tuple(_plain(v) for v in columns[name]))
-                    for name, glsl_type in UNIT_CHOICES]
-    return Variant(material.shader, tuple(choices), generic=False)
+    uniform arrays (the model's unit_columns) the per-unit choices are read from."""
+    model = material.model
+    values = dict(model.choice_values(material))
+    choices = tuple((c.name, c.glsl_type, c.per_unit,
+                     tuple(_plain(v) for v in columns[c.name]) if c.per_unit else values[c.name])
+                    for c in model.choices)
+    return Variant(model.name, choices, generic=False, files=model.programs,
+                   defines=model.defines)
 
 
 def _plain(value):

@@ -22,7 +22,8 @@ from pyglm import glm
 
 from app.geometry import cube, sphere, torus
 from app.imaging import normalmap
-from app.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
+from app.scene import Frame, ImageTexture, Light, Mesh, model_tuple
+from app.shading.bump import Lighting
 from app.techniques.bump_mapping import (
     ALBEDO,
     BACKGROUND,

@@ -14,7 +14,7 @@ from functools import cache
 from pathlib import Path
 
 from app.imaging.normalmap import BANDS, Recipe
-from app.scene import Lighting
+from app.shading.bump import Lighting
 
 MAPS = ("normal", "height", "cavity")  # what Save writes, as `-o`, `--height`, `--cavity`
 DECIMALS = 2  # slider values are kept rounded as shown, so the command line is exact

@@ -28,14 +28,12 @@ from app.geometry import quad, sphere, torus
 from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.scene import (
-    BUMP_METHODS,
     Camera,
     Draw,
     Frame,
     ImageTexture,
     Inset,
     Light,
-    Lighting,
     Material,
     Mesh,
     Sampler,
@@ -43,6 +41,8 @@ from app.scene import (
     TextureUnit,
     model_tuple,
 )
+from app.shading.bump import METHODS as BUMP_METHODS
+from app.shading.bump import Lighting
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
 
@@ -262,7 +262,7 @@ def bump_draw(mesh: Mesh, model, repeats, heights: ImageTexture, normals: ImageT
     one culls its back faces."""
     units = (TextureUnit(heights, sampler, uv_transform=(*repeats, 0.0, 0.0)),
              TextureUnit(normals, sampler))
-    material = Material(units, cull_back_faces=closed, shader="bump", lighting=lighting)
+    material = Material(units, cull_back_faces=closed, shading=lighting)
     return Draw(mesh, material, model)
 
 

@@ -21,13 +21,13 @@ from app.scene import (
     Frame,
     ImageTexture,
     Light,
-    Lighting,
     Material,
     Mesh,
     Sampler,
     TexEnvStage,
     TextureUnit,
 )
+from app.shading.bump import Lighting
 
 WHITE = ImageTexture("lightmap-scene:white", np.full((1, 1, 4), 255, np.uint8))
 
@@ -112,7 +112,7 @@ def frame(baked: BakedScene, state, times_two, density) -> Frame:
     else:  # dynamic: per-pixel light from a point at the emitters, no global illumination
         lighting = Lighting(albedo=(1.0, 1.0, 1.0), ambient=0.08, diffuse=0.92, specular=0.0,
                             albedo_texture=True)
-        material = Material((albedo,), cull_back_faces=True, shader="bump", lighting=lighting)
+        material = Material((albedo,), cull_back_faces=True, shading=lighting)
         return Frame(baked.camera, (Draw(baked.mesh, material),),
                      lights=(Light((*baked.light_centre, 1.0)),), clear_color=(0, 0, 0, 1))
     return Frame(baked.camera, (Draw(baked.mesh, Material(units, cull_back_faces=True)),),

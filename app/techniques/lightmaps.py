@@ -30,12 +30,12 @@ from app.scene import (
     Frame,
     ImageTexture,
     Light,
-    Lighting,
     Material,
     Sampler,
     TexEnvStage,
     TextureUnit,
 )
+from app.shading.bump import Lighting
 from app.techniques.base import Inputs, Option, State, Technique
 
 LIGHTMAPS = ASSETS / "lightmaps"
@@ -128,7 +128,7 @@ def material_for(material: str, state: State) -> Material:
     if mode == "dynamic":
         lighting = Lighting(albedo=(1.0, 1.0, 1.0), ambient=0.08, diffuse=0.92, specular=0.0,
                             albedo_texture=True)
-        return Material((surface,), cull_back_faces=True, shader="bump", lighting=lighting)
+        return Material((surface,), cull_back_faces=True, shading=lighting)
     if mode == "density":
         unit = TextureUnit(density_checker(), Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
                                                       "CLAMP_TO_EDGE"),

@@ -16,7 +16,6 @@ from functools import lru_cache
 import numpy as np
 
 from app import textures
-from app.cpu.renderer import lod_colour
 from app.geometry import ground, rectangle
 from app.imaging.mipmap import box_chain, level_sizes
 from app.imaging.procedural import fine_checker
@@ -28,8 +27,10 @@ from app.scene import (
     Material,
     Sampler,
     TexEnvStage,
+    TextureEnvironment,
     TextureUnit,
 )
+from app.shading.lod import LodHeatMap, lod_colour
 from app.techniques.base import Inputs, Option, Range, State, Technique
 from app.techniques.canvas import Canvas, legend_inset
 from app.techniques.minification import SKY, scene_camera
@@ -138,8 +139,8 @@ class MipmapLevels(Technique):
                           min_lod=float(state["min_lod"]), max_lod=float(state["max_lod"]))
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"),
                            base_level=state["base_level"], max_level=state["max_level"])
-        material = Material((unit,), shader="lod" if state["view"] == "lod" else
-                            "fixed_function")
+        material = Material((unit,), shading=LodHeatMap() if state["view"] == "lod" else
+                            TextureEnvironment())
         legend = legend_for(state["view"], size, inputs.size)
         return Frame(scene_camera("ground"), (Draw(ground(), material),), clear_color=SKY,
                      insets=() if legend is None else (legend,))

@@ -1,0 +1,79 @@
+"""The LOD heat map: textureQueryLod(unit 0, coords).y as a colour, the level of detail the
+hardware computes before it is clamped to the levels the texture has (GL 4.6 section
+8.14.1). The GPU draws it with shaders/lod.frag (after fixed_function.vert, with its
+choices); the reference computes lambda with app.cpu.sampling."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.cpu import sampling, trace
+from app.cpu.renderer import conformance_lod, unit_levels
+from app.cpu.span import Span
+from app.scene import Material, register_shading
+from app.shading import texture_environment
+from app.shading.model import Model
+
+# lod_colour's range: lambda from -1 (magnified twice) to 9 (a 512-texel footprint).
+LOD_RANGE = (-1.0, 9.0)
+LOD_RAMP = np.array([[0.10, 0.15, 0.60], [0.05, 0.65, 0.85], [0.35, 0.85, 0.25],
+                     [0.98, 0.85, 0.15], [0.90, 0.30, 0.10], [0.55, 0.05, 0.35]])
+
+
+@dataclass(frozen=True)
+class LodHeatMap:
+    """The LOD heat map's parameters: none (unit 0 is the texture whose lambda it shows)."""
+
+
+def lod_colour(lod: np.ndarray) -> np.ndarray:
+    """The heat map: lambda through a ramp of six colours over LOD_RANGE, linear between
+    them (shaders/lod.frag: keep the two in step)."""
+    position = np.clip((lod - LOD_RANGE[0]) / (LOD_RANGE[1] - LOD_RANGE[0]), 0.0, 1.0)
+    scaled = position * (len(LOD_RAMP) - 1)
+    low = np.minimum(np.floor(scaled).astype(int), len(LOD_RAMP) - 2)
+    fraction = (scaled - low)[:, None]
+    rgb = LOD_RAMP[low] * (1 - fraction) + LOD_RAMP[low + 1] * fraction
+    return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
+
+
+def shade(material: Material, fragments, device, levels_cache, frame):
+    """textureQueryLod(unit 0, coords).y as a colour."""
+    unit = material.units[0]
+    levels = unit_levels(unit, device, levels_cache)
+    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
+                 ddy=fragments.ddy["coord0"], error=None)
+    lod = sampling.unclamped_lod(fragments.ddx["coord0"], fragments.ddy["coord0"],
+                                 levels.size(0), unit.sampler, device.model)
+    colour = lod_colour(lod)
+    trace.record("lod colour", lod=lod, colour=colour, range=LOD_RANGE)
+    return colour, np.zeros(len(fragments), dtype=bool)
+
+
+def span(material: Material, fragments, device, levels_cache, frame):
+    """shade as ranges: the ramp's hull over [lambda_lo, lambda_hi] (lambda before the
+    MIN_LOD / MAX_LOD clamp), at both ends and at each of the ramp's knots between."""
+    unit = material.units[0]
+    levels = unit_levels(unit, device, levels_cache)
+    lam_lo, lam_hi = conformance_lod(fragments, "coord0", levels.size(0), unit.sampler,
+                                     device.precision, clamp=False)
+    result = Span(lod_colour(lam_lo)).hull(lod_colour(lam_hi))
+    knots = np.linspace(*LOD_RANGE, len(LOD_RAMP))
+    for knot in knots:
+        inner = (lam_lo < knot) & (knot < lam_hi)
+        if inner.any():
+            result = result.hull(np.where(inner[:, None], lod_colour(np.full(len(inner), knot)),
+                                          result.lo))
+    slack = device.precision.shader_lsb / 255.0
+    return Span(result.lo - slack, result.hi + slack)
+
+
+# Drawn after the fixed-function vertex stage, so with its choices, arrays and varyings.
+MODEL = Model(name="lod", programs=("fixed_function.vert", "lod.frag"), defines="",
+              choices=texture_environment.CHOICES,
+              choice_values=texture_environment.choice_values,
+              unit_columns=texture_environment.unit_columns,
+              uniforms=texture_environment.uniforms, varyings=texture_environment.varyings,
+              shade=shade, span=span)
+register_shading(LodHeatMap, MODEL)
