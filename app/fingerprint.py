@@ -32,11 +32,13 @@ import numpy as np
 from app.conformance import SPEC_MINIMUM, Precision, card
 from app.errors import UsageError
 from app.gpu.shaders import ShaderLibrary
+from app.gpu.variants import Variant, constant
 from app.scene import Sampler
 
 VIEW = 64  # the probe target's side: a power of two keeps window coordinates exact
 RAMP = VIEW * VIEW  # probes in one ramp: index x + 64 y
 RESOLUTION_BITS = 12  # a ramp steps by 2^-12: the finest quantisation it can tell apart
+PROGRAM = Variant("fingerprint", defines=constant("VIEW", VIEW))  # its probe index reads VIEW
 
 
 class Probes:
@@ -45,7 +47,7 @@ class Probes:
     def __init__(self, gl):
         self.gl, self.ctx = gl, gl.ctx
         self.shaders = ShaderLibrary(self.ctx)
-        self.program = self.shaders.program("fingerprint")
+        self.program = self.shaders.program(PROGRAM)
         self.target = self.ctx.framebuffer([self.ctx.renderbuffer((VIEW, VIEW), 4, dtype="f4")])
         self.max_anisotropy = float(self.ctx.max_anisotropy or 1.0)
         self._objects = []

@@ -53,6 +53,11 @@ INTERPOLATIONS = ("perspective", "affine")
 # or a chain built on the CPU (ImageTexture.levels) and uploaded level by level.
 MIP_SOURCES = ("none", "hardware", "chain")
 PROCEDURAL_PATTERNS = ("rings",)
+# The rings pattern's data: rings from the centre to the edge, its dark and light wood
+# (app.cpu.sampling.rings and shaders/include/procedural.glsl compute it each their own way).
+RINGS_COUNT = 7.0
+RINGS_DARK = (0.50, 0.24, 0.10)
+RINGS_LIGHT = (0.96, 0.80, 0.46)
 MAX_TEXTURE_UNITS = 2
 
 Color = tuple[float, float, float, float]

@@ -4,7 +4,7 @@
 // + u_offset, in texels of level 0. u_bend makes du/dx change from one row to the next, which
 // tells per-pixel from per-quad derivatives. With scales that are powers of two every t is
 // exact in float32. u_lod >= 0 samples at that explicit level of detail plus u_lod_step per
-// probe index (p.x + 64 p.y), negative: with the implicit one. u_mode 1: white (coverage).
+// probe index (p.x + VIEW p.y, VIEW from app/fingerprint.py), negative: with the implicit one. u_mode 1: white (coverage).
 uniform sampler2D u_texture;
 uniform vec2 u_origin;
 uniform mat2 u_map;
@@ -26,7 +26,7 @@ void main() {
     vec2 uv = t / vec2(textureSize(u_texture, 0));
     if (u_lod >= 0.0) {
         vec2 index = floor(gl_FragCoord.xy);
-        frag_color = textureLod(u_texture, uv, u_lod + (index.x + 64.0 * index.y) * u_lod_step);
+        frag_color = textureLod(u_texture, uv, u_lod + (index.x + float(VIEW) * index.y) * u_lod_step);
     } else {
         frag_color = texture(u_texture, uv);
     }

@@ -7,8 +7,8 @@
 // The state's choices (u_unit_count, u_affine, u_alpha_tested and per unit u_uv_set,
 // u_source, u_pattern, u_wrap, u_env_mode, u_base_format, u_combine_rgb, u_combine_alpha,
 // u_rgb_sources, u_rgb_operands, u_alpha_sources, u_alpha_operands) and the enumerations
-// they take are declared by the prelude app/gpu/variants.py writes (the choices are
-// app/shading/texture_environment.py's): constants in a variant
+// they take are declared by the prelude app/gpu/variants.py writes (the choices and
+// constants are app/shading/texture_environment.py's): constants in a variant
 // specialised to one state, so every branch below folds away but that state's, or uniforms
 // in the generic variant.
 #include "include/procedural.glsl"
@@ -39,11 +39,12 @@ Stage unit_stage(int unit) {
                  u_alpha_operands[unit], u_combine_scale[unit]);
 }
 
-// Where the tables leave a result undefined: magenta stripes of 4-pixel squares in window
-// coordinates (app.shading.texture_environment.undefined_pattern draws the same).
+// Where the tables leave a result undefined: magenta stripes, squares of UNDEFINED_CELL
+// pixels in window coordinates (the prelude's, from app/shading/texture_environment.py,
+// whose undefined_pattern draws the same for the reference).
 vec4 undefined_pattern() {
-    ivec2 cell = ivec2(gl_FragCoord.xy) / 4;
-    return (cell.x + cell.y) % 2 == 0 ? vec4(1.0, 0.0, 1.0, 1.0) : vec4(0.25, 0.0, 0.25, 1.0);
+    ivec2 cell = ivec2(gl_FragCoord.xy) / UNDEFINED_CELL;
+    return (cell.x + cell.y) % 2 == 0 ? UNDEFINED_LIGHT : UNDEFINED_DARK;
 }
 
 void main() {

@@ -107,11 +107,15 @@ def test_failed_reload_keeps_the_last_good_program(gl, shader_root):
 def test_the_shipped_shaders_compile(gl):
     """Every shader whose #version the context offers (lod.frag needs GLSL 4.00, for
     textureQueryLod: the techniques do not draw it on an OpenGL 3.3 context)."""
+    from app.fingerprint import PROGRAM
+    from app.gpu.normalmap import PROGRAMS
     from app.gpu.variants import generic
     from app.shading import MODELS
 
     library = ShaderLibrary(gl.ctx)
-    models = {model.programs[1]: generic(model) for model in MODELS}  # with their choices
+    # the variants with their choices and defines; the other programs by their stem
+    models = {model.programs[1]: generic(model) for model in MODELS}
+    models |= {f"{v.stem}.frag": v for v in (*PROGRAMS.values(), PROGRAM)}
     compiled = 0
     for path in sorted(SHADER_DIR.glob("*.frag")):
         version = int(path.read_text().split()[1])

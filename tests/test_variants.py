@@ -2,15 +2,19 @@
 same pixels as the generic program whose choices are uniforms."""
 
 import re
+import sys
 
 import numpy as np
 import pytest
 
 from app.bench.frames import settle
+from app.fingerprint import VIEW
 from app.gpu import renderer as gpu
 from app.gpu.shaders import SHADER_DIR
 from app.gpu.variants import ENUMERATIONS, enumeration_defines, generic
-from app.shading import BUMP, FIXED_FUNCTION
+from app.imaging.normalmap import BANDS
+from app.scene import RINGS_COUNT, RINGS_DARK
+from app.shading import BUMP, MODELS, lod, texture_environment
 from app.techniques import TECHNIQUES, Inputs, get
 
 SIZE = (48, 48)
@@ -20,19 +24,107 @@ def _render(renderer, technique, state, time=0.0):
     return renderer.render(technique.frame(technique.state(state), Inputs(SIZE, time)), SIZE)
 
 
-def test_no_shader_file_spells_out_an_enumeration_the_prelude_defines():
-    prefixes = "|".join([prefix for prefix, _ in ENUMERATIONS] + ["METHOD", "SOURCE"])
-    by_hand = re.compile(rf"(const\s+int|#\s*define)\s+({prefixes})_\w+\s*=?\s*\d")
-    for path in SHADER_DIR.rglob("*.*"):
+def _preludes() -> list[str]:
+    """Every prelude texlab writes: each shading model's generic variant, the tools' programs
+    with defines of their own, and a plain one."""
+    from app.fingerprint import PROGRAM
+    from app.gpu.normalmap import PROGRAMS
+
+    variants = [generic(model) for model in MODELS] + [*PROGRAMS.values(), PROGRAM]
+    return [variant.prelude() for variant in variants] + [generic("present").prelude()]
+
+
+def _prelude_constants() -> dict[str, object]:
+    """Every name a prelude defines -> its value: an int, a float, or a list of vectors."""
+    constants = {}
+    for line in "\n".join(_preludes()).splitlines():
+        words = line.replace("[", " ").split()
+        if words[0] == "#define":
+            constants[words[1]] = int(words[2])
+        elif words[0] == "const":
+            numbers = [float(x) for x in NUMBER.findall(line.partition("=")[2])]
+            vectors = VECTOR.findall(line.partition("=")[2])
+            constants[words[2]] = [tuple(float(x) for x in v.split(",")) for v in vectors] \
+                or numbers[0]
+    return constants
+
+
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?(?![\w.])")
+VECTOR = re.compile(r"\bvec\d\(([-\d.,\s]+)\)")
+
+
+def _shader_files():
+    return [path for path in SHADER_DIR.rglob("*.*") if path.suffix in (".vert", ".frag", ".glsl")]
+
+
+def test_no_shader_file_declares_a_name_the_prelude_defines():
+    names = "|".join(_prelude_constants())
+    by_hand = re.compile(rf"(const\s+\w+|#\s*define)\s+({names})\b")
+    for path in _shader_files():
         assert not by_hand.search(path.read_text()), path.name
 
 
-def test_the_defines_are_the_python_ordinals():
+def test_no_shader_file_spells_a_value_the_prelude_names():
+    """No file writes a vector the prelude names (the LOD ramp, the undefined stripes' and
+    the rings' colours); a file that reads a prelude number does not also write its value:
+    no float other than 0 and 1 (the LOD range, the rings' count), no number equal to an int
+    past 2 (a cell size, a table's length, the probes' row). The enumerations' ordinals are
+    compared by name (the test above)."""
+    constants = _prelude_constants()
+    for path in _shader_files():
+        text = re.sub(r"//[^\n]*", "", path.read_text())
+        vectors = {tuple(float(x) for x in v.split(",")) for v in VECTOR.findall(text)}
+        literals = NUMBER.findall(text)
+        for name, value in constants.items():
+            if isinstance(value, list):
+                assert not vectors & set(value), (path.name, name)
+            elif not re.search(rf"\b{name}\b", text):
+                continue
+            elif isinstance(value, float) and value not in (0.0, 1.0):
+                assert not [x for x in literals if "." in x and float(x) == value], \
+                    (path.name, name)
+            elif isinstance(value, int) and value > 2 and not _ordinal(name):
+                assert not [x for x in literals if float(x) == value], (path.name, name)
+
+
+def _ordinal(name: str) -> bool:
+    return any(name.startswith(f"{prefix}_") for prefix, _ in ENUMERATIONS) or \
+        name.startswith(("METHOD_", "SOURCE_"))
+
+
+def test_the_defines_are_the_python_values():
     defines = enumeration_defines()
     assert "#define ENV_COMBINE 5" in defines and "#define FN_DOT3_RGBA 7" in defines
     assert "#define MAX_UNITS 2" in defines
     assert "#define METHOD_NORMAL_MAP 2" in generic(BUMP).prelude()
-    assert "#define SOURCE_PROCEDURAL 1" in generic(FIXED_FUNCTION).prelude()
+    constants = _prelude_constants()
+    assert constants["LOD_RAMP"] == [tuple(row) for row in lod.LOD_RAMP.tolist()]
+    assert (constants["LOD_LOW"], constants["LOD_HIGH"]) == lod.LOD_RANGE
+    assert constants["LOD_RAMP_SIZE"] == len(lod.LOD_RAMP)
+    assert constants["UNDEFINED_LIGHT"] == [texture_environment.UNDEFINED_LIGHT]
+    assert constants["UNDEFINED_CELL"] == texture_environment.UNDEFINED_CELL
+    assert constants["RINGS_DARK"] == [RINGS_DARK] and constants["RINGS_COUNT"] == RINGS_COUNT
+    assert constants["BANDS"] == len(BANDS) and constants["VIEW"] == VIEW
+
+
+def test_the_checks_catch_values_written_by_hand(tmp_path, monkeypatch):
+    """The checks above fail on the shaders as they were: lod.frag with its own ramp and
+    range, fixed_function.frag with the stripes' cell and colours spelled out."""
+    monkeypatch.setattr(sys.modules[__name__], "SHADER_DIR", tmp_path)
+    for text, check in (
+            ("const vec3 RAMP[2] = vec3[](vec3(0.10, 0.15, 0.60), vec3(0.05, 0.65, 0.85));",
+             test_no_shader_file_spells_a_value_the_prelude_names),
+            ("const float LOD_HIGH = 9.0;",
+             test_no_shader_file_declares_a_name_the_prelude_defines),
+            ("float x = (lod - -1.0) / (LOD_HIGH - LOD_LOW);",
+             test_no_shader_file_spells_a_value_the_prelude_names),
+            ("ivec2 cell = ivec2(gl_FragCoord.xy) / 4; bool b = cell.x < UNDEFINED_CELL;",
+             test_no_shader_file_spells_a_value_the_prelude_names),
+            ("vec4 c = vec4(0.25, 0.0, 0.25, 1.0);",
+             test_no_shader_file_spells_a_value_the_prelude_names)):
+        (tmp_path / "lod.frag").write_text(text + "\n")
+        with pytest.raises(AssertionError, match="lod.frag"):
+            check()
 
 
 def _settled(renderer, technique, state):

@@ -121,7 +121,7 @@ def glsl(frame: Frame, command: str) -> str:
     lines = [f"// Written by: {command}",
              "// The sampler filters (texture() reads through the sampler object's state);",
              "// these are the lines of texlab's shaders that blend, and their uniforms here."]
-    wanted = []
+    wanted, defines = [], []
     for number, draw in enumerate(frame.draws):
         material = draw.material
         model = material.model
@@ -146,9 +146,21 @@ def glsl(frame: Frame, command: str) -> str:
                          f"u_layers = {lighting.layers}")
             wanted += BUMP_EXTRA.get(lighting.method, [])
         wanted = GLSL_FUNCTIONS[model.name] + wanted
+        defines += model.defines.splitlines()
+    functions = []
     for file, name in dict.fromkeys(wanted):
-        lines += ["", f"// shaders/{file}", glsl_function(SHADERS / file, name)]
-    return "\n".join(lines) + "\n"
+        functions += ["", f"// shaders/{file}", glsl_function(SHADERS / file, name)]
+    used = [line for line in dict.fromkeys(defines) if _defined_name(line) in
+            "\n".join(functions)]
+    if used:  # the constants the prelude gives these lines (app.gpu.variants)
+        lines += ["", "// the prelude's constants they read", *used]
+    return "\n".join(lines + functions) + "\n"
+
+
+def _defined_name(line: str) -> str:
+    """The name a `#define NAME ...` or `const TYPE NAME... = ...;` line defines."""
+    words = line.replace("[", " ").split()
+    return words[1] if words[0] == "#define" else words[2]
 
 
 def glsl_function(path: Path, name: str) -> str:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.cpu import trace
-from app.scene import ImageTexture, ProceduralTexture, Sampler
+from app.scene import RINGS_COUNT, RINGS_DARK, RINGS_LIGHT, ImageTexture, ProceduralTexture, Sampler
 
 # llvmpipe and the spec: GL_MAX_TEXTURE_LOD_BIAS is at least 2; Mesa reports 16.
 MAX_TEXTURE_LOD_BIAS = 16.0
@@ -645,9 +645,9 @@ def wrap_coordinate(s: np.ndarray, mode: str) -> np.ndarray:
 
 def rings(p: np.ndarray) -> np.ndarray:
     """Concentric wood-like rings around the centre, shaded by a diagonal swell."""
-    ring = 0.5 + 0.5 * np.cos(2 * np.pi * 7.0 * np.hypot(p[:, 0] - 0.5, p[:, 1] - 0.5))
+    ring = 0.5 + 0.5 * np.cos(2 * np.pi * RINGS_COUNT * np.hypot(p[:, 0] - 0.5, p[:, 1] - 0.5))
     swell = 0.5 + 0.5 * np.sin(2 * np.pi * (p[:, 0] + p[:, 1]))
-    dark, light = np.array([0.50, 0.24, 0.10]), np.array([0.96, 0.80, 0.46])
+    dark, light = np.array(RINGS_DARK), np.array(RINGS_LIGHT)
     rgb = (dark + (light - dark) * ring[:, None]) * (0.8 + 0.2 * swell)[:, None]
     return np.concatenate([rgb, np.ones((len(p), 1))], axis=1)
 

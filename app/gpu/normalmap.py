@@ -14,10 +14,15 @@ import numpy as np
 from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
+from app.gpu.variants import Variant, constant
 from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
 
 UNORM = {8: "nu1", 16: "nu2"}  # normalised-integer targets: the GL rounds to nearest
 PASSES = ("normalmap_box", "normalmap_prepare", "normalmap_normals", "normalmap_grey")
+# The programs of the passes; the normals' prelude sizes its sampler array (a sampler array
+# must be sized in GLSL itself) by app.imaging.normalmap's bands.
+PROGRAMS = {stem: Variant(stem, defines=constant("BANDS", len(BANDS)) if stem ==
+                          "normalmap_normals" else "") for stem in PASSES}
 
 
 class GpuNormalMapper:
@@ -31,12 +36,8 @@ class GpuNormalMapper:
         self.ctx = gl.ctx
         self._owns_shaders = shaders is None
         self.shaders = shaders or ShaderLibrary(self.ctx)
-        self.vertex_arrays = {stem: self.ctx.vertex_array(self.shaders.program(stem), [])
-                              for stem in PASSES}
-        declared = self.shaders.program("normalmap_normals")["u_band"].array_length
-        if declared != len(BANDS):  # a sampler array must be sized in GLSL itself
-            raise RuntimeError(f"shaders/normalmap_normals.frag: BANDS = {declared}, but "
-                               f"app.imaging.normalmap has {len(BANDS)} bands")
+        self.vertex_arrays = {stem: self.ctx.vertex_array(self.shaders.program(program), [])
+                              for stem, program in PROGRAMS.items()}
         self._resources: list = []
 
     def make_maps(self, heights: np.ndarray, recipe: Recipe, with_cavity: bool = True) -> Maps:
@@ -110,7 +111,7 @@ class GpuNormalMapper:
     def _pass(self, stem: str, size, dtype: str, components: int, textures: dict, **uniforms):
         """Draw one full-target triangle with `stem`, sampling `textures` (a sampler's name:
         a texture, or a list of them for a sampler array); returns the target texture."""
-        program = self.shaders.program(stem)
+        program = self.shaders.program(PROGRAMS[stem])
         target = self._keep(self.ctx.texture(size, components, dtype=dtype))
         target.filter = (self.ctx.NEAREST, self.ctx.NEAREST)  # integer maps: texelFetch only
         framebuffer = self._keep(self.ctx.framebuffer([target]))

@@ -1,7 +1,9 @@
 """The LOD heat map: textureQueryLod(unit 0, coords).y as a colour, the level of detail the
 hardware computes before it is clamped to the levels the texture has (GL 4.6 section
 8.14.1). The GPU draws it with shaders/lod.frag (after fixed_function.vert, with its
-choices); the reference computes lambda with app.cpu.sampling."""
+choices); the reference computes lambda with app.cpu.sampling. The ramp and its range are
+this module's values, the prelude's LOD_RAMP, LOD_LOW and LOD_HIGH; each side has its own
+formula over them."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import numpy as np
 from app.cpu import sampling, trace
 from app.cpu.renderer import conformance_lod, unit_levels
 from app.cpu.span import Span
+from app.gpu.variants import constant
 from app.scene import Material, register_shading
 from app.shading import texture_environment
 from app.shading.model import Model
@@ -20,6 +23,8 @@ from app.shading.model import Model
 LOD_RANGE = (-1.0, 9.0)
 LOD_RAMP = np.array([[0.10, 0.15, 0.60], [0.05, 0.65, 0.85], [0.35, 0.85, 0.25],
                      [0.98, 0.85, 0.15], [0.90, 0.30, 0.10], [0.55, 0.05, 0.35]])
+DEFINES = "\n".join([constant("LOD_LOW", LOD_RANGE[0]), constant("LOD_HIGH", LOD_RANGE[1]),
+                     constant("LOD_RAMP_SIZE", len(LOD_RAMP)), constant("LOD_RAMP", LOD_RAMP)])
 
 
 @dataclass(frozen=True)
@@ -29,7 +34,7 @@ class LodHeatMap:
 
 def lod_colour(lod: np.ndarray) -> np.ndarray:
     """The heat map: lambda through a ramp of six colours over LOD_RANGE, linear between
-    them (shaders/lod.frag: keep the two in step)."""
+    them."""
     position = np.clip((lod - LOD_RANGE[0]) / (LOD_RANGE[1] - LOD_RANGE[0]), 0.0, 1.0)
     scaled = position * (len(LOD_RAMP) - 1)
     low = np.minimum(np.floor(scaled).astype(int), len(LOD_RAMP) - 2)
@@ -70,7 +75,7 @@ def span(material: Material, fragments, device, levels_cache, frame):
 
 
 # Drawn after the fixed-function vertex stage, so with its choices, arrays and varyings.
-MODEL = Model(name="lod", programs=("fixed_function.vert", "lod.frag"), defines="",
+MODEL = Model(name="lod", programs=("fixed_function.vert", "lod.frag"), defines=DEFINES,
               choices=texture_environment.CHOICES,
               choice_values=texture_environment.choice_values,
               unit_columns=texture_environment.unit_columns,

@@ -11,7 +11,7 @@ import numpy as np
 from app.cpu import intervals, sampling, texenv, trace
 from app.cpu.renderer import conformance_lod, unit_levels, varying_error
 from app.cpu.span import Span
-from app.gpu.variants import Choice, enumeration
+from app.gpu.variants import Choice, constant, enumeration
 from app.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
@@ -19,6 +19,9 @@ from app.scene import (
     MAX_TEXTURE_UNITS,
     PROCEDURAL_PATTERNS,
     RGB_OPERANDS,
+    RINGS_COUNT,
+    RINGS_DARK,
+    RINGS_LIGHT,
     TEXENV_MODES,
     WRAP_MODES,
     Combine,
@@ -49,7 +52,12 @@ UNIT_CHOICES = tuple(Choice(name, glsl_type, per_unit=True) for name, glsl_type 
     ("u_alpha_sources", "ivec3"), ("u_alpha_operands", "ivec3")))
 CHOICES = (Choice("u_unit_count", "int"), Choice("u_affine", "bool"),
            Choice("u_alpha_tested", "bool"), *UNIT_CHOICES)
-DEFINES = "\n".join(enumeration("SOURCE", TEXTURE_SOURCES))
+DEFINES = "\n".join([*enumeration("SOURCE", TEXTURE_SOURCES),
+                     constant("UNDEFINED_CELL", UNDEFINED_CELL),
+                     constant("UNDEFINED_LIGHT", UNDEFINED_LIGHT),
+                     constant("UNDEFINED_DARK", UNDEFINED_DARK),
+                     constant("RINGS_COUNT", RINGS_COUNT), constant("RINGS_DARK", RINGS_DARK),
+                     constant("RINGS_LIGHT", RINGS_LIGHT)])
 
 
 def choice_values(material: Material) -> tuple[tuple[str, object], ...]:
@@ -162,7 +170,7 @@ def shade(material: Material, fragments, device, levels_cache, frame):
 
 def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """texlab's magenta stripes at window pixels (x, y) (shaders/fixed_function.frag draws
-    the same)."""
+    them from the same constants)."""
     light = ((x // UNDEFINED_CELL + y // UNDEFINED_CELL) % 2 == 0)[:, None]
     return np.where(light, UNDEFINED_LIGHT, UNDEFINED_DARK)
 

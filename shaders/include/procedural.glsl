@@ -1,6 +1,7 @@
 // Textures computed while shading, from (s, t) after the sampler's wrap mode. Keep each
 // pattern continuous and periodic on the unit square, so REPEAT shows no seam of its own.
-// WRAP_* and PATTERN_* come from app.scene (app/gpu/variants.py writes them).
+// WRAP_* and PATTERN_* come from app.scene (app/gpu/variants.py writes them), and so do
+// the rings' RINGS_COUNT, RINGS_DARK and RINGS_LIGHT (app/shading/texture_environment.py).
 
 const float TAU = 6.28318530718;
 
@@ -18,11 +19,9 @@ bool outside_border(vec2 st, ivec2 wrap) {
 
 // Concentric wood-like rings around the centre, shaded by a diagonal swell.
 vec4 rings(vec2 p) {
-    float ring = 0.5 + 0.5 * cos(TAU * 7.0 * length(p - 0.5));
+    float ring = 0.5 + 0.5 * cos(TAU * RINGS_COUNT * length(p - 0.5));
     float swell = 0.5 + 0.5 * sin(TAU * (p.x + p.y));
-    vec3 dark = vec3(0.50, 0.24, 0.10);
-    vec3 light = vec3(0.96, 0.80, 0.46);
-    return vec4(mix(dark, light, ring) * (0.8 + 0.2 * swell), 1.0);
+    return vec4(mix(RINGS_DARK, RINGS_LIGHT, ring) * (0.8 + 0.2 * swell), 1.0);
 }
 
 vec4 procedural(int pattern, vec2 st, ivec2 wrap, vec4 border) {
