@@ -157,15 +157,22 @@ def shade(material: Material, fragments, device, levels_cache, frame):
             formats.append("RGBA")
         texels.append(texel)
         ties |= unit_ties
-    colour, undefined = primary, np.zeros(len(fragments), dtype=bool)
-    for index, unit in enumerate(material.units):
-        colour, stage_undefined = texenv.apply(unit.env, index, colour, primary, texels,
-                                               formats)
-        undefined |= stage_undefined
+    colour, undefined = _environments(material, primary, texels, formats, len(fragments))
     colour = np.clip(colour, 0.0, 1.0)
     colour[undefined] = undefined_pattern(fragments.x[undefined], fragments.y[undefined])
     trace.record("fixed function", primary=primary, colour=colour, undefined=undefined)
     return colour, ties
+
+
+def _environments(material: Material, primary, texels, formats, count: int):
+    """The primary colour through each unit's environment in turn (colours or Spans), and
+    where the tables leave the result undefined."""
+    colour, undefined = primary, np.zeros(count, dtype=bool)
+    for index, unit in enumerate(material.units):
+        colour, stage_undefined = texenv.apply(unit.env, index, colour, primary, texels,
+                                               formats)
+        undefined |= stage_undefined
+    return colour, undefined
 
 
 def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -201,11 +208,7 @@ def span(material: Material, fragments, device, levels_cache, frame):
                 lambda coords, unit=unit: sampling.procedural_at(unit.texture, unit.sampler,
                                                                  coords), st, error, precision))
             formats.append("RGBA")
-    result, undefined = primary, np.zeros(len(fragments), dtype=bool)
-    for index, unit in enumerate(material.units):
-        result, stage_undefined = texenv.apply(unit.env, index, result, primary, texels,
-                                               formats)
-        undefined |= stage_undefined
+    result, undefined = _environments(material, primary, texels, formats, len(fragments))
     result = np.clip(Span.of(result), 0.0, 1.0)
     if undefined.any():
         result[undefined] = undefined_pattern(fragments.x[undefined], fragments.y[undefined])
