@@ -264,6 +264,7 @@ _SHADING_MODELS: dict[type, ShadingModel] = {}
 
 
 def register_shading(parameters: type, model: ShadingModel) -> None:
+    """Make `model` the one that draws every material whose `shading` is a `parameters`."""
     if parameters in _SHADING_MODELS:
         raise ValueError(f"{parameters.__name__} already has a shading model")
     _SHADING_MODELS[parameters] = model

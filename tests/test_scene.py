@@ -30,6 +30,28 @@ def test_invalid_state_names_are_rejected():
         ImageTexture("bad", np.zeros((4, 4, 3), dtype=np.uint8))
 
 
+def test_a_material_is_drawn_by_the_model_its_parameters_registered():
+    from app.scene import TextureEnvironment, register_shading
+    from app.shading import BUMP, FIXED_FUNCTION, LOD_HEAT_MAP, MODELS
+    from app.shading.bump import Lighting
+    from app.shading.lod import LodHeatMap
+
+    assert Material().model is FIXED_FUNCTION and isinstance(Material().shading,
+                                                             TextureEnvironment)
+    assert Material(shading=LodHeatMap()).model is LOD_HEAT_MAP
+    assert Material(shading=Lighting(method="parallax")).model is BUMP
+    assert len({model.name for model in MODELS}) == len(MODELS)
+
+    @dataclasses.dataclass(frozen=True)
+    class Unregistered:
+        pass
+
+    with pytest.raises(LookupError, match="no shading model draws Unregistered"):
+        _ = Material(shading=Unregistered()).model
+    with pytest.raises(ValueError, match="already has a shading model"):
+        register_shading(Lighting, BUMP)  # registered once
+
+
 def test_mesh_build_checks_its_arrays():
     with pytest.raises(ValueError, match="index points past"):
         Mesh.build("m", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)], np.zeros((3, 2)))
