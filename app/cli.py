@@ -90,7 +90,7 @@ def jobs_type(text: str) -> int:
 
 
 def camera_type(text: str):
-    from app.ui.orbit import Orbit
+    from app.core.orbit import Orbit
 
     try:
         return Orbit.parse(text)
@@ -471,8 +471,8 @@ def open_renderer(backend: str | None):
 def load_user_texture(path: Path | None):
     if path is None:
         return None
+    from app.core.scene import ImageTexture
     from app.imaging.io import load_image
-    from app.scene import ImageTexture
 
     pixels = load_image(path)
     stat = path.stat()
@@ -516,9 +516,9 @@ def chosen_state(technique, settings, user_texture) -> dict:
 
 def cmd_shot(args) -> int:
     from app import techniques
+    from app.core.orbit import Orbit
     from app.imaging.io import write_bytes, write_picture
     from app.split import labelled_halves
-    from app.ui.orbit import Orbit
 
     phases.mark("import")  # texlab's modules, numpy, Pillow, pyglm
     technique = technique_with_mesh(techniques.get(args.technique), args.mesh, "shot",

@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from app import conformance
+from app.core import conformance
+from app.core.scene import ImageTexture
 from app.cpu import renderer as cpu
 from app.cpu.renderer import Reference
 from app.cpu.sampling import MODELS as ARITHMETIC
 from app.imaging.io import write_bytes, write_json, write_picture, write_png
-from app.scene import ImageTexture
 from app.techniques import Inputs, Technique
 from app.techniques.base import State, state_label
 
@@ -212,7 +212,7 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
 
 @dataclass(frozen=True)
 class Model:
-    """A way of checking the GPU: `conformance` and `profile` by intervals (app.conformance),
+    """A way of checking the GPU: `conformance` and `profile` by intervals (app.core.conformance),
     `spec` and `llvmpipe` by one reference picture within the tolerances above."""
 
     name: str

@@ -1,7 +1,7 @@
 """`texlab fingerprint`: what the current driver does where the specification leaves it free,
 measured with small probe renders (64 x 64, float32 render target, so filtered values come
 back unrounded), and written as a driver card the conformance model narrows its intervals
-with (app.conformance: `--model profile`).
+with (app.core.conformance: `--model profile`).
 
 Each probe draws texel coordinates that are an exact function of the pixel centre
 (shaders/fingerprint.frag), so the answer it expects is known in float64:
@@ -29,10 +29,10 @@ from dataclasses import replace
 import moderngl
 import numpy as np
 
-from app.conformance import SPEC_MINIMUM, Precision, card
+from app.core.conformance import SPEC_MINIMUM, Precision, card
+from app.core.scene import Sampler
 from app.errors import UsageError
 from app.gpu.shaders import ShaderLibrary
-from app.scene import Sampler
 
 VIEW = 64  # the probe target's side: a power of two keeps window coordinates exact
 RAMP = VIEW * VIEW  # probes in one ramp: index x + 64 y
@@ -469,7 +469,7 @@ def driver_name(gl) -> str:
 
 
 def fingerprint(gl) -> dict:
-    """The driver's card: {"driver", "precision": {...}} as app.conformance loads it, plus
+    """The driver's card: {"driver", "precision": {...}} as app.core.conformance loads it, plus
     the renderer, version and every measurement."""
     found = measure(gl)
     driver = driver_name(gl)

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from app.core.scene import ImageTexture, Mesh
 from app.errors import UsageError, warn
-from app.scene import ImageTexture, Mesh
 
 SUFFIXES = (".obj", ".gltf", ".glb", ".ply")
 MAX_FILE_MB = 512
@@ -305,7 +305,7 @@ def _drop_degenerate(path: Path, positions: np.ndarray, faces: np.ndarray) -> np
 def _normals(stored, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """The file's vertex normals where it has them; where it has none, or one is not a
     usable direction, the area-weighted normal of the faces around."""
-    from app.geometry import face_normals
+    from app.core.geometry import face_normals
 
     if stored is None:
         return face_normals(positions, faces)

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from app.compare import MODELS, compare_case
+from app.core.scene import MAG_FILTERS, ImageTexture, Sampler
 from app.errors import UsageError
 from app.gpu.glraw import (
     GL_ENUMS,
@@ -32,7 +33,6 @@ from app.gpu.glraw import (
 )
 from app.gpu.renderer import GpuRenderer
 from app.gpu.shaders import SHADER_DIR, ShaderLibrary
-from app.scene import MAG_FILTERS, ImageTexture, Sampler
 
 # The comparison the mutants must fail: the conformance model, which holds on any conformant
 # driver and so is the loosest check the suite must still make strict enough.

@@ -802,7 +802,7 @@ def _combine_step(e) -> Step:
 def pixel_interval(technique: str, state: dict, model: str, reference, tie: bool, frame=None,
                    size=None, pixel=None, device=None) -> Interval:
     """The values a conforming GPU may give at this pixel, as `texlab compare --model` judges
-    it: under "conformance" the pixel's own interval (app.conformance, the reference drawn
+    it: under "conformance" the pixel's own interval (app.core.conformance, the reference drawn
     with the specification's minimum precision through the same one-pixel scissor); under
     "spec" or "llvmpipe", and for the states compare judges statistically (anisotropy,
     perturbed normals), the technique's declared tolerance around the reference (one step
@@ -826,7 +826,7 @@ def pixel_interval(technique: str, state: dict, model: str, reference, tie: bool
 def _conformance_interval(frame, size, pixel, device: cpu.Device) -> Interval:
     from dataclasses import replace
 
-    from app import conformance
+    from app.core import conformance
 
     window = (pixel[0], size[1] - 1 - pixel[1])
     bounds = cpu.render(frame, size, replace(device, precision=conformance.SPEC_MINIMUM),

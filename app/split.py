@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from app.core.scene import Frame, Inset
 from app.imaging.font import text_mask
-from app.scene import Frame, Inset
 from app.techniques.base import State, Technique
 from app.techniques.canvas import label_inset
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from functools import cache, lru_cache
 
+from app.core.scene import ImageTexture
 from app.imaging.font import label_image
 from app.imaging.io import asset_image
-from app.scene import ImageTexture
 
 
 @cache

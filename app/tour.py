@@ -27,9 +27,9 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from app.core.orbit import Orbit
 from app.errors import UsageError
 from app.techniques.base import State, Technique
-from app.ui.orbit import Orbit
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -71,7 +71,7 @@ class Stop:
         """`texlab shot` arguments that draw this stop (without -o)."""
         import shlex
 
-        from app.ui.reproduce import shot_command
+        from app.reproduce import shot_command
 
         words = shlex.split(shot_command(self.technique, self.state, self.time, self.camera,
                                          size, split=self.split))

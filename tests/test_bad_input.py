@@ -181,7 +181,7 @@ def test_a_name_with_spaces_and_non_ascii_characters_works(gl, tmp_path, capsys)
 def test_odd_sizes_upload_exactly_with_a_full_chain(renderer, size):
     """Rows of 1 or 37 RGBA texels are not 8-byte multiples: without an unpack alignment of 1
     the GPU would read each row from the wrong offset and shear the image."""
-    from app.scene import ImageTexture
+    from app.core.scene import ImageTexture
 
     width, height = size
     rng = np.random.default_rng(width * 100 + height)

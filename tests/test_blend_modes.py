@@ -4,8 +4,8 @@ as undefined, and the recipes chain two units."""
 import numpy as np
 import pytest
 
+from app.core.scene import BASE_FORMATS
 from app.cpu import texenv
-from app.scene import BASE_FORMATS
 from app.techniques import Inputs, get
 from app.techniques.blend_modes import FORMULAS, _scene_stages, combine_formula
 
@@ -36,7 +36,7 @@ def _inputs():
 def test_the_shown_formula_of_each_table_cell_is_the_one_computed(key):
     mode, base_format = key
     previous, primary, texel, env = _inputs()
-    from app.scene import TexEnvStage
+    from app.core.scene import TexEnvStage
 
     result, undefined = texenv.apply(TexEnvStage(mode, tuple(env)), 0, previous, primary,
                                      [texel], [base_format])

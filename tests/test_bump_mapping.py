@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from app.compare import compare_case
-from app.geometry import quad, sphere, torus
+from app.core.geometry import quad, sphere, torus
 from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, brick_heights
 from app.techniques.base import state_label

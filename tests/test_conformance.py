@@ -1,4 +1,4 @@
-"""The conformance model (app.conformance): its intervals hold the real GPU's picture, and
+"""The conformance model (app.core.conformance): its intervals hold the real GPU's picture, and
 still fail a GPU picture drawn with each classic texturing bug. The bugs are injected into
 the Frame the GPU draws (real sampling, real mipmaps); the interval is the one of the
 correct Frame."""
@@ -9,9 +9,9 @@ import json
 import numpy as np
 import pytest
 
-from app import conformance
 from app.compare import hardware_mipmapped
-from app.conformance import SPEC_MINIMUM, Precision, interval, verdict
+from app.core import conformance
+from app.core.conformance import SPEC_MINIMUM, Precision, interval, verdict
 from app.cpu.span import Span
 from app.techniques import Inputs, get
 

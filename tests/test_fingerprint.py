@@ -8,7 +8,7 @@ import pytest
 
 from app import fingerprint
 from app.cli import main
-from app.conformance import card_path, load_profile
+from app.core.conformance import card_path, load_profile
 
 # Facts about Mesa 22.3's llvmpipe measured before the fingerprint existed, by the llvmpipe
 # precision model matching it bit for bit (README "How the pictures are checked", REFERENCE).

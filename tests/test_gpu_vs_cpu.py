@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 
 from app.compare import compare_case, tolerance_for
-from app.conformance import interval, verdict
-from app.cpu.renderer import render as reference
-from app.scene import (
+from app.core.conformance import interval, verdict
+from app.core.scene import (
     Camera,
     Draw,
     Frame,
@@ -23,6 +22,7 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.cpu.renderer import render as reference
 from app.techniques import TECHNIQUES
 from app.techniques.base import state_label
 

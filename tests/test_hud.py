@@ -1,9 +1,9 @@
 """What the HUD and help overlay say, without a window."""
 
-from app.scene import Camera
+from app.core.orbit import Orbit
+from app.core.scene import Camera
 from app.techniques import get
 from app.ui.hud import GREY, Kind, Row, hud_rows, render_text
-from app.ui.orbit import Orbit
 from app.ui.session import help_rows
 
 

@@ -4,10 +4,10 @@ and what llvmpipe's glGenerateMipmap does."""
 import numpy as np
 import pytest
 
+from app.core.scene import ImageTexture, Sampler
 from app.cpu import sampling
 from app.cpu.sampling import LLVMPIPE, SPEC, Levels
 from app.imaging.mipmap import box_chain, level_sizes, odd_taps, srgb_to_linear
-from app.scene import ImageTexture, Sampler
 
 GREYS = (10, 60, 110, 160, 210)  # levels 0..4 of a 16 x 16 texture, each one solid grey
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from app.core.scene import ImageTexture
 from app.cpu import renderer as cpu
 from app.cpu import sampling
 from app.probe import probe_frame
-from app.scene import ImageTexture
 from app.techniques import TECHNIQUES, Inputs, get
 
 from conftest import ROOT

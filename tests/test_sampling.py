@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from app.core.scene import Sampler
 from app.cpu import sampling
-from app.scene import Sampler
 
 
 @pytest.mark.parametrize("mode, expected", [

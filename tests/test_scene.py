@@ -5,9 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from app.core.geometry import cube, quad
+from app.core.scene import Camera, Frame, ImageTexture, Material, Mesh, Sampler, TextureUnit
 from app.errors import UsageError
-from app.geometry import cube, quad
-from app.scene import Camera, Frame, ImageTexture, Material, Mesh, Sampler, TextureUnit
 from app.techniques import TECHNIQUES, get, texture_mapping
 from app.techniques.base import Inputs, Option
 

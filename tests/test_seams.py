@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.geometry import sphere
+from app.core.geometry import sphere
 from app.imaging import seamless
 from app.imaging.atlas import pack
 from app.imaging.io import asset_image, asset_photo, load_image_keeping_depth, png16_bytes

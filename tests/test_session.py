@@ -5,12 +5,12 @@ from types import SimpleNamespace
 
 import pytest
 
+from app.core.orbit import Orbit
 from app.techniques import TECHNIQUES, Inputs, get
 from app.techniques.base import Features
 from app.tour import DEFAULT_TOUR, load
 from app.ui import inspector
 from app.ui.hud import Kind
-from app.ui.orbit import Orbit
 from app.ui.session import QUIT, RELOAD, SCREENSHOT, WINDOW_KEYS, Session, option_keys
 from app.ui.tour import KEYS as TOUR_KEYS
 from app.ui.tour import TourSession

@@ -7,8 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from app.cpu import texenv
-from app.scene import (
+from app.core.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
     RGB_OPERANDS,
@@ -17,6 +16,7 @@ from app.scene import (
     CombineArg,
     TexEnvStage,
 )
+from app.cpu import texenv
 
 Cp = (0.2, 0.5, 1.0, 0.6)  # incoming fragment colour
 T = (0.5, 0.25, 0.0, 0.8)  # stored texel: R (also L and I), G, B, A

@@ -24,8 +24,8 @@ import moderngl
 import numpy as np
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
+from app.core.scene import Combine, Draw, Frame, ImageTexture, Material
 from app.gpu.renderer import _intersection, read_rgba, variant_of
-from app.scene import Combine, Draw, Frame, ImageTexture, Material
 
 # Interleaved pairs per state: as many as fit in PAIR_BUDGET_MS, within these bounds. The
 # ratio is the median of the pairs' ratios, which follows the shared machine's load.

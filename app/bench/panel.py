@@ -20,9 +20,9 @@ PANEL_TARGET_MS = 0.6
 
 
 def panel_cost(renderer, options: dict) -> dict:
+    from app.core.orbit import Orbit
     from app.techniques import TECHNIQUES
     from app.ui.imgui_layer import ImguiLayer
-    from app.ui.orbit import Orbit
     from app.ui.panel import Panel
 
     ctx = renderer.ctx
@@ -78,8 +78,8 @@ def slider_drag(renderer, layer, panel, screen) -> dict:
     """Drag texture-mapping's rotate slider; count the frames until the picture shows it."""
     import numpy as np
 
+    from app.core.orbit import Orbit
     from app.techniques import Inputs, get
-    from app.ui.orbit import Orbit
 
     technique = get("texture-mapping")
     state = technique.state()

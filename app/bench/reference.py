@@ -69,8 +69,8 @@ def state_count() -> int:
 
 def sampling(renderer=None, options=None) -> dict:
     """1M random bilinear samples of a 1024 x 1024 RGBA texture under REPEAT."""
+    from app.core.scene import Sampler
     from app.cpu import sampling as reference
-    from app.scene import Sampler
 
     rng = np.random.default_rng(0)
     texture = rng.integers(0, 256, (TEXTURE_SIDE, TEXTURE_SIDE, 4), dtype=np.uint8)

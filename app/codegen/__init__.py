@@ -15,7 +15,7 @@ import re
 from pathlib import Path
 
 from app.codegen import c
-from app.scene import Frame, ImageTexture, TextureUnit
+from app.core.scene import Frame, ImageTexture, TextureUnit
 
 LANGUAGES = ("c", "python", "glsl")
 SHADERS = Path(__file__).resolve().parents[2] / "shaders"

@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
+from app.core.scene import Draw, Frame, ImageTexture, Mesh, TextureUnit
 from app.errors import UsageError
-from app.scene import Draw, Frame, ImageTexture, Mesh, TextureUnit
 
 
 class Program:

@@ -1,4 +1,4 @@
-"""Texture sampling as a range (app.conformance): every value that texture() may return on
+"""Texture sampling as a range (app.core.conformance): every value that texture() may return on
 an implementation within the precision parameters (`Precision`), as a `Span`.
 
 What the specification leaves free, and how each becomes part of the range:
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.scene import Sampler
 from app.cpu.sampling import (
     MAX_TEXTURE_LOD_BIAS,
     Levels,
@@ -28,7 +29,6 @@ from app.cpu.sampling import (
     wrap,
 )
 from app.cpu.span import Span
-from app.scene import Sampler
 
 
 def lod_bounds(ddx, ddy, other_ddx, other_ddy, error, size, sampler: Sampler, precision,

@@ -15,12 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.conformance import Precision, unconstrained_mask
+from app.core.conformance import Precision, unconstrained_mask
+from app.core.scene import Draw, Frame, ImageTexture, Material
 from app.cpu import intervals, sampling, shading, texenv, trace
 from app.cpu.raster import rasterize
 from app.cpu.sampling import SPEC, Levels, PrecisionModel
 from app.cpu.span import Span
-from app.scene import Draw, Frame, ImageTexture, Material
 
 # A result this close to the middle between two 8-bit values may round either way on
 # float32 hardware (its arithmetic differs from float64 in about the 7th digit). Measured
@@ -49,7 +49,7 @@ class Device:
 class Reference:
     """The reference picture (RGBA8, row 0 on top) and its tie mask (H x W bool); under the
     conformance model also the interval [lo, hi] of every pixel (RGBA8), the picture being
-    its middle, and the pixels whose interval says nothing (app.conformance)."""
+    its middle, and the pixels whose interval says nothing (app.core.conformance)."""
 
     image: np.ndarray
     ties: np.ndarray
@@ -367,7 +367,7 @@ def _rounding_ties(colour: np.ndarray) -> np.ndarray:
     return np.any(np.abs(scaled - np.floor(scaled) - 0.5) < ROUNDING_TIE_LSB, axis=-1)
 
 
-# -- the conformance model: Span colours (app.conformance) ---------------------------------
+# -- the conformance model: Span colours (app.core.conformance) ---------------------------------
 
 def coverage_band(precision: Precision) -> float:
     """How far (pixels) a pixel centre may lie from an edge and still be covered otherwise

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.scene import ImageTexture, ProceduralTexture, Sampler
 from app.cpu import trace
-from app.scene import ImageTexture, ProceduralTexture, Sampler
 
 # llvmpipe and the spec: GL_MAX_TEXTURE_LOD_BIAS is at least 2; Mesa reports 16.
 MAX_TEXTURE_LOD_BIAS = 16.0

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.scene import Lighting
 from app.cpu import sampling, trace
-from app.scene import Lighting
 
 # A layer test of occlusion mapping whose two sides differ by less than this is a tie. A
 # height filtered with float weights, or one whose 8-bit weight is itself a tie, may differ

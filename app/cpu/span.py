@@ -1,6 +1,6 @@
 """Interval arithmetic on numpy arrays: `Span(lo, hi)`, elementwise.
 
-The conformance model (app.conformance) carries, for every fragment, the range of values an
+The conformance model (app.core.conformance) carries, for every fragment, the range of values an
 implementation within the specification's freedom may produce. The texture environment's
 formulas (app.cpu.texenv) are sums and products of such values, so they run on Spans
 unchanged: numpy's ufuncs and the few array functions they use are overloaded here.

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.scene import CombineArg, TexEnvStage
 from app.cpu import trace
-from app.scene import CombineArg, TexEnvStage
 
 # Base format -> (holds colour, holds alpha, colour is grey from red, alpha is red).
 _FORMATS = {

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import ctypes
 
-from app.scene import Sampler
+from app.core.scene import Sampler
 
 GL_TEXTURE_MAG_FILTER = 0x2800
 GL_TEXTURE_MIN_FILTER = 0x2801

@@ -14,14 +14,7 @@ import moderngl
 import numpy as np
 from pyglm import glm
 
-from app.errors import UsageError
-from app.gpu.context import GLContext
-from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
-from app.gpu.shaders import ShaderLibrary
-from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
-from app.imaging.io import fit_to_texture_size
-from app.imaging.mipmap import level_sizes
-from app.scene import (
+from app.core.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
     COMBINE_SOURCES,
@@ -39,6 +32,13 @@ from app.scene import (
     Sampler,
     TextureUnit,
 )
+from app.errors import UsageError
+from app.gpu.context import GLContext
+from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
+from app.gpu.shaders import ShaderLibrary
+from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
+from app.imaging.io import fit_to_texture_size
+from app.imaging.mipmap import level_sizes
 from app.techniques.base import Features
 
 # Vertex attributes: shader input name -> Mesh field.

@@ -10,14 +10,14 @@ and serves frames that show many states at once (the blend-modes tables), where 
 is cheaper than a compile per cell. The formulas read the same names either way.
 
 The prelude also defines the enumerations the shaders branch on (ENV_MODULATE, FN_DOT3_RGB,
-WRAP_REPEAT, METHOD_PARALLAX, ...) from app.scene's tuples, so no ordinal is written twice.
+WRAP_REPEAT, METHOD_PARALLAX, ...) from app.core.scene's tuples, so no ordinal is written twice.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from app.scene import (
+from app.core.scene import (
     BASE_FORMATS,
     BUMP_METHODS,
     COMBINE_RGB_FUNCTIONS,
@@ -31,7 +31,7 @@ from app.scene import (
 )
 
 # Where a unit's texel comes from: an image through its sampler, or a pattern computed per
-# fragment (app.scene.ProceduralTexture).
+# fragment (app.core.scene.ProceduralTexture).
 TEXTURE_SOURCES = ("image", "procedural")
 
 # GLSL name prefix -> the Python enumeration its values index.

@@ -20,9 +20,9 @@ from functools import cache
 import numpy as np
 from pyglm import glm
 
-from app.geometry import cube, sphere, torus
+from app.core.geometry import cube, sphere, torus
+from app.core.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
 from app.imaging import normalmap
-from app.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
 from app.techniques.bump_mapping import (
     ALBEDO,
     BACKGROUND,

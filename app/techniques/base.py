@@ -12,8 +12,8 @@ import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
+from app.core.scene import Frame, ImageTexture
 from app.errors import UsageError
-from app.scene import Frame, ImageTexture
 
 State = Mapping[str, object]
 Needs = Callable[[object, "Features"], "str | None"]

@@ -20,8 +20,8 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import quad, sphere
-from app.scene import (
+from app.core.geometry import quad, sphere
+from app.core.scene import (
     BASE_FORMATS,
     COMBINE_ALPHA_FUNCTIONS,
     COMBINE_RGB_FUNCTIONS,

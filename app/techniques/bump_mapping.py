@@ -23,11 +23,9 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import facing_strips as _strips
-from app.geometry import quad, sphere, torus
-from app.imaging import normalmap
-from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
-from app.scene import (
+from app.core.geometry import facing_strips as _strips
+from app.core.geometry import quad, sphere, torus
+from app.core.scene import (
     BUMP_METHODS,
     Camera,
     Draw,
@@ -43,6 +41,8 @@ from app.scene import (
     TextureUnit,
     model_tuple,
 )
+from app.imaging import normalmap
+from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
 
@@ -270,7 +270,7 @@ def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> F
     """A model from a file in the sphere's place: its own normal map for normal-map (else
     the map of the heights), its base colour's luminance as the heights where it has a
     texture and the state asks for an image's. Its tangents are generated per vertex from
-    its UVs (app.geometry.tangents_from_uv), w = -1 where its UVs are mirrored."""
+    its UVs (app.core.geometry.tangents_from_uv), w = -1 where its UVs are mirrored."""
     if state["height"] == "image" and model.texture is not None:
         heights = _luminance(model.texture)
     method = "off" if state["view"] == "frames" else state["method"]

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from app import textures
-from app.geometry import rectangle, squares, strokes
-from app.scene import Camera, Draw, Frame, Inset, Material, Sampler, TexEnvStage, TextureUnit
+from app.core.geometry import rectangle, squares, strokes
+from app.core.scene import Camera, Draw, Frame, Inset, Material, Sampler, TexEnvStage, TextureUnit
 
 LABEL_SAMPLER = Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
 LABEL_DEPTH = 0.5  # in front of the diagram's plane (z = 0) and of every line layer

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.errors import UsageError
-from app.scene import (
+from app.core.scene import (
     Camera,
     Draw,
     Frame,
@@ -28,6 +27,7 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.errors import UsageError
 
 WHITE = ImageTexture("lightmap-scene:white", np.full((1, 1, 4), 255, np.uint8))
 

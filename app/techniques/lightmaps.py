@@ -21,8 +21,7 @@ from functools import lru_cache
 import numpy as np
 
 from app import room
-from app.imaging.io import ASSETS, load_image
-from app.scene import (
+from app.core.scene import (
     Camera,
     Combine,
     CombineArg,
@@ -36,6 +35,7 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.imaging.io import ASSETS, load_image
 from app.techniques.base import Inputs, Option, State, Technique
 
 LIGHTMAPS = ASSETS / "lightmaps"

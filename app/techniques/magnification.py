@@ -14,8 +14,8 @@ import math
 from functools import lru_cache
 
 from app import textures
-from app.geometry import rectangle
-from app.scene import (
+from app.core.geometry import rectangle
+from app.core.scene import (
     Draw,
     Frame,
     ImageTexture,

@@ -12,9 +12,8 @@ from __future__ import annotations
 from functools import lru_cache
 
 from app import textures
-from app.geometry import ground, tunnel
-from app.imaging.mipmap import box_chain
-from app.scene import (
+from app.core.geometry import ground, tunnel
+from app.core.scene import (
     MIN_FILTERS,
     Camera,
     Draw,
@@ -25,6 +24,7 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.imaging.mipmap import box_chain
 from app.techniques.base import Inputs, Option, Range, State, Technique
 
 SKY = (154 / 255, 184 / 255, 214 / 255, 1.0)

@@ -16,11 +16,8 @@ from functools import lru_cache
 import numpy as np
 
 from app import textures
-from app.cpu.renderer import lod_colour
-from app.geometry import ground, rectangle
-from app.imaging.mipmap import box_chain, level_sizes
-from app.imaging.procedural import fine_checker
-from app.scene import (
+from app.core.geometry import ground, rectangle
+from app.core.scene import (
     Draw,
     Frame,
     ImageTexture,
@@ -30,6 +27,9 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.cpu.renderer import lod_colour
+from app.imaging.mipmap import box_chain, level_sizes
+from app.imaging.procedural import fine_checker
 from app.techniques.base import Inputs, Option, Range, State, Technique
 from app.techniques.canvas import Canvas, legend_inset
 from app.techniques.minification import SKY, scene_camera

@@ -26,11 +26,8 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import cube, rectangle, sphere
-from app.imaging import seamless
-from app.imaging.atlas import pack
-from app.imaging.io import asset_photo
-from app.scene import (
+from app.core.geometry import cube, rectangle, sphere
+from app.core.scene import (
     Camera,
     Draw,
     Frame,
@@ -43,6 +40,9 @@ from app.scene import (
     TextureUnit,
     model_tuple,
 )
+from app.imaging import seamless
+from app.imaging.atlas import pack
+from app.imaging.io import asset_photo
 from app.techniques.base import Inputs, Option, State, Technique
 from app.techniques.canvas import Canvas, label_inset
 
@@ -344,7 +344,7 @@ _SEAMS: dict = {}
 
 def seam_strips(mesh: Mesh, eye) -> Mesh:
     """The seams as thin strips turned towards the eye, a hair off the surface."""
-    from app.geometry import facing_strips
+    from app.core.geometry import facing_strips
 
     key = (mesh.key, eye)
     if key not in _SEAMS:

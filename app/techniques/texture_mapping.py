@@ -17,8 +17,8 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import cube, quad, rectangle
-from app.scene import (
+from app.core.geometry import cube, quad, rectangle
+from app.core.scene import (
     IDENTITY,
     WRAP_MODES,
     Camera,

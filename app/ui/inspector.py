@@ -24,11 +24,11 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from app.compare import arithmetic_of, hardware_mipmapped
+from app.core.scene import ImageTexture
 from app.cpu import renderer as cpu
 from app.cpu.sampling import image_levels
 from app.gpu.renderer import read_rgba
 from app.probe import Trace, probe_frame
-from app.scene import ImageTexture
 from app.ui.hud import GREY, MARGIN, WHITE, YELLOW, Hud, render_text
 from app.ui.keys import Binding, Layer
 from app.ui.reference_view import MODEL, reduced_size, reference_view

@@ -18,7 +18,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from app.scene import Frame
+from app.core.orbit import Orbit
+from app.core.scene import Frame
+from app.reproduce import screenshot_text
 from app.split import labelled_halves
 from app.techniques import TECHNIQUES, Inputs, Technique
 from app.techniques.base import Features, State, format_value
@@ -26,8 +28,6 @@ from app.ui.hud import Kind, Row
 from app.ui.inspector import CLICK_SLOP, Inspector
 from app.ui.inspector import KEYS as INSPECTOR_KEYS
 from app.ui.keys import Binding, Layer, Press, dispatch
-from app.ui.orbit import Orbit
-from app.ui.reproduce import screenshot_text
 
 # What the shell does for the session: requests, taken by `take`.
 SCREENSHOT, RELOAD, QUIT = "screenshot", "reload shaders", "quit"

@@ -1,6 +1,6 @@
 // Textures computed while shading, from (s, t) after the sampler's wrap mode. Keep each
 // pattern continuous and periodic on the unit square, so REPEAT shows no seam of its own.
-// WRAP_* and PATTERN_* come from app.scene (app/gpu/variants.py writes them).
+// WRAP_* and PATTERN_* come from app.core.scene (app/gpu/variants.py writes them).
 
 const float TAU = 6.28318530718;
 

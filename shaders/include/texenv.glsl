@@ -4,7 +4,7 @@
 // branch on the stage's choices: constants in a variant specialised to the state, so the
 // compiler keeps only its formula, uniforms in the generic variant. The enumerations
 // (ENV_*, FORMAT_*, FN_*, SRC_*: SRC_TEXTURE the stage's own unit, SRC_TEXTUREn any unit's,
-// ARB_texture_env_crossbar; OP_*) come from app.scene through the prelude of
+// ARB_texture_env_crossbar; OP_*) come from app.core.scene through the prelude of
 // app/gpu/variants.py. Keep in step with app/cpu/texenv.py (which shares nothing with this
 // file but the stage description).
 

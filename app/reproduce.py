@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 import shlex
 
+from app.core.orbit import Orbit
 from app.techniques.base import State, Technique
-from app.ui.orbit import Orbit
 
 
 def shot_command(technique: Technique, state: State, time: float, orbit: Orbit, size,

@@ -7,7 +7,7 @@ from functools import cache, lru_cache
 
 import numpy as np
 
-from app.scene import Mesh
+from app.core.scene import Mesh
 
 
 def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:

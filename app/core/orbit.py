@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 
 from pyglm import glm
 
-from app.scene import Camera, Frame
+from app.core.scene import Camera, Frame
 
 MAX_PITCH = 1.45  # radians; short of straight up or down, where look-at has no up vector
 

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-DRIVERS = Path(__file__).resolve().parents[1] / "docs" / "drivers"
+DRIVERS = Path(__file__).resolve().parents[2] / "docs" / "drivers"
 # An interval wider than this (8-bit steps, any channel) says nothing worth a verdict: the
 # pixel may show either of two texels or levels of different colour.
 UNCONSTRAINED_LSB = 32

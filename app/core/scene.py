@@ -300,7 +300,7 @@ class Mesh:
     def build(cls, key, positions, indices, uv, normals=None, colors=None, uv2=None) -> Mesh:
         """A mesh from the arrays a technique has; normals (per face, averaged), white
         colours, uv2 = uv and tangents are derived when not given."""
-        from app.geometry import face_normals, tangents_from_uv
+        from app.core.geometry import face_normals, tangents_from_uv
 
         positions = _frozen_array(positions, np.float32, 3, "positions")
         indices = _frozen_array(indices, np.uint32, 3, "indices")
