@@ -1,4 +1,4 @@
-"""`texlab bake --scene FILE.glb`: the scene baker (app.imaging.scenebake) with progress."""
+"""`texlab bake --scene FILE.glb`: the scene baker (app.lightmap.scenebake) with progress."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from app.progress import Progress
 
 
 def bake_scene_command(args) -> int:
-    from app.imaging import scenebake
+    from app.lightmap import scenebake
 
     for name in scenebake.FILES:
         path = args.output / name

@@ -301,7 +301,7 @@ def build_parser() -> Parser:
     bake.add_argument("-o", "--output", type=Path, default=None,
                       help="folder to write (default: lightmaps; with --scene, "
                       "FILE-lightmap/ beside the scene)")
-    from app.imaging import bake_defaults as baked
+    from app.lightmap import bake_defaults as baked
 
     bake.add_argument("--scene", type=Path, help="a glTF / GLB scene to bake instead of the "
                       f"room (then --resolution defaults to {baked.SCENE_RESOLUTION} and "
@@ -797,9 +797,9 @@ def cmd_seamless(args) -> int:
 
 
 def cmd_bake(args) -> int:
-    from app.imaging import bake_defaults as baked
-    from app.imaging import lightmap
     from app.imaging.io import write_bytes, write_json, write_png
+    from app.lightmap import bake_defaults as baked
+    from app.lightmap import baker
     from app.progress import Progress
 
     scene = args.scene is not None
@@ -808,7 +808,7 @@ def cmd_bake(args) -> int:
     if args.shadow_samples is None:
         args.shadow_samples = baked.SCENE_SHADOW_SAMPLES if scene else baked.SHADOW_SAMPLES
     if scene and args.output is None:
-        from app.imaging.scenebake import default_folder
+        from app.lightmap.scenebake import default_folder
 
         args.output = default_folder(args.scene)
     args.output = args.output or Path("lightmaps")
@@ -824,7 +824,7 @@ def cmd_bake(args) -> int:
         from app.bake_scene import bake_scene_command
 
         return bake_scene_command(args)
-    targets = [args.output / name for name in lightmap.FILES]
+    targets = [args.output / name for name in baker.FILES]
     for path in targets:
         _refuse_existing(path, args.force)
     progress = Progress("bake", 100)
@@ -835,7 +835,7 @@ def cmd_bake(args) -> int:
             done[0] += 1
             progress.step(f"{texels_done} of {texels} texels")
 
-    baked = lightmap.bake(args.resolution, args.bounces, args.shadow_samples, report)
+    baked = baker.bake(args.resolution, args.bounces, args.shadow_samples, report)
     args.output.mkdir(parents=True, exist_ok=True)
     lightmap_png, overbright_png, irradiance_npy, parameters_json = targets
     write_png(lightmap_png, baked.lightmap(), args.force)

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app import room
-from app.imaging import lightmap, radiosity
-from app.imaging.radiosity import Rectangle
+from app.lightmap import baker, radiosity, room
+from app.lightmap.radiosity import Rectangle
 from app.techniques import Inputs, get
 
 from conftest import ROOT
@@ -204,7 +203,7 @@ def test_the_room_bleeds_colour_from_its_walls():
 
 def test_the_shipped_lightmaps_are_the_baker_s_output():
     parameters = json.loads((SHIPPED / "room-lightmap.json").read_text())
-    baked = lightmap.bake(parameters["resolution"], parameters["bounces"],
+    baked = baker.bake(parameters["resolution"], parameters["bounces"],
                           parameters["shadow_samples"])
     shipped = np.asarray(Image.open(SHIPPED / "room-lightmap.png").convert("RGBA")).astype(int)
     assert shipped.shape == baked.lightmap().shape
@@ -220,7 +219,7 @@ def test_bake_writes_its_files_and_keeps_existing_ones(tmp_path):
     result = texlab("bake", "-o", str(out), "--resolution", "2", "--bounces", "1",
                     "--shadow-samples", "4")
     assert result.returncode == 0, result.stderr
-    assert sorted(p.name for p in out.iterdir()) == sorted(lightmap.FILES)
+    assert sorted(p.name for p in out.iterdir()) == sorted(baker.FILES)
     parameters = json.loads((out / "room-lightmap.json").read_text())
     assert (parameters["resolution"], parameters["bounces"]) == (2, 1)
     assert Image.open(out / "room-lightmap.png").size == tuple(room.layout(2).size)

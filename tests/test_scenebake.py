@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from app.imaging import models, scenebake
+from app.imaging import models
+from app.lightmap import scenebake
 
 
 def _glb(scene, path):

@@ -10,10 +10,10 @@ BAKE_TARGET_S = 10.0  # the default room, 2 cores
 def bake(renderer=None, options=None) -> dict:
     """`texlab bake` with its defaults (16 texels per metre, 3 bounces, 36 shadow rays),
     twice. The GPU takes no part: the baker casts its rays through Embree."""
-    from app.imaging import lightmap
+    from app.lightmap import baker
 
     runs = []
-    result = {"default_room": timings(lambda: runs.append(lightmap.bake()),
+    result = {"default_room": timings(lambda: runs.append(baker.bake()),
                                       repeats=2, warm_up=False)}
     parameters = runs[-1].parameters
     result["texels"], result["patches"] = parameters["texels"], parameters["patches"]

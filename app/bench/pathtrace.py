@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.imaging.radiosity import Rectangle
+from app.lightmap.radiosity import Rectangle
 
 SAMPLES_PER_TEXEL = 1 << 12
 TEXELS = 240  # sampled over the room's lit texels
@@ -130,14 +130,14 @@ def _figures(errors: np.ndarray) -> dict:
 def room(resolution: int = 16, bounces: int = 3, shadow_samples: int = 36) -> dict:
     """The default room: the bake's irradiance at TEXELS texels drawn evenly (a fixed seed)
     from every lit surface, against Mitsuba's, overall and for the boxes' faces."""
-    from app import room as room_scene
-    from app.imaging import lightmap
+    from app.lightmap import baker
+    from app.lightmap import room as room_scene
 
     surfaces = room_scene.surfaces(room_scene.albedos())
     rectangles = [s.rectangle for s in surfaces]
-    receivers, _, texels = lightmap.texel_receivers(rectangles, room_scene.layout(resolution))
+    receivers, _, texels = baker.texel_receivers(rectangles, room_scene.layout(resolution))
     start = time.perf_counter()
-    baked = lightmap.light(rectangles, receivers, texels, bounces, shadow_samples)
+    baked = baker.light(rectangles, receivers, texels, bounces, shadow_samples)
     bake_s = time.perf_counter() - start
     lamp = [k for k, s in enumerate(surfaces) if s.material == "lamp"]
     lit = ~np.isin(receivers.owner, lamp) & (baked @ LUMINANCE > 0)
@@ -181,7 +181,8 @@ def _gap(rectangles: list[Rectangle], receivers) -> np.ndarray:
 def file_scene(resolution: int = 16, bounces: int = 3) -> dict:
     """`texlab bake --scene` on the lit room from a file (app.imaging.models.lit_room: its
     boxes and a ball), against Mitsuba at TEXELS of its texels."""
-    from app.imaging import models, scenebake
+    from app.imaging import models
+    from app.lightmap import scenebake
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "room.glb"

@@ -47,7 +47,7 @@ class BakedScene:
 def load(scene_path: Path, folder: Path | None = None) -> BakedScene:
     """The scene and the bake in `folder` (default: FILE-lightmap/ beside it), one line if
     it has not been baked."""
-    from app.imaging import scenebake
+    from app.lightmap import scenebake
 
     folder = folder or scenebake.default_folder(scene_path)
     missing = [name for name in scenebake.FILES if not (folder / name).is_file()]

@@ -20,7 +20,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from app import room
 from app.core.scene import (
     Camera,
     Combine,
@@ -36,6 +35,7 @@ from app.core.scene import (
     TextureUnit,
 )
 from app.imaging.io import ASSETS, load_image
+from app.lightmap import room
 from app.techniques.base import Inputs, Option, State, Technique
 
 LIGHTMAPS = ASSETS / "lightmaps"
@@ -167,7 +167,7 @@ def lightmap(name: str, exposure: int = 1) -> ImageTexture:
     for the overbright recipe), clipped to [0, 1], in 8 bits."""
     if exposure == 1:
         return ImageTexture(f"lightmap:{name}", load_image(LIGHTMAPS / f"{name}.png"))
-    from app.imaging.lightmap import Bake
+    from app.lightmap.baker import Bake
 
     exposed = Bake(np.load(LIGHTMAPS / "room-irradiance.npy") * float(exposure), exposure)
     pixels = exposed.overbright() if name.endswith("overbright") else exposed.lightmap()

@@ -1,4 +1,4 @@
-"""The lightmap baker's defaults, one source for the library (app.imaging.lightmap, app.room),
+"""The lightmap baker's defaults, one source for the library (app.lightmap.baker and .room),
 `texlab bake` and its --help: a module of its own, so that building the command line does not
 import the baker."""
 

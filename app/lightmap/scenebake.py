@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import UsageError
-from app.imaging import radiosity
 from app.imaging.uvraster import dilate, rasterise
+from app.lightmap import radiosity
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 EXPOSURE_PERCENTILE = 98.0

@@ -21,9 +21,9 @@ from functools import lru_cache
 import numpy as np
 
 from app.core.scene import Mesh
-from app.imaging import bake_defaults
 from app.imaging.io import asset_image, asset_photo
-from app.imaging.radiosity import Rectangle
+from app.lightmap import bake_defaults
+from app.lightmap.radiosity import Rectangle
 
 WIDTH, HEIGHT, DEPTH = 4.0, 3.0, 5.0
 GUTTER = 1  # texels around each lightmap block

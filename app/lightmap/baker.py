@@ -1,4 +1,4 @@
-"""Baking the room's lightmaps: radiosity (app.imaging.radiosity) gathered at every lightmap
+"""Baking the room's lightmaps: radiosity (app.lightmap.radiosity) gathered at every lightmap
 texel, then exposed and written as the textures the `lightmaps` technique blends.
 
 What a lightmap texel holds: the irradiance H arriving at that point of the surface, direct
@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app import room
-from app.imaging import bake_defaults, radiosity
+from app.lightmap import bake_defaults, radiosity, room
 
 PATCH_SIZE = 0.5  # metres: the room's grid
 SHADOW_SAMPLES = bake_defaults.SHADOW_SAMPLES
