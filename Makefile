@@ -64,7 +64,7 @@ docs: $(STAMP)
 # lightmaps, baked again.
 assets: $(STAMP)
 	$(BIN)/python -m app.imaging.assets
-	$(BIN)/python -m app.imaging.models
+	$(BIN)/python -m app.tools.models
 	$(BIN)/texlab bake -o assets/lightmaps --force
 
 # Every technique and state, GPU against the CPU reference, as a report page.

@@ -217,7 +217,7 @@ def build_parser() -> Parser:
     normalmap.add_argument("--intensity", type=float, default=DEFAULT_INTENSITY,
                            help=f"how steep the slopes are (default {DEFAULT_INTENSITY:g}; "
                            "means the same at every band)")
-    from app.imaging.normalmap import BANDS, DEFAULT_BANDS
+    from app.tools.normalmap import BANDS, DEFAULT_BANDS
 
     for name, radius in BANDS.items():
         band, default = name.replace("_", "-"), getattr(DEFAULT_BANDS, name)
@@ -678,9 +678,9 @@ def cmd_mipchain(args) -> int:
 
 
 def cmd_normalmap(args) -> int:
-    from app.imaging import normalmap
     from app.imaging.io import load_image_keeping_depth, write_png
     from app.progress import Progress
+    from app.tools import normalmap
 
     recipe = normalmap_recipe(args)
     targets = {"normal": args.output, "height": args.height, "cavity": args.cavity,
@@ -707,7 +707,7 @@ def cmd_normalmap(args) -> int:
 
 
 def normalmap_recipe(args):
-    from app.imaging.normalmap import BANDS, MAX_DENOISE, Bands, Recipe
+    from app.tools.normalmap import BANDS, MAX_DENOISE, Bands, Recipe
 
     bands = list(BANDS)
     for name in ("intensity", *bands, "sharpen"):
@@ -738,13 +738,13 @@ def _refuse_unwritable(targets: dict, source: Path, force: bool) -> None:
 
 
 def _make_maps(height, recipe, args):
-    from app.imaging import normalmap
+    from app.tools import normalmap
 
     with_cavity = args.cavity is not None
     if not args.gpu:
         return normalmap.make_maps(height, recipe, with_cavity)
     from app.gpu.context import create_headless
-    from app.gpu.normalmap import GpuNormalMapper
+    from app.tools.normalmap_gpu import GpuNormalMapper
 
     gl = create_headless(args.backend)
     mapper = GpuNormalMapper(gl)
@@ -774,7 +774,7 @@ def cmd_studio(args) -> int:
 
 def cmd_seamless(args) -> int:
     from app.imaging.io import load_image_keeping_depth, write_png
-    from app.imaging.seamless import make_seamless, seam_report
+    from app.tools.seamless import make_seamless, seam_report
 
     if args.output is None and not args.check:
         raise UsageError("seamless: give -o OUT.png, or --check to measure the seam only")

@@ -5,7 +5,7 @@
 // encoded n * 0.5 + 0.5 into a normalised-integer target (the GL rounds to nearest).
 #include "include/texel_grid.glsl"
 // GLSL 4.00: the band loop indexes the sampler array with a dynamically uniform index.
-const int BANDS = 6;  // app.imaging.normalmap.BANDS; GpuNormalMapper checks the two agree
+const int BANDS = 6;  // app.tools.normalmap.BANDS; GpuNormalMapper checks the two agree
 uniform isampler2D u_band[BANDS];  // box sums of the heights at each band's radius
 uniform float u_scale[BANDS];      // intensity * weight / (box area * 65535 * s); 0: unused
 uniform int u_step[BANDS];

@@ -6,10 +6,10 @@ import pytest
 
 from app.compare import compare_case
 from app.core.geometry import quad, sphere, torus
-from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, brick_heights
 from app.techniques.base import state_label
 from app.techniques.bump_mapping import MARKED, TECHNIQUE
+from app.tools import normalmap
 
 # The lecture's 9 x 9 differences worked out by hand at the 7 x 7 interior texels. Texture
 # space has y up: y = 0 is the *bottom* image row (row 8 of LECTURE_HEIGHTS), so each table

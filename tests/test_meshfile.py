@@ -159,7 +159,7 @@ def test_the_shipped_models_bring_their_own_textures_uvs_and_colours():
 
 
 def test_the_shipped_models_are_their_generator_s_output(tmp_path):
-    from app.imaging import models
+    from app.tools import models
 
     models.write(tmp_path)
     for name in ("crate.obj", "crate.mtl", "crate.png"):

@@ -6,8 +6,8 @@ import pytest
 from PIL import Image
 
 from app.cli import main
-from app.imaging import normalmap
 from app.imaging.io import load_image, load_image_keeping_depth, png16_bytes
+from app.tools import normalmap
 
 from conftest import ROOT
 from test_cli import one_line_error, texlab
@@ -26,7 +26,7 @@ RECIPES = {
 
 @pytest.fixture(scope="module")
 def mapper(gl):
-    from app.gpu.normalmap import GpuNormalMapper
+    from app.tools.normalmap_gpu import GpuNormalMapper
 
     if gl.ctx.version_code < 400:
         pytest.skip(f"normalmap --gpu needs OpenGL 4.0; this context offers "

@@ -1,6 +1,6 @@
 """`texlab bake --scene FILE.glb`: the scene baker against physics (a closed glowing box),
 its seams stitched, its files, and the lightmaps technique drawing the baked scene. The
-scenes are made here (app.imaging.models.lit_room, and a glowing box)."""
+scenes are made here (app.tools.models.lit_room, and a glowing box)."""
 
 import json
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from app.imaging import models
 from app.lightmap import scenebake
+from app.tools import models
 
 
 def _glb(scene, path):

@@ -6,11 +6,11 @@ import pytest
 from PIL import Image
 
 from app.core.geometry import sphere
-from app.imaging import seamless
 from app.imaging.atlas import pack
 from app.imaging.io import asset_image, asset_photo, load_image_keeping_depth, png16_bytes
 from app.imaging.mipmap import box_chain
 from app.techniques import Inputs, get
+from app.tools import seamless
 
 from conftest import ROOT
 from test_cli import one_line_error, texlab

@@ -18,13 +18,13 @@ from PIL import Image
 from app.cli import build_parser, main, normalmap_recipe
 from app.errors import UsageError
 from app.gpu.renderer import read_rgba
-from app.imaging import normalmap
 from app.imaging.io import load_image
 from app.studio.command import DEFAULT_IMAGE, save
 from app.studio.engine import MapMaker, preview_height
 from app.studio.live import Live
 from app.studio.preview import View, heights_at
 from app.studio.settings import Settings, outputs_for
+from app.tools import normalmap
 
 from conftest import ROOT
 from test_window import Window, display  # noqa: F401  (the Xvfb fixture, by name)

@@ -7,9 +7,9 @@ import numpy as np
 from PIL import Image
 
 from app.bench.timing import milliseconds, timings
-from app.imaging import normalmap
 from app.imaging.io import asset_photo
 from app.imaging.mipmap import box_chain
+from app.tools import normalmap
 
 CHAIN_SIZE = 2048
 
@@ -74,7 +74,7 @@ def normal_maps(renderer=None) -> dict:
     result["targets"] = {"cpu_default_bands_median_ms": NORMAL_MAP_TARGET_MS,
                          "cpu_every_band_and_cavity_median_ms": NORMAL_MAP_TARGET_MS}
     if renderer is not None:
-        from app.gpu.normalmap import GpuNormalMapper
+        from app.tools.normalmap_gpu import GpuNormalMapper
 
         mapper = GpuNormalMapper(renderer.gl, renderer.shaders)
         heights = normalmap.quantise(normalmap.height_from_image(photo))

@@ -15,8 +15,8 @@ def meshload(renderer, options=None) -> dict:
     first, not timed): reading it (trimesh), checking it, normals and tangents, the upload
     and the first frame at 1280 x 720. Wall and CPU seconds (the machine is shared)."""
     from app import meshfile
-    from app.imaging.models import wavy_sheet, write_glb
     from app.techniques import Inputs, get
+    from app.tools.models import wavy_sheet, write_glb
 
     with tempfile.TemporaryDirectory() as folder:
         path = write_glb(Path(folder) / "sheet.glb", *wavy_sheet(TRIANGLES))

@@ -179,10 +179,10 @@ def _gap(rectangles: list[Rectangle], receivers) -> np.ndarray:
 
 
 def file_scene(resolution: int = 16, bounces: int = 3) -> dict:
-    """`texlab bake --scene` on the lit room from a file (app.imaging.models.lit_room: its
+    """`texlab bake --scene` on the lit room from a file (app.tools.models.lit_room: its
     boxes and a ball), against Mitsuba at TEXELS of its texels."""
-    from app.imaging import models
     from app.lightmap import scenebake
+    from app.tools import models
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "room.glb"

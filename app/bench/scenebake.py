@@ -16,7 +16,7 @@ MEMORY_TARGET_MB = 2048.0
 
 
 def scenebake(renderer=None, options=None) -> dict:
-    from app.imaging.models import lit_room
+    from app.tools.models import lit_room
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "room.glb"

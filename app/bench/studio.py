@@ -7,10 +7,10 @@ from itertools import cycle
 
 from app.bench.timing import milliseconds, timings
 from app.errors import UsageError
-from app.imaging import normalmap
 from app.imaging.io import asset_photo
 from app.studio.engine import PREVIEW_LONG_SIDE
 from app.studio.live import Live
+from app.tools import normalmap
 
 TARGETS_MS = {"numpy": 100.0, "GPU": 33.0}  # the GPU's only where it is the faster path
 

@@ -1,5 +1,5 @@
 """The studio's live maps: `texlab normalmap`'s steps at preview resolution, on numpy or on
-the GPU path (app.gpu.normalmap), whichever this machine runs faster, timed once at start.
+the GPU path (app.tools.normalmap_gpu), whichever this machine runs faster, timed once at start.
 
 Measured on the 2-core llvmpipe machine this was written on, 512 x 512 with the cavity map:
 numpy 47 ms, the GPU path 215 ms (llvmpipe runs the passes' fragments on the same CPU). A
@@ -14,9 +14,9 @@ import numpy as np
 from PIL import Image
 
 from app.errors import UsageError
-from app.imaging import normalmap
-from app.imaging.normalmap import Maps, Recipe
 from app.studio.settings import default_recipe
+from app.tools import normalmap
+from app.tools.normalmap import Maps, Recipe
 
 PREVIEW_LONG_SIDE = 512  # live maps are made at most this large; Save makes them full size
 
@@ -55,7 +55,7 @@ class MapMaker:
             self.gpu = None
 
     def _try_gpu(self, gl, recipe: Recipe) -> None:
-        from app.gpu.normalmap import GpuNormalMapper
+        from app.tools.normalmap_gpu import GpuNormalMapper
 
         try:
             self.gpu = GpuNormalMapper(gl)

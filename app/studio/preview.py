@@ -22,7 +22,6 @@ from pyglm import glm
 
 from app.core.geometry import cube, sphere, torus
 from app.core.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
-from app.imaging import normalmap
 from app.techniques.bump_mapping import (
     ALBEDO,
     BACKGROUND,
@@ -33,6 +32,7 @@ from app.techniques.bump_mapping import (
     TERMS,
     bump_draw,
 )
+from app.tools import normalmap
 
 SHAPES = ("sphere", "cube", "plane", "torus")
 METHODS = ("bump", "normal-map", "occlusion", "displacement")

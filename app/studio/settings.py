@@ -14,7 +14,7 @@ from functools import cache
 from pathlib import Path
 
 from app.core.scene import Lighting
-from app.imaging.normalmap import BANDS, Recipe
+from app.tools.normalmap import BANDS, Recipe
 
 MAPS = ("normal", "height", "cavity")  # what Save writes, as `-o`, `--height`, `--cavity`
 DECIMALS = 2  # slider values are kept rounded as shown, so the command line is exact

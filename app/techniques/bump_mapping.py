@@ -41,10 +41,10 @@ from app.core.scene import (
     TextureUnit,
     model_tuple,
 )
-from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
+from app.tools import normalmap
 
 BACKGROUND = (24 / 255, 26 / 255, 32 / 255, 1.0)
 HEIGHTS = {"nine": "lecture-heights", "bricks": "brick-heights", "pebbles": "pebble-heights"}

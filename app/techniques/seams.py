@@ -40,11 +40,11 @@ from app.core.scene import (
     TextureUnit,
     model_tuple,
 )
-from app.imaging import seamless
 from app.imaging.atlas import pack
 from app.imaging.io import asset_photo
 from app.techniques.base import Inputs, Option, State, Technique
 from app.techniques.canvas import Canvas, label_inset
+from app.tools import seamless
 
 BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
 TILES = 2  # per side of each wall

@@ -20,13 +20,13 @@ from PIL import Image
 from app.errors import EXIT_OK, TexlabError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
-from app.imaging.normalmap import BANDS, MAX_DENOISE, height_from_image
 from app.studio.command import save
 from app.studio.engine import PREVIEW_LONG_SIDE
 from app.studio.live import Live
 from app.studio.preview import METHOD_TITLES, METHODS, SHAPES, View
 from app.studio.settings import outputs_for
 from app.techniques.bump_mapping import grey_rgba
+from app.tools.normalmap import BANDS, MAX_DENOISE, height_from_image
 from app.ui.window import glfw_window
 
 PANEL_WIDTH = 360

@@ -1,5 +1,5 @@
 """The shipped models in assets/models/, made here (CC0, like every asset texlab makes):
-`python -m app.imaging.models` writes them again (`make assets` runs it).
+`python -m app.tools.models` writes them again (`make assets` runs it).
 
 - crate.obj (+ crate.mtl, crate.png): a box unwrapped as a cross, six faces on one 256 x 192
   atlas, each face its own colour with a numbered border: its UV seams run along eleven
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from app.imaging.io import asset_image
-from app.imaging.normalmap import Recipe, encode, height_from_image, normals
+from app.tools.normalmap import Recipe, encode, height_from_image, normals
 
 FOLDER = Path(__file__).resolve().parents[2] / "assets" / "models"
 CELL = 64  # atlas pixels per crate face
@@ -49,7 +49,7 @@ def crate_obj() -> tuple[str, str]:
     """The OBJ and MTL text of the crate: 24 vertices (each face its own four, its own
     UVs), 12 triangles, counter-clockwise from outside."""
     width, height = 4 * CELL, 3 * CELL
-    lines = ["# texlab crate: a box unwrapped as a cross (CC0, app/imaging/models.py)",
+    lines = ["# texlab crate: a box unwrapped as a cross (CC0, app/tools/models.py)",
              "mtllib crate.mtl", "usemtl crate"]
     uv_lines, faces = [], []
     for face, (column, row, mirrored) in CROSS.items():

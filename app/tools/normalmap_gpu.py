@@ -1,4 +1,4 @@
-"""The normal-map tool on the GPU: the CPU path's steps (app.imaging.normalmap) as
+"""The normal-map tool on the GPU: the CPU path's steps (app.tools.normalmap) as
 render-to-texture passes over integer height textures, one fragment per texel.
 
 Heights go up as R32I texels with the image's rows flipped, so texel row 0 is the bottom
@@ -14,7 +14,7 @@ import numpy as np
 from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
-from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
+from app.tools.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
 
 UNORM = {8: "nu1", 16: "nu2"}  # normalised-integer targets: the GL rounds to nearest
 PASSES = ("normalmap_box", "normalmap_prepare", "normalmap_normals", "normalmap_grey")
@@ -36,7 +36,7 @@ class GpuNormalMapper:
         declared = self.shaders.program("normalmap_normals")["u_band"].array_length
         if declared != len(BANDS):  # a sampler array must be sized in GLSL itself
             raise RuntimeError(f"shaders/normalmap_normals.frag: BANDS = {declared}, but "
-                               f"app.imaging.normalmap has {len(BANDS)} bands")
+                               f"app.tools.normalmap has {len(BANDS)} bands")
         self._resources: list = []
 
     def make_maps(self, heights: np.ndarray, recipe: Recipe, with_cavity: bool = True) -> Maps:

@@ -1,5 +1,5 @@
 """Normal maps from height maps, and heights from photos: the CrazyBump-like tool, on the CPU
-(this module) and on the GPU (app.gpu.normalmap), which agree within one step.
+(this module) and on the GPU (app.tools.normalmap_gpu), which agree within one step.
 
 Conventions (tested):
 - Heights are 0..1, brighter = higher, held as 16-bit integers (0..65535) while filtering:
