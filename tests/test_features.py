@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
+from app.core.features import Features
 from app.techniques import get
-from app.techniques.base import Features
 
 from conftest import ROOT
 

@@ -59,7 +59,7 @@ def test_hud_shows_the_techniques_notes():
 
 
 def test_help_shows_the_values_this_context_cannot_show():
-    from app.techniques.base import Features
+    from app.core.features import Features
 
     lines = [row.line for row in help_rows(get("minification"),
                                            Features(max_anisotropy=4.0, query_lod=False))]

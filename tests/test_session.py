@@ -5,9 +5,9 @@ from types import SimpleNamespace
 
 import pytest
 
+from app.core.features import Features
 from app.core.orbit import Orbit
 from app.techniques import TECHNIQUES, Inputs, get
-from app.techniques.base import Features
 from app.tour import DEFAULT_TOUR, load
 from app.ui import inspector
 from app.ui.hud import Kind

@@ -14,6 +14,7 @@ import moderngl
 import numpy as np
 from pyglm import glm
 
+from app.core.features import Features
 from app.core.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
@@ -39,7 +40,6 @@ from app.gpu.shaders import ShaderLibrary
 from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
 from app.imaging.io import fit_to_texture_size
 from app.imaging.mipmap import level_sizes
-from app.techniques.base import Features
 
 # Vertex attributes: shader input name -> Mesh field.
 ATTRIBUTES = (("in_position", "positions"), ("in_normal", "normals"), ("in_uv", "uv"),

@@ -12,21 +12,13 @@ import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
+from app.core.features import Features
 from app.core.scene import Frame, ImageTexture
 from app.errors import UsageError
 
 State = Mapping[str, object]
-Needs = Callable[[object, "Features"], "str | None"]
+Needs = Callable[[object, Features], "str | None"]
 RESERVED_KEYS = frozenset("hpr")  # help, screenshot, reload: the window's own
-
-
-@dataclass(frozen=True)
-class Features:
-    """What the OpenGL context offers beyond the GL 3.3 core texlab needs: some option
-    values depend on more, and are shown as unavailable where it is missing."""
-
-    max_anisotropy: float = 16.0  # 1: no anisotropic filtering
-    query_lod: bool = True        # textureQueryLod, core since OpenGL 4.0 (GLSL 4.00)
 
 
 @dataclass(frozen=True)

@@ -18,12 +18,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from app.core.features import Features
 from app.core.orbit import Orbit
 from app.core.scene import Frame
 from app.reproduce import screenshot_text
 from app.split import labelled_halves
 from app.techniques import TECHNIQUES, Inputs, Technique
-from app.techniques.base import Features, State, format_value
+from app.techniques.base import State, format_value
 from app.ui.hud import Kind, Row
 from app.ui.inspector import CLICK_SLOP, Inspector
 from app.ui.inspector import KEYS as INSPECTOR_KEYS
