@@ -49,7 +49,7 @@ def crate_obj() -> tuple[str, str]:
     """The OBJ and MTL text of the crate: 24 vertices (each face its own four, its own
     UVs), 12 triangles, counter-clockwise from outside."""
     width, height = 4 * CELL, 3 * CELL
-    lines = ["# texlab crate: a box unwrapped as a cross (CC0, app/tools/models.py)",
+    lines = ["# texlab crate: a box unwrapped as a cross (CC0, app/imaging/models.py)",
              "mtllib crate.mtl", "usemtl crate"]
     uv_lines, faces = [], []
     for face, (column, row, mirrored) in CROSS.items():
