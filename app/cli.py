@@ -480,7 +480,7 @@ def load_user_texture(path: Path | None):
 
 
 def technique_with_mesh(technique, path, command, scene=None):
-    from app.meshfile import technique_with_mesh as configured
+    from app.techniques import technique_with_mesh as configured
 
     if scene is not None:
         from app.techniques import lightmap_scene

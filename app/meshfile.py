@@ -74,23 +74,6 @@ def check_reference(model: ModelFile | None, command: str) -> None:
                          f"up to {WINDOW_TRIANGLES:,})")
 
 
-def technique_with_mesh(technique, path: Path | None, command: str):
-    """`technique` drawing the model in `path` (--mesh FILE), checked for `command`: the CPU
-    reference (compare, probe) takes at most REFERENCE_TRIANGLES."""
-    if path is None:
-        return technique
-    if not technique.draws_mesh_files:
-        from app.techniques import TECHNIQUES
-
-        takers = ", ".join(t.name for t in TECHNIQUES if t.draws_mesh_files)
-        raise UsageError(f"--mesh: {technique.name} draws its own objects (meshes from files: "
-                         f"{takers})")
-    model = load(path)
-    if command in ("compare", "probe"):
-        check_reference(model, command)
-    return technique.with_model(model)
-
-
 @dataclass(frozen=True)
 class _Parts:
     """What a file holds, flattened over a scene's nodes: arrays or None where absent."""

@@ -14,14 +14,13 @@ def meshload(renderer, options=None) -> dict:
     """`texlab shot --mesh` in-process on a rippled sheet of a million triangles (written
     first, not timed): reading it (trimesh), checking it, normals and tangents, the upload
     and the first frame at 1280 x 720. Wall and CPU seconds (the machine is shared)."""
-    from app import meshfile
-    from app.techniques import Inputs, get
+    from app.techniques import Inputs, get, technique_with_mesh
     from app.tools.models import wavy_sheet, write_glb
 
     with tempfile.TemporaryDirectory() as folder:
         path = write_glb(Path(folder) / "sheet.glb", *wavy_sheet(TRIANGLES))
         start, cpu = time.perf_counter(), time.process_time()
-        technique = meshfile.technique_with_mesh(get("texture-mapping"), path, "shot")
+        technique = technique_with_mesh(get("texture-mapping"), path, "shot")
         loaded = time.perf_counter() - start
         renderer.render(technique.frame(technique.state(), Inputs((1280, 720))), (1280, 720))
         wall, cpu = time.perf_counter() - start, time.process_time() - cpu

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
+from app import meshfile
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
 from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
@@ -51,7 +53,7 @@ class Registry(Sequence):
 TECHNIQUES = Registry((TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION, MINIFICATION,
                        MIPMAP_LEVELS, LIGHTMAPS, BUMP_MAPPING))
 
-__all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get"]
+__all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get", "technique_with_mesh"]
 
 
 def get(name: str) -> Technique:
@@ -62,3 +64,18 @@ def get(name: str) -> Technique:
     names = ", ".join(technique.name for technique in TECHNIQUES)
     raise UsageError(f"--technique: unknown technique {name!r} (choose {names}, or its "
                      f"number 1 to {len(TECHNIQUES)})")
+
+
+def technique_with_mesh(technique: Technique, path: Path | None, command: str) -> Technique:
+    """`technique` drawing the model in `path` (--mesh FILE), checked for `command`: the CPU
+    reference (compare, probe) takes at most meshfile.REFERENCE_TRIANGLES."""
+    if path is None:
+        return technique
+    if not technique.draws_mesh_files:
+        takers = ", ".join(t.name for t in TECHNIQUES if t.draws_mesh_files)
+        raise UsageError(f"--mesh: {technique.name} draws its own objects (meshes from files: "
+                         f"{takers})")
+    model = meshfile.load(path)
+    if command in ("compare", "probe"):
+        meshfile.check_reference(model, command)
+    return technique.with_model(model)
