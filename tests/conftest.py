@@ -10,6 +10,21 @@ ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts"
 
 
+def interval(frame, size: tuple[int, int], precision=None, read_back: dict | None = None,
+             max_anisotropy: float = 16.0):
+    """(lo, hi, unconstrained) of `frame` drawn at `size` under the conformance model: RGBA8
+    images (row 0 on top) of the least and greatest value each pixel may take, and the pixels
+    whose interval is wider than UNCONSTRAINED_LSB. `read_back`: the mipmap levels the GPU
+    generated (texture key -> images), as app.compare reads them."""
+    from app.core.conformance import SPEC_MINIMUM
+    from app.cpu import renderer as cpu
+
+    device = cpu.Device(max_anisotropy=max_anisotropy, read_back=read_back or {},
+                        precision=precision or SPEC_MINIMUM)
+    bounds = cpu.render(frame, size, device)
+    return bounds.lo, bounds.hi, bounds.unconstrained
+
+
 @pytest.fixture(scope="session")
 def gl():
     from app.errors import NoContextError

@@ -11,9 +11,11 @@ import pytest
 
 from app.compare import hardware_mipmapped
 from app.core import conformance
-from app.core.conformance import SPEC_MINIMUM, Precision, interval, verdict
+from app.core.conformance import SPEC_MINIMUM, Precision, verdict
 from app.cpu.span import Span
 from app.techniques import Inputs, get
+
+from conftest import interval
 
 SIZE = (64, 64)
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from app.compare import compare_case, tolerance_for
-from app.core.conformance import interval, verdict
+from app.core.conformance import verdict
 from app.core.scene import (
     Camera,
     Draw,
@@ -26,7 +26,7 @@ from app.cpu.renderer import render as reference
 from app.techniques import TECHNIQUES
 from app.techniques.base import state_label
 
-from conftest import ARTIFACTS
+from conftest import ARTIFACTS, interval
 
 SIZE = (128, 128)
 GRID = [(technique, state, model) for technique in TECHNIQUES for state in technique.states()

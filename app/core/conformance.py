@@ -12,8 +12,8 @@ colours) it is *unconstrained*: counted, and its share capped per technique (app
 The defaults are the specification's minimums, each cited below; a driver's card
 (docs/drivers/<driver>.json, loaded by `load_profile`) may narrow them.
 
-    lo, hi, unconstrained = interval(frame, size, precision, read_back)
-    passed, outside = verdict(gpu, lo, hi)
+    bounds = app.cpu.renderer.render(frame, size, Device(precision=precision, ...))
+    passed, outside = verdict(gpu, bounds.lo, bounds.hi)
 
 Two kinds of state have no interval model: anisotropic filtering (the footprint is
 implementation-defined) and bump mapping's perturbed normals (every value: unconstrained).
@@ -149,20 +149,6 @@ def card(precision: Precision, **facts) -> dict:
 
 
 # -- the interval and the verdict ----------------------------------------------------------
-
-def interval(frame, size: tuple[int, int], precision: Precision = SPEC_MINIMUM,
-             read_back: dict | None = None, max_anisotropy: float = 16.0):
-    """(lo, hi, unconstrained) of `frame` drawn at `size`: RGBA8 images (row 0 on top) of
-    the least and greatest value each pixel may take, and the pixels whose interval is wider
-    than UNCONSTRAINED_LSB. `read_back`: the mipmap levels the GPU generated (texture key ->
-    images), as app.compare reads them."""
-    from app.cpu import renderer as cpu
-
-    device = cpu.Device(max_anisotropy=max_anisotropy, read_back=read_back or {},
-                        precision=precision)
-    bounds = cpu.render(frame, size, device)
-    return bounds.lo, bounds.hi, bounds.unconstrained
-
 
 def verdict(gpu: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     """(passed, outside): whether every pixel of `gpu` lies in [lo, hi] in every channel, and
