@@ -288,7 +288,7 @@ def _drop_degenerate(path: Path, positions: np.ndarray, faces: np.ndarray) -> np
 def _normals(stored, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """The file's vertex normals where it has them; where it has none, or one is not a
     usable direction, the area-weighted normal of the faces around."""
-    from app.core.geometry import face_normals
+    from app.core.meshmath import face_normals
 
     if stored is None:
         return face_normals(positions, faces)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pyglm import glm
 
+from app.core.meshmath import face_normals, tangents_from_uv
 from app.imaging.mipmap import level_sizes
 
 MIN_FILTERS = (
@@ -300,8 +301,6 @@ class Mesh:
     def build(cls, key, positions, indices, uv, normals=None, colors=None, uv2=None) -> Mesh:
         """A mesh from the arrays a technique has; normals (per face, averaged), white
         colours, uv2 = uv and tangents are derived when not given."""
-        from app.core.geometry import face_normals, tangents_from_uv
-
         positions = _frozen_array(positions, np.float32, 3, "positions")
         indices = _frozen_array(indices, np.uint32, 3, "indices")
         uv = _frozen_array(uv, np.float32, 2, "uv")

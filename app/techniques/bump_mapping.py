@@ -270,7 +270,7 @@ def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> F
     """A model from a file in the sphere's place: its own normal map for normal-map (else
     the map of the heights), its base colour's luminance as the heights where it has a
     texture and the state asks for an image's. Its tangents are generated per vertex from
-    its UVs (app.core.geometry.tangents_from_uv), w = -1 where its UVs are mirrored."""
+    its UVs (app.core.meshmath.tangents_from_uv), w = -1 where its UVs are mirrored."""
     if state["height"] == "image" and model.texture is not None:
         heights = _luminance(model.texture)
     method = "off" if state["view"] == "frames" else state["method"]
