@@ -519,6 +519,7 @@ def cmd_shot(args) -> int:
     from app.core.orbit import Orbit
     from app.imaging.io import write_bytes, write_picture
     from app.split import labelled_halves
+    from app.textures import fitted
 
     phases.mark("import")  # texlab's modules, numpy, Pillow, pyglm
     technique = technique_with_mesh(techniques.get(args.technique), args.mesh, "shot",
@@ -540,7 +541,7 @@ def cmd_shot(args) -> int:
     _refuse_existing(args.output, args.force)
     with open_renderer(args.backend) as renderer:
         phases.mark("context")  # moderngl and the OpenGL context
-        user_texture = renderer.fit(user_texture, args.texture)
+        user_texture = fitted(user_texture, renderer.max_texture_size, args.texture)
         for shown in (state, left_state or state):
             reason = technique.unavailable(shown, renderer.features)
             if reason:
@@ -614,11 +615,13 @@ def gif_bytes(pictures, fps: float) -> bytes:
 
 def cmd_gallery(args) -> int:
     from app.gallery import render_gallery
+    from app.textures import fitted
 
     user_texture = load_user_texture(args.texture)
     with open_renderer(args.backend) as renderer:
         render_gallery(renderer, args.output, args.size, args.force,
-                       user_texture=renderer.fit(user_texture, args.texture),
+                       user_texture=fitted(user_texture, renderer.max_texture_size,
+                                           args.texture),
                        settings=args.settings)
     return EXIT_OK
 
@@ -875,6 +878,7 @@ def cmd_compare(args) -> int:
     from app.compare import driver_precision, failure_line, summary_line, write_report
     from app.compare_jobs import run_plan
     from app.progress import Progress
+    from app.textures import fitted
 
     chosen = [techniques.get(args.technique)] if args.technique else list(techniques.TECHNIQUES)
     if args.mesh is not None:
@@ -901,7 +905,7 @@ def cmd_compare(args) -> int:
                 driver_precision(renderer_name)
             except ValueError as error:
                 raise UsageError(f"compare --model profile: {error}") from None
-        user_texture = renderer.fit(user_texture, args.texture)
+        user_texture = fitted(user_texture, renderer.max_texture_size, args.texture)
         plan = _drawable(plan, renderer.features, "compare")
         if not plan:
             raise UsageError("compare: this context can draw none of the states asked for")
@@ -1033,6 +1037,7 @@ def no_display_reason() -> str | None:
 def headless_fallback(reason: str, args, user_texture) -> int:
     from app.gallery import render_gallery
     from app.imaging.io import unique_path
+    from app.textures import fitted
 
     folder = Path("gallery")
     if folder.exists():
@@ -1041,5 +1046,6 @@ def headless_fallback(reason: str, args, user_texture) -> int:
           file=sys.stderr)
     with open_renderer(args.backend) as renderer:
         render_gallery(renderer, folder, GALLERY_SIZE,
-                       user_texture=renderer.fit(user_texture, args.texture))
+                       user_texture=fitted(user_texture, renderer.max_texture_size,
+                                           args.texture))
     return EXIT_OK

@@ -880,6 +880,7 @@ def run_command(args) -> int:
     from app.cli import chosen_state, load_user_texture, open_renderer
     from app.compare import arithmetic_of, hardware_mipmapped
     from app.techniques import Inputs
+    from app.textures import fitted
 
     technique = techniques.get(args.technique)
     user_texture = load_user_texture(args.texture)
@@ -891,7 +892,7 @@ def run_command(args) -> int:
         if args.picture.exists() and not args.force:
             raise UsageError(f"{args.picture}: already exists (use --force to overwrite)")
     with open_renderer(args.backend) as renderer:
-        user_texture = renderer.fit(user_texture, args.texture)
+        user_texture = fitted(user_texture, renderer.max_texture_size, args.texture)
         reason = technique.unavailable(state, renderer.features)
         if reason:
             raise UsageError(f"{technique.name}: {reason}")

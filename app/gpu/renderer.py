@@ -38,7 +38,6 @@ from app.gpu.context import GLContext
 from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
 from app.gpu.shaders import ShaderLibrary
 from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
-from app.imaging.io import fit_to_texture_size
 from app.imaging.mipmap import level_sizes
 
 # Vertex attributes: shader input name -> Mesh field.
@@ -220,14 +219,6 @@ class GpuRenderer:
             depth = self.ctx.depth_renderbuffer(size)
             self._targets[size] = self.ctx.framebuffer([color], depth)
         return self._targets[size]
-
-    def fit(self, texture: ImageTexture | None, name) -> ImageTexture | None:
-        """A user's image as a texture this GPU can hold: one over GL_MAX_TEXTURE_SIZE is
-        scaled down (with a warning), so that both renderers sample the same smaller image."""
-        if texture is None or max(texture.size) <= self.max_texture_size:
-            return texture
-        pixels = fit_to_texture_size(texture.pixels, self.max_texture_size, name)
-        return ImageTexture(f"{texture.key}:fit{self.max_texture_size}", pixels)
 
     def texture(self, texture: ImageTexture) -> moderngl.Texture:
         self._used.add(texture.key)

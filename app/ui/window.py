@@ -20,6 +20,7 @@ from pathlib import Path
 from app.errors import EXIT_OK, ShaderError, TexlabError, UsageError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
+from app.textures import fitted
 from app.ui.hud import Hud, Kind, hud_rows
 from app.ui.inspector import Inspector
 from app.ui.present import Presenter
@@ -114,7 +115,8 @@ class App:
             raise UsageError(f"{technique.name}: {reason}")
         self.session = self.start_session(
             technique, state, features=self.renderer.features, time=args.time,
-            paused=args.paused, user_texture=self.renderer.fit(user_texture, args.texture),
+            paused=args.paused,
+            user_texture=fitted(user_texture, self.renderer.max_texture_size, args.texture),
             texture_path=args.texture, model=technique.model,
             baked_scene=getattr(technique, "baked_scene", None),
             inspector=Inspector(self.gl),  # F2 / click: a pixel's trace; F3: the reference
