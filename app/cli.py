@@ -760,7 +760,7 @@ def _make_maps(height, recipe, args):
 
 def write_picture_of_preview(maps, recipe, args) -> None:
     from app.imaging.io import write_picture
-    from app.techniques.bump_mapping import preview_frame, preview_textures
+    from app.tools.preview import preview_frame, preview_textures
 
     heights, normals = preview_textures(maps, recipe)
     with open_renderer(args.backend) as renderer:

@@ -12,7 +12,7 @@ from app.gpu.renderer import GpuRenderer
 from app.studio.engine import MapMaker
 from app.studio.preview import View, preview_frame
 from app.studio.settings import Settings
-from app.techniques.bump_mapping import eight_bit, grey_rgba, preview_textures
+from app.tools.preview import eight_bit, grey_rgba, preview_textures
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """The studio's lit preview: the maps on a sphere, cube, plane or torus, drawn with bump
-mapping's shader and meshes (app.techniques.bump_mapping), turned and lit from the mouse.
+mapping's shader and meshes (app.tools.preview), turned and lit from the mouse.
 
 Methods: bump (the lecture's differences of the height map, one texel apart), normal map
 (every band, as saved), parallax occlusion (the view ray marched through the heights, then
@@ -22,7 +22,8 @@ from pyglm import glm
 
 from app.core.geometry import cube, sphere, torus
 from app.core.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
-from app.techniques.bump_mapping import (
+from app.tools import normalmap
+from app.tools.preview import (
     ALBEDO,
     BACKGROUND,
     CAMERA,
@@ -32,7 +33,6 @@ from app.techniques.bump_mapping import (
     TERMS,
     bump_draw,
 )
-from app.tools import normalmap
 
 SHAPES = ("sphere", "cube", "plane", "torus")
 METHODS = ("bump", "normal-map", "occlusion", "displacement")

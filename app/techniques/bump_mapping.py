@@ -24,10 +24,9 @@ from pyglm import glm
 
 from app import textures
 from app.core.geometry import facing_strips as _strips
-from app.core.geometry import quad, sphere, torus
+from app.core.geometry import quad, sphere
 from app.core.scene import (
     BUMP_METHODS,
-    Camera,
     Draw,
     Frame,
     ImageTexture,
@@ -39,21 +38,27 @@ from app.core.scene import (
     Sampler,
     TexEnvStage,
     TextureUnit,
-    model_tuple,
 )
 from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
 from app.tools import normalmap
+from app.tools.preview import (
+    ALBEDO,
+    BACKGROUND,
+    CAMERA,
+    LIGHTS,
+    LINEAR,
+    SURFACE_MODELS,
+    SURFACE_REPEATS,
+    SURFACES,
+    TERMS,
+    camera_for,
+    light_towards,
+    surface_draw,
+)
 
-BACKGROUND = (24 / 255, 26 / 255, 32 / 255, 1.0)
 HEIGHTS = {"nine": "lecture-heights", "bricks": "brick-heights", "pebbles": "pebble-heights"}
-# The light's (azimuth, elevation) in degrees: the azimuth turns from the upper left (and
-# with time), the elevation is above the surface's plane.
-LIGHTS = {"low": (0.0, 20.0), "high": (0.0, 55.0)}
-TERMS = {"all": (0.12, 0.88, 0.4), "diffuse": (0.12, 0.88, 0.0), "specular": (0.0, 0.0, 0.9)}
-ALBEDO = (0.85, 0.78, 0.7)
-LINEAR = Sampler("LINEAR", "LINEAR", "REPEAT", "REPEAT")
 NEAREST = Sampler("NEAREST", "NEAREST", "REPEAT", "REPEAT")  # the 9 x 9: one normal per texel
 # The lecture's slide marks four texels with their (bU, bV): (x, y) with y up.
 MARKED = {(3, 7): (0, 0), (5, 7): (4, 0), (5, 5): (2, 2), (3, 2): (-2, -4)}
@@ -198,10 +203,10 @@ class BumpMapping(Technique):
             draws = [replace(draws[0], mesh=displaced_sphere(heights))]
         if state["view"] == "frames":
             draws += frame_lines(SURFACES[surface](), SURFACE_MODELS[surface], CAMERA.eye)
-        light = _light(*state["light"], inputs.time)
+        light = light_towards(*state["light"], inputs.time)
         legend = frames_legend(inputs.size) if state["view"] == "frames" else \
             units_label(state, inputs.size)
-        return Frame(_camera(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
+        return Frame(camera_for(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
                      clear_color=BACKGROUND, insets=() if legend is None else (legend,))
 
 
@@ -247,25 +252,6 @@ def displaced_sphere(heights: ImageTexture) -> Mesh:
     return Mesh.build(f"displaced:{heights.key}", positions, mesh.indices, mesh.uv)
 
 
-def surface_draw(surface: str, heights: ImageTexture, normals: ImageTexture, sampler: Sampler,
-                 lighting: Lighting, mesh: Mesh | None = None) -> Draw:
-    """One of the surfaces (or `mesh` in the sphere's place) with the bump shader: heights
-    on unit 0, the normal map on 1."""
-    repeats = SURFACE_REPEATS[surface] if mesh is None else (1.0, 1.0)
-    return bump_draw(SURFACES[surface]() if mesh is None else mesh, SURFACE_MODELS[surface],
-                     repeats, heights, normals, sampler, lighting, closed=surface != "quad")
-
-
-def bump_draw(mesh: Mesh, model, repeats, heights: ImageTexture, normals: ImageTexture,
-              sampler: Sampler, lighting: Lighting, closed: bool = True) -> Draw:
-    """Any mesh with the bump shader, the textures repeated `repeats` (u, v) times; a closed
-    one culls its back faces."""
-    units = (TextureUnit(heights, sampler, uv_transform=(*repeats, 0.0, 0.0)),
-             TextureUnit(normals, sampler))
-    material = Material(units, cull_back_faces=closed, shader="bump", lighting=lighting)
-    return Draw(mesh, material, model)
-
-
 def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> Frame:
     """A model from a file in the sphere's place: its own normal map for normal-map (else
     the map of the heights), its base colour's luminance as the heights where it has a
@@ -284,52 +270,9 @@ def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> F
     draws = [surface_draw("sphere", heights, normals, LINEAR, lighting, model.mesh)]
     if state["view"] == "frames":
         draws += frame_lines(model.mesh, SURFACE_MODELS["sphere"], CAMERA.eye)
-    light = _light(*state["light"], inputs.time)
-    return Frame(_camera(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
+    light = light_towards(*state["light"], inputs.time)
+    return Frame(camera_for(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
                  clear_color=BACKGROUND)
-
-
-def preview_frame(heights: ImageTexture, normals: ImageTexture, size) -> Frame:
-    """`texlab normalmap --preview`: a normal map (OpenGL convention) lit on the sphere, the
-    light low from the upper left so that its bumps cast the most shading."""
-    lighting = Lighting(method="normal-map", albedo=ALBEDO, ambient=TERMS["all"][0],
-                        diffuse=TERMS["all"][1], specular=TERMS["all"][2])
-    draw = surface_draw("sphere", heights, normals, LINEAR, lighting)
-    light = _light(*LIGHTS["low"], 0.0)
-    return Frame(_camera(size), (draw,), lights=(Light((*light, 0.0)),),
-                 clear_color=BACKGROUND)
-
-
-SURFACES = {"quad": lambda: quad("bump:quad", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
-            "sphere": sphere, "torus": torus}
-# Texture repeats per surface, so that texels come out about square on each.
-SURFACE_REPEATS = {"quad": (1.0, 1.0), "sphere": (2.0, 1.0), "torus": (1.0, 1.3)}
-def _tilted(degrees: float, scale: float) -> tuple[float, ...]:
-    """Turned about x (towards or away from the camera) and scaled."""
-    return model_tuple(glm.rotate(glm.radians(degrees), glm.vec3(1, 0, 0))
-                       * glm.scale(glm.vec3(scale)))
-
-
-SURFACE_MODELS = {"quad": _tilted(-35.0, 1.1), "sphere": _tilted(20.0, 1.05),
-                  "torus": _tilted(-55.0, 1.45)}
-CAMERA = Camera(eye=(0.0, 0.0, 3.2), near=0.5, far=20.0)
-
-
-def _camera(size) -> Camera:
-    """Keeps the surface in view whatever the aspect ratio (the field of view widens on
-    narrow viewports)."""
-    aspect = size[0] / size[1]
-    half_tan = math.tan(math.radians(22.5)) / min(1.0, aspect)
-    return Camera(CAMERA.eye, fov_y_degrees=2 * math.degrees(math.atan(half_tan)),
-                  near=CAMERA.near, far=CAMERA.far)
-
-
-def _light(azimuth: float, elevation: float, time: float) -> tuple[float, float, float]:
-    """Towards the light: from the upper left at time 0 and azimuth 0, orbiting at 20
-    degrees a second."""
-    azimuth = math.radians(135.0 + azimuth + 20.0 * time)
-    up = math.radians(elevation)
-    return (math.cos(up) * math.cos(azimuth), math.cos(up) * math.sin(azimuth), math.sin(up))
 
 
 @lru_cache(maxsize=16)
@@ -531,31 +474,6 @@ def _square(left, bottom, side):
     right, top = left + side, bottom + side
     return [((left, bottom), (right, bottom)), ((right, bottom), (right, top)),
             ((right, top), (left, top)), ((left, top), (left, bottom))]
-
-
-def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe,
-                     key: str = "normalmap-preview"):
-    """The tool's height and normal maps as 8-bit textures for preview_frame: 16-bit maps
-    rounded to 8 bits, DirectX's green turned back up. `key` names these contents (the
-    renderer caches textures by key)."""
-    rgb = eight_bit(maps.normal[..., :3]).copy()
-    if recipe.convention == "directx":
-        rgb[..., 1] = 255 - rgb[..., 1]
-    opaque = np.full(rgb.shape[:2], 255, np.uint8)
-    return (ImageTexture(f"{key}:heights", grey_rgba(maps.height)),
-            ImageTexture(f"{key}:normals", np.dstack([rgb, opaque])))
-
-
-def eight_bit(image: np.ndarray) -> np.ndarray:
-    """An 8- or 16-bit map as 8 bits, rounded to nearest."""
-    return image if image.dtype == np.uint8 else ((image.astype(np.uint32) + 128) // 257
-                                                  ).astype(np.uint8)
-
-
-def grey_rgba(image: np.ndarray) -> np.ndarray:
-    """A grey 8- or 16-bit map as opaque RGBA8."""
-    grey = eight_bit(image)
-    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
 
 
 TECHNIQUE = BumpMapping()

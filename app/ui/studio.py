@@ -25,8 +25,8 @@ from app.studio.engine import PREVIEW_LONG_SIDE
 from app.studio.live import Live
 from app.studio.preview import METHOD_TITLES, METHODS, SHAPES, View
 from app.studio.settings import outputs_for
-from app.techniques.bump_mapping import grey_rgba
 from app.tools.normalmap import BANDS, MAX_DENOISE, height_from_image
+from app.tools.preview import grey_rgba
 from app.ui.window import glfw_window
 
 PANEL_WIDTH = 360
