@@ -655,8 +655,9 @@ def cmd_list(args) -> int:
 
 def cmd_mipchain(args) -> int:
     from app.imaging.io import load_image, write_png
-    from app.imaging.mipmap import box_chain, contact_sheet
+    from app.imaging.mipmap import box_chain
     from app.progress import Progress
+    from app.tools.mipchain import contact_sheet
 
     image = load_image(args.input)
     levels = [image, *box_chain(image, srgb=args.srgb)]

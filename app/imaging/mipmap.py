@@ -143,35 +143,3 @@ def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
 # sRGB byte -> linear light, and linear light at 1/65535 steps -> sRGB byte.
 DECODE_TABLE = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
 ENCODE_TABLE = _round(linear_to_srgb(np.arange(65536) / 65535.0))
-
-
-def contact_sheet(levels: list[np.ndarray]) -> np.ndarray:
-    """The classic layout: level 0, and beside it the smaller levels stacked from the top
-    (they fit: their heights sum to less than level 0's). Transparent elsewhere. Each level
-    large enough to hold it carries its name, t0, t1, ..., in its top-left corner."""
-    height, width = levels[0].shape[:2]
-    column = levels[1].shape[1] if len(levels) > 1 else 0
-    sheet = np.zeros((height, width + column, 4), dtype=np.uint8)
-    places = [(0, 0)]
-    top = 0
-    for level in levels[1:]:
-        places.append((width, top))
-        top += level.shape[0]
-    for k, (level, (x, y)) in enumerate(zip(levels, places, strict=True)):
-        h, w = level.shape[:2]
-        sheet[y:y + h, x:x + w] = level
-        _label(sheet, f"t{k}", x, y, w, h)
-    return sheet
-
-
-def _label(sheet: np.ndarray, text: str, x: int, y: int, width: int, height: int) -> None:
-    """`text` in white with a black outline, 2 pixels into the rectangle, where it fits."""
-    from app.imaging.font import label_image
-
-    label = label_image(text, 2 if min(width, height) >= 128 else 1)
-    h, w = label.shape[:2]
-    if w + 4 > width or h + 4 > height:
-        return
-    region = sheet[y + 2:y + 2 + h, x + 2:x + 2 + w]
-    ink = label[..., 3] == 255
-    region[ink] = label[ink]
