@@ -23,6 +23,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check app tests
+	$(BIN)/lint-imports --no-cache
 
 # The performance figures (several minutes; README.md's table is its --markdown output).
 bench: $(STAMP)
