@@ -1,5 +1,5 @@
 """The layers of app/ (pyproject.toml's import-linter contracts) hold, and no module of app/
-imports itself back through others: the import graph is a tree of layers, without circles."""
+imports itself back through others: the layers are a stack, and no import goes round a circle."""
 
 from __future__ import annotations
 
