@@ -1,5 +1,6 @@
-"""GPU against the CPU reference: per-case metrics, the declared tolerances, diff pictures
-and the HTML report. Tests, `texlab compare` and the report all go through `compare_case`."""
+"""GPU against the CPU reference: per-case metrics, the tolerances the techniques declare,
+diff pictures and the HTML report. Tests, `texlab compare` and the report all go through
+`compare_case`."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app import conformance
+from app import conformance, techniques
 from app.cpu import renderer as cpu
 from app.cpu.renderer import Reference
 from app.cpu.sampling import MODELS as ARITHMETIC
@@ -18,194 +19,36 @@ from app.imaging.io import write_bytes, write_json, write_picture, write_png
 from app.scene import ImageTexture
 from app.techniques import Inputs, Technique
 from app.techniques.base import State, state_label
+from app.techniques.tolerances import Cap, Numbers, Rules, Tolerance
+
+# -- the bounds each technique declares (app.techniques.tolerances) ------------------------
 
 
-@dataclass(frozen=True)
-class Tolerance:
-    """Per-channel error allowed on every pixel that is not a tie (in 8-bit steps, LSB), the
-    share of tie pixels allowed (ties hide nothing when they are this rare), and why. Where
-    hardware may rightly do otherwise (trilinear weights, anisotropic footprints) the bound
-    is statistical too: the share of non-tie pixels within 1 and within 2 LSB, and PSNR."""
-
-    max_lsb: int
-    max_tie_share: float
-    reason: str
-    min_within_1: float = 0.0
-    min_within_2: float = 0.0
-    min_psnr_db: float = 0.0
-    statistical: bool = False  # measure every pixel, ties too: the algorithms differ anyway
+def tolerance_for(technique: Technique | str, state: State, model: str = "spec") -> Tolerance:
+    """The technique's Tolerance for `state` (a technique or a registered one's name), the
+    reference drawn with the arithmetic `model` ("spec" or "llvmpipe")."""
+    return bound_for(_declaring(technique).tolerances, {**state, "model": model})
 
 
-# The one table of tolerances: (technique, conditions, tolerance); the first rule whose
-# conditions all hold wins. A condition is an option's value, or a tuple of values (any of
-# them); "model" is the reference's precision model ("spec" or "llvmpipe").
-FIXED_POINT_WRAPS = ("REPEAT", "CLAMP_TO_EDGE")
-TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
-    ("texture-mapping", {"texture": "procedural"}, Tolerance(
-        1, 0.02, "the pattern is evaluated in float32 GLSL and in float64 numpy; it is smooth, "
-                 "so they differ by less than one step")),
-    ("texture-mapping", {"filter": "NEAREST"}, Tolerance(
-        0, 0.02, "nearest sampling and the texture environment are exact; samples on a texel "
-                 "edge and results halfway between two steps are ties")),
-    ("texture-mapping", {"model": "llvmpipe", "wrap": FIXED_POINT_WRAPS}, Tolerance(
-        0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly; a weight "
-                 "within the coordinates' error of a rounding step is a tie, which is common "
-                 "where texels and pixels line up at small ratios (texture-space views)")),
-    ("texture-mapping", {}, Tolerance(
-        1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, CLAMP_TO_EDGE) "
-                 "or float32, the reference in float64: at most one step apart; minified "
-                 "without mipmaps, more samples sit on steep slopes and are ties")),
-    ("blend-modes", {"rgb": ("DOT3_RGB", "DOT3_RGBA")}, Tolerance(
-        2, 0.08, "texels read unfiltered; DOT3's 4 * (a - 1/2)(b - 1/2) quadruples float32's "
-                 "last bits (measured: 0 LSB outside ties)")),
-    ("blend-modes", {"recipe": "dot3"}, Tolerance(
-        2, 0.08, "texels read unfiltered; DOT3 quadruples float32's last bits (measured: 0 LSB "
-                 "outside ties)")),
-    ("blend-modes", {}, Tolerance(
-        1, 0.08, "texels read unfiltered (NEAREST), so only the texture environment's float32 "
-                 "arithmetic differs; ADD_SIGNED of two 8-bit values lands exactly halfway "
-                 "between two steps, where float32 may round either way: ties (measured: 0 LSB "
-                 "outside ties)")),
-    # Bump mapping: every rule counts every pixel (ties too), as the issue's "99.9% within
-    # 2 LSB" does. Measured at 128 x 128 over all 763 states.
-    ("bump-mapping", {"view": ("height", "frames")}, Tolerance(
-        1, 1.0, "flat textures and unlit lines: one step of float32 against float64 "
-                "(measured: max 1)", statistical=True)),
-    ("bump-mapping", {"method": "off"}, Tolerance(
-        1, 1.0, "the interpolated normal lit in float32 and in float64 (measured: max 1)",
-        statistical=True)),
-    ("bump-mapping", {"model": "llvmpipe", "method": ("bump", "normal-map")}, Tolerance(
-        16, 1.0, "llvmpipe's 8-bit filtering modelled exactly: outside the rare samples "
-                 "whose 8-bit weight is a tie, equal; such a tie moves bU by 1/255, and "
-                 "strength 3 and the (N.H)^32 highlight make that up to 10 steps (measured: "
-                 "99.99% within 2 LSB, max 10)", min_within_2=0.999, min_psnr_db=65.0,
-        statistical=True)),
-    ("bump-mapping", {"model": "llvmpipe"}, Tolerance(
-        255, 1.0, "parallax moves (u, v) by the height, and occlusion mapping stops its march "
-                  "at the first layer below the surface: at grazing angles a float32 "
-                  "difference in the view ray moves the sample to another texel, or the "
-                  "march to another layer, a different colour altogether; bounded looser "
-                  "than the others (measured: 99.93% within 2 LSB for parallax, 99.85% for "
-                  "occlusion, PSNR 47.8 dB or more)", min_within_2=0.998, min_psnr_db=45.0,
-        statistical=True)),
-    ("bump-mapping", {"method": "normal-map"}, Tolerance(
-        255, 1.0, "float bilinear normals against llvmpipe's 8-bit ones: a step in a normal's "
-                  "channel, sharpened by the (N.H)^32 highlight (measured: 97.3% within 2 "
-                  "LSB, max 8, PSNR 51.4 dB)", min_within_2=0.96, min_psnr_db=48.0,
-        statistical=True)),
-    ("bump-mapping", {}, Tolerance(
-        255, 1.0, "the heights' float bilinear samples against llvmpipe's 8-bit ones differ "
-                  "by up to a step, and bump differences multiply that by the strength; "
-                  "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
-                  "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
-        statistical=True)),
-    ("lightmaps", {"model": "llvmpipe"}, Tolerance(
-        0, 0.25, "llvmpipe's filtering modelled exactly (measured: 0 LSB outside ties in all 9 "
-                 "states); the surface textures' trilinear weight steps are ties (up to 19%)")),
-    ("lightmaps", {"mode": "density"}, Tolerance(
-        0, 0.02, "one texel per lightmap texel, NEAREST: exact")),
-    ("lightmaps", {"mode": "lightmap", "filter": "NEAREST"}, Tolerance(
-        0, 0.02, "the lightmap's texels, NEAREST: exact")),
-    ("lightmaps", {"mode": "lightmap"}, Tolerance(
-        1, 0.02, "the lightmap filtered bilinearly: 8-bit fixed point against float64, one "
-                 "step (measured: max 1)")),
-    ("lightmaps", {"mode": "overbright", "exposure": 2}, Tolerance(
-        8, 0.05, "as below, with GL_RGB_SCALE 2 doubling the trilinear weight's error where "
-                 "the exposed light passes one half (measured: max 6 LSB, 88% within 1, 98.3% "
-                 "within 2)", min_within_1=0.85, min_within_2=0.97)),
-    ("lightmaps", {}, Tolerance(
-        5, 0.05, "the surface textures are trilinear: the weight frac(lambda) follows "
-                 "llvmpipe's approximated lambda (measured: max 4 LSB, 95.7% within 1, 99.8% "
-                 "within 2)", min_within_1=0.94, min_within_2=0.99)),
-    ("seams", {"model": "llvmpipe"}, Tolerance(
-        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
-                 "modelled exactly (measured: 0 LSB outside ties in all 16 states); weight "
-                 "steps within the error bounds are ties (up to 31% on the near cube)")),
-    ("seams", {"scene": "sphere"}, Tolerance(
-        1, 0.02, "the 16 x 8 texture is magnified: 8-bit fixed-point bilinear against float64, "
-                 "one step (measured: max 1)")),
-    ("seams", {"scene": "cube", "filter": "LINEAR"}, Tolerance(
-        1, 0.08, "8-bit fixed-point bilinear against float64 on level 0: one step (measured: "
-                 "max 1)")),
-    ("seams", {}, Tolerance(
-        5, 0.05, "trilinear: the weight between two levels is frac(lambda), and llvmpipe's "
-                 "lambda is up to 0.043 from log2 (measured: max 4 LSB, 96.9% within 1, "
-                 "99.8% within 2)", min_within_1=0.95, min_within_2=0.99)),
-    ("magnification", {"filter": "NEAREST", "zoom": lambda v: not isinstance(v, str) and
-                       v != int(v)}, Tolerance(
-        0, 0.06, "at a fractional zoom (1.5, 2.5 pixels per texel) texel edges fall on pixel "
-                 "centres every few pixels: ties, still exact elsewhere (measured: 3.5%)")),
-    ("magnification", {"filter": "NEAREST"}, Tolerance(
-        0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
-    ("magnification", {"model": "llvmpipe"}, Tolerance(
-        0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly")),
-    ("magnification", {}, Tolerance(
-        1, 0.15, "8-bit fixed-point bilinear against float64: one step; at 2 pixels per texel "
-                 "the weights are 1/4 and 3/4, and a quarter of the results fall exactly "
-                 "halfway between two steps: ties")),
-    ("mipmap-levels", {"view": "chain"}, Tolerance(
-        0, 0.02, "each level drawn at its own LOD with NEAREST: exact")),
-    ("mipmap-levels", {"view": "lod", "model": "llvmpipe"}, Tolerance(
-        1, 0.05, "llvmpipe's lambda modelled exactly; the colour ramp is interpolated in "
-                 "float32 and in float64")),
-    ("mipmap-levels", {"view": "lod"}, Tolerance(
-        5, 0.05, "llvmpipe's lambda is within 0.043 of log2 (the spec allows it), and the ramp "
-                 "changes by up to 0.38 per unit of lambda: up to 4 steps")),
-    ("mipmap-levels", {"filter": "NEAREST_MIPMAP_NEAREST"}, Tolerance(
-        0, 0.08, "nearest texel of the level chosen; level boundaries within llvmpipe's log2 "
-                 "approximation are ties")),
-    ("mipmap-levels", {"model": "llvmpipe"}, Tolerance(
-        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
-                 "modelled exactly; weight steps within the error bounds are ties (many where "
-                 "neighbouring levels are different solid colours)")),
-    ("mipmap-levels", {"filter": "LINEAR_MIPMAP_NEAREST", "max_lod": lambda v: v < 3},
-     Tolerance(1, 0.2, "GL_TEXTURE_MAX_LOD keeps the far ground on a fine level, minified "
-                       "without a coarser one: samples on steep slopes there are ties")),
-    ("mipmap-levels", {"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
-        1, 0.08, "8-bit fixed-point bilinear against float64 within the level chosen")),
-    ("mipmap-levels", {"view": "colours"}, Tolerance(
-        12, 0.05, "neighbouring levels are colours up to 255 steps apart, and the blend weight "
-                  "frac(lambda) moves with llvmpipe's log2 approximation (0.043): up to 11 "
-                  "steps; bounded statistically (measured: 55% within 1 LSB, 60% within 2)",
-        min_within_1=0.5, min_within_2=0.55, min_psnr_db=40.0)),
-    ("mipmap-levels", {}, Tolerance(
-        10, 0.08, "the blend weight frac(lambda) moves with llvmpipe's log2 approximation; on "
-                  "the black and white checker that is up to 9 steps (measured: 95% within 1 "
-                  "LSB)", min_within_1=0.93, min_within_2=0.94)),
-    # Minification at 128 x 128: near the horizon one pixel covers hundreds of texels, and
-    # without mipmaps the last bits of float32 decide which it reads: those are ties.
-    ("minification", {"anisotropy": lambda v: v > 1}, Tolerance(
-        255, 1.0, "anisotropic filtering is implementation-defined: the reference takes the "
-                  "extension's N probes along the major axis, llvmpipe weighs an elliptical "
-                  "footprint; bounded statistically over every pixel (measured: 15-76% within "
-                  "1 LSB, 24-78% within 2, PSNR 26.6 dB or more)", min_within_1=0.12,
-        min_within_2=0.20, min_psnr_db=25.0,
-        statistical=True)),
-    ("minification", {"filter": ("NEAREST", "NEAREST_MIPMAP_NEAREST")}, Tolerance(
-        0, 0.15, "nearest texels of the level chosen are exact; texel edges and level "
-                 "boundaries within the error bounds are ties (most near the horizon)")),
-    ("minification", {"filter": "LINEAR", "texture": "image"}, Tolerance(
-        1, 0.30, "as LINEAR below; a photo's texels differ from their neighbours everywhere, "
-                 "so more horizon pixels are ties (measured on pebbles: 22-26%)")),
-    ("minification", {"filter": "LINEAR_MIPMAP_LINEAR", "bias": lambda v: v <= -2}, Tolerance(
-        8, 0.25, "a bias of -2 or less keeps most of the ground on level 0, as LINEAR does: "
-                 "near the horizon many samples sit on steep slopes and are ties; between two "
-                 "levels as below (measured at -4: max 6 LSB, 99% within 1)",
-        min_within_1=0.85, min_within_2=0.94)),
-    ("minification", {"filter": "LINEAR"}, Tolerance(
-        1, 0.15, "8-bit fixed-point bilinear against float64: one step; modelled, one pixel "
-                 "of the horizon still differs by a step from llvmpipe")),
-    ("minification", {"model": "llvmpipe"}, Tolerance(
-        0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
-                 "modelled exactly; weight steps within the error bounds are ties")),
-    ("minification", {"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
-        1, 0.15, "8-bit fixed-point bilinear against float64: one step")),
-    ("minification", {}, Tolerance(
-        8, 0.10, "between two levels the weight is frac(lambda), and llvmpipe's lambda is up "
-                 "to 0.043 from log2 (the spec allows the approximation): bounded "
-                 "statistically (measured: 88% within 1 LSB, 96% within 2, max 7)",
-        min_within_1=0.85, min_within_2=0.94)),
-)
+def cap_for(technique: Technique | str, state: State) -> Cap:
+    """The technique's Cap on the share of unconstrained pixels in `state`."""
+    return bound_for(_declaring(technique).caps, state)
+
+
+def bound_for(rules: Rules, facts: State) -> Tolerance | Cap:
+    """The bound of the first rule whose conditions all hold of `facts`, else the default."""
+    for rule in rules.rules:
+        if all(_holds(facts.get(name), condition) for name, condition in rule.when.items()):
+            return rule.bound
+    return rules.default
+
+
+def _holds(value, condition) -> bool:
+    return value in condition if isinstance(condition, (tuple, Numbers)) else value == condition
+
+
+def _declaring(technique: Technique | str) -> Technique:
+    return technique if isinstance(technique, Technique) else techniques.get(technique)
 
 
 # -- the conformance model's verdicts ----------------------------------------------------
@@ -213,7 +56,7 @@ TOLERANCES: tuple[tuple[str, dict, Tolerance], ...] = (
 @dataclass(frozen=True)
 class Model:
     """A way of checking the GPU: `conformance` and `profile` by intervals (app.conformance),
-    `spec` and `llvmpipe` by one reference picture within the tolerances above."""
+    `spec` and `llvmpipe` by one reference picture within the technique's tolerances."""
 
     name: str
     doc: str
@@ -228,73 +71,6 @@ MODELS = {
                      "(docs/drivers/<driver>.json)", True),
     **{name: Model(name, model.doc, False) for name, model in ARITHMETIC.items()},
 }
-
-
-@dataclass(frozen=True)
-class Cap:
-    """The conformance verdict's bound: every pixel inside its interval, and at most this
-    share of the pixels unconstrained (an interval wider than conformance.UNCONSTRAINED_LSB
-    says little), and why that many."""
-
-    max_unconstrained: float
-    reason: str
-
-
-# Unconstrained shares at the specification's minimum precision, measured at 128 x 128 over
-# every state on llvmpipe and softpipe, with headroom; the first rule that holds wins.
-CAPS: tuple[tuple[str, dict, Cap], ...] = (
-    ("mipmap-levels", {"view": ("colours", "lod")}, Cap(
-        0.60, "the levels are solid colours (or lambda is shown as a colour ramp), and lambda "
-              "may lie anywhere in [log2 max(mu, mv), log2 (mu + mv)], a whole level on an "
-              "isotropic footprint: about half the pixels may show either of two colours")),
-    ("minification", {"filter": ("NEAREST", "LINEAR")}, Cap(
-        1.0, "no mipmaps, and far more texels than pixels: a vertex may sit 1/16 pixel from "
-             "the reference's (4 sub-pixel bits), which moves a sample by more than half a "
-             "texel, so any texel may be read; that is the aliasing shown. Only the near "
-             "pixels are constrained (measured: up to 94% unconstrained in the tunnel)")),
-    ("minification", {}, Cap(
-        0.60, "towards the horizon a pixel spans many texels and lambda a whole level, so a "
-              "sample may read either of two levels (measured: up to 53% with bias -1)")),
-    ("lightmaps", {}, Cap(
-        0.50, "the density view is a checker of lightmap texels, magnified: a pixel within "
-              "1/16 texel (sub-texel bits) of a texel edge, or as far as a vertex may move, "
-              "may show either colour (measured: up to 43%)")),
-    ("bump-mapping", {}, Cap(
-        0.75, "lit without perturbation: a vertex may move 1/16 pixel, and with it the "
-              "interpolated normal, which the (N.H)^32 highlight multiplies by 32; the torus "
-              "turns fast (measured: up to 68%)")),
-    ("magnification", {}, Cap(
-        0.35, "a texel magnified 8 times: a pixel within 1/16 texel of a texel edge may show "
-              "either texel, and the magnifier's grid lines and crosshair lie on pixel "
-              "centres, either side of which may own them (measured: up to 28%)")),
-    ("seams", {}, Cap(
-        0.40, "the near cube's gravel, trilinear: lambda anywhere in its spec range reaches "
-              "a whole level, and the levels of a high-contrast texture differ widely "
-              "(measured: up to 31%)")),
-    ("blend-modes", {}, Cap(
-        0.40, "texels read NEAREST: a pixel within 1/16 texel of a texel edge may read "
-              "either texel, and RGB_SCALE 4 makes most such differences wide (measured: up "
-              "to 33%)")),
-    ("texture-mapping", {"view": "texture-space"}, Cap(
-        0.45, "the texture flat and repeated up to 3 times across the view, without mipmaps: "
-              "several texels a pixel, and a vertex 1/16 pixel away (4 sub-pixel bits) moves "
-              "a sample by a texel's fraction, so high-contrast texels may be either "
-              "(measured: up to 40% at scale 3)")),
-    ("texture-mapping", {}, Cap(
-        0.30, "a NEAREST sample within 1/16 texel of a texel edge may take either texel; the "
-              "floor is minified without mipmaps towards the back (measured: up to 16% with "
-              "the shipped textures, 26% with a user's texture of random noise at 64 x 40, "
-              "where every texel edge has high contrast)")),
-    ("", {}, Cap(0.30, "texel edges, level boundaries and owned edges, where either answer "
-                       "is allowed")),
-)
-
-
-def cap_for(technique: str, state: State) -> Cap:
-    for name, when, cap in CAPS:
-        if name in ("", technique) and all(_holds(state.get(k), v) for k, v in when.items()):
-            return cap
-    raise KeyError(technique)
 
 
 def judged_statistically(frame, max_anisotropy: float = 16.0) -> bool:
@@ -350,20 +126,6 @@ def interval_heat_map(gpu: np.ndarray, reference: Reference) -> np.ndarray:
     picture[reference.unconstrained] = (110, 110, 110, 255)
     picture[outside] = (255, 40, 40, 255)
     return picture
-
-
-def tolerance_for(technique: str, state: State, model: str = "spec") -> Tolerance:
-    facts = {**state, "model": model}
-    for name, when, tolerance in TOLERANCES:
-        if name == technique and all(_holds(facts.get(k), v) for k, v in when.items()):
-            return tolerance
-    raise KeyError(f"no tolerance declared for {technique}")
-
-
-def _holds(value, condition) -> bool:
-    if callable(condition):  # a range option's condition: a test of its number
-        return condition(value)
-    return value in condition if isinstance(condition, tuple) else value == condition
 
 
 @dataclass(frozen=True)
@@ -454,13 +216,13 @@ def compare_case(renderer, technique: Technique, state: State, size: tuple[int, 
     frame = technique.frame(state, Inputs(size, 0.0, user_texture))
     gpu = renderer.render(frame, size)
     read_back = {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)}
-    reference, bound, metrics = judge(renderer, technique.name, state, frame, size, gpu, model,
+    reference, bound, metrics = judge(renderer, technique, state, frame, size, gpu, model,
                                       read_back)
     return Case(technique.name, dict(state), size, gpu, reference, bound, metrics, model)
 
 
-def judge(renderer, technique: str, state: State, frame, size, gpu, model: str, read_back,
-          levels_cache: dict | None = None):
+def judge(renderer, technique: Technique | str, state: State, frame, size, gpu, model: str,
+          read_back, levels_cache: dict | None = None):
     """(reference, bound, metrics) of the GPU's picture of `frame`. Under "conformance" (or
     "profile": this driver's card) every pixel must lie in its interval, the bound being the
     technique's Cap; under "spec" or "llvmpipe", and where a state has no interval model, the

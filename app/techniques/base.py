@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from app.errors import UsageError
 from app.scene import Frame, ImageTexture
+from app.techniques.tolerances import DEFAULT_CAPS, Rules
 
 State = Mapping[str, object]
 Needs = Callable[[object, "Features"], "str | None"]
@@ -257,8 +258,8 @@ class Inputs:
 
 
 class Technique:
-    """Subclasses set `name`, `title`, `summary`, `options` and `showcase` (a tuple of state
-    overrides for the gallery), and implement `frame`."""
+    """Subclasses set `name`, `title`, `summary`, `options`, `tolerances` and `showcase` (a
+    tuple of state overrides for the gallery), and implement `frame`."""
 
     name: str
     title: str
@@ -268,6 +269,11 @@ class Technique:
     # The models (compare.MODELS) the test grid checks every state under: the conformance
     # intervals on any driver, and llvmpipe's exact arithmetic where the driver is llvmpipe.
     grid_models: tuple[str, ...] = ("conformance", "llvmpipe")
+    # How far the GPU may stray from the reference there, each bound with its measured
+    # reason (app.techniques.tolerances): `tolerances` around one reference picture (every
+    # technique declares its own), `caps` on the conformance intervals' unconstrained share.
+    tolerances: Rules
+    caps: Rules = DEFAULT_CAPS
     # A model from a file (app.meshfile.ModelFile, `--mesh FILE`) in place of the
     # technique's own object, where `draws_mesh_files`; see with_model.
     draws_mesh_files: bool = False
@@ -280,6 +286,8 @@ class Technique:
         keys = [option.key for option in self.options]
         if len(set(keys)) != len(keys):
             raise ValueError(f"technique {self.name}: two options share a key")
+        if not isinstance(getattr(self, "tolerances", None), Rules):
+            raise ValueError(f"technique {self.name}: no tolerances declared")
 
     def frame(self, state: State, inputs: Inputs) -> Frame:
         """The picture of `state`, built from its canonical form: the window's keys reach raw

@@ -41,6 +41,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, State, Technique, Vector
 from app.techniques.canvas import Canvas
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 BACKGROUND = (34 / 255, 36 / 255, 44 / 255, 1.0)
 ENV_COLOURS = {"orange": (255 / 255, 140 / 255, 0.0, 128 / 255),
@@ -167,6 +168,23 @@ class BlendModes(Technique):
     summary = "texture and fragment colour blended: REPLACE, MODULATE, DECAL, BLEND, ADD, COMBINE"
     options = OPTIONS
     grid_models = ("conformance",)  # texels are read unfiltered (NEAREST): no arithmetic
+    tolerances = Rules(
+        Rule({"rgb": ("DOT3_RGB", "DOT3_RGBA")}, Tolerance(
+            2, 0.08, "texels read unfiltered; DOT3's 4 * (a - 1/2)(b - 1/2) quadruples float32's "
+                     "last bits (measured: 0 LSB outside ties)")),
+        Rule({"recipe": "dot3"}, Tolerance(
+            2, 0.08, "texels read unfiltered; DOT3 quadruples float32's last bits (measured: 0 LSB "
+                     "outside ties)")),
+        default=Tolerance(
+            1, 0.08, "texels read unfiltered (NEAREST), so only the texture environment's float32 "
+                     "arithmetic differs; ADD_SIGNED of two 8-bit values lands exactly halfway "
+                     "between two steps, where float32 may round either way: ties (measured: 0 LSB "
+                     "outside ties)"))
+    caps = Rules(
+        default=Cap(
+            0.40, "texels read NEAREST: a pixel within 1/16 texel of a texel edge may read "
+                  "either texel, and RGB_SCALE 4 makes most such differences wide (measured: up "
+                  "to 33%)"))
     # of llvmpipe's own to model
     showcase = (
         {},

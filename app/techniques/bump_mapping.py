@@ -45,6 +45,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 BACKGROUND = (24 / 255, 26 / 255, 32 / 255, 1.0)
 HEIGHTS = {"nine": "lecture-heights", "bricks": "brick-heights", "pebbles": "pebble-heights"}
@@ -161,6 +162,45 @@ class BumpMapping(Technique):
     # mistakes, over every state, on llvmpipe. Elsewhere the grid checks the conformance
     # model (statistical where the normal is perturbed); `texlab compare` runs any model.
     grid_models = ("llvmpipe", "conformance")
+    # Every rule counts every pixel (ties too), as the issue's "99.9% within 2 LSB" does.
+    # Measured at 128 x 128 over all 763 states.
+    tolerances = Rules(
+        Rule({"view": ("height", "frames")}, Tolerance(
+            1, 1.0, "flat textures and unlit lines: one step of float32 against float64 "
+                    "(measured: max 1)", statistical=True)),
+        Rule({"method": "off"}, Tolerance(
+            1, 1.0, "the interpolated normal lit in float32 and in float64 (measured: max 1)",
+            statistical=True)),
+        Rule({"model": "llvmpipe", "method": ("bump", "normal-map")}, Tolerance(
+            16, 1.0, "llvmpipe's 8-bit filtering modelled exactly: outside the rare samples "
+                     "whose 8-bit weight is a tie, equal; such a tie moves bU by 1/255, and "
+                     "strength 3 and the (N.H)^32 highlight make that up to 10 steps (measured: "
+                     "99.99% within 2 LSB, max 10)", min_within_2=0.999, min_psnr_db=65.0,
+            statistical=True)),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            255, 1.0, "parallax moves (u, v) by the height, and occlusion mapping stops its march "
+                      "at the first layer below the surface: at grazing angles a float32 "
+                      "difference in the view ray moves the sample to another texel, or the "
+                      "march to another layer, a different colour altogether; bounded looser "
+                      "than the others (measured: 99.93% within 2 LSB for parallax, 99.85% for "
+                      "occlusion, PSNR 47.8 dB or more)", min_within_2=0.998, min_psnr_db=45.0,
+            statistical=True)),
+        Rule({"method": "normal-map"}, Tolerance(
+            255, 1.0, "float bilinear normals against llvmpipe's 8-bit ones: a step in a normal's "
+                      "channel, sharpened by the (N.H)^32 highlight (measured: 97.3% within 2 "
+                      "LSB, max 8, PSNR 51.4 dB)", min_within_2=0.96, min_psnr_db=48.0,
+            statistical=True)),
+        default=Tolerance(
+            255, 1.0, "the heights' float bilinear samples against llvmpipe's 8-bit ones differ "
+                      "by up to a step, and bump differences multiply that by the strength; "
+                      "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
+                      "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
+            statistical=True))
+    caps = Rules(
+        default=Cap(
+            0.75, "lit without perturbation: a vertex may move 1/16 pixel, and with it the "
+                  "interpolated normal, which the (N.H)^32 highlight multiplies by 32; the torus "
+                  "turns fast (measured: up to 68%)"))
     showcase = (
         {"method": "off"},
         {},

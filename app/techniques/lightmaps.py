@@ -37,6 +37,7 @@ from app.scene import (
     TextureUnit,
 )
 from app.techniques.base import Inputs, Option, State, Technique
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 LIGHTMAPS = ASSETS / "lightmaps"
 SURFACE_SAMPLER = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR")
@@ -86,6 +87,30 @@ class Lightmaps(Technique):
     options = OPTIONS
     showcase = ({"mode": "lightmap"}, {"mode": "texture"}, {}, {"mode": "overbright"},
                 {"mode": "dynamic"}, {"mode": "density"}, {"mode": "lightmap", "filter": "NEAREST"})
+    tolerances = Rules(
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.25, "llvmpipe's filtering modelled exactly (measured: 0 LSB outside ties in all 9 "
+                     "states); the surface textures' trilinear weight steps are ties (up to 19%)")),
+        Rule({"mode": "density"}, Tolerance(
+            0, 0.02, "one texel per lightmap texel, NEAREST: exact")),
+        Rule({"mode": "lightmap", "filter": "NEAREST"}, Tolerance(
+            0, 0.02, "the lightmap's texels, NEAREST: exact")),
+        Rule({"mode": "lightmap"}, Tolerance(
+            1, 0.02, "the lightmap filtered bilinearly: 8-bit fixed point against float64, one "
+                     "step (measured: max 1)")),
+        Rule({"mode": "overbright", "exposure": 2}, Tolerance(
+            8, 0.05, "as below, with GL_RGB_SCALE 2 doubling the trilinear weight's error where "
+                     "the exposed light passes one half (measured: max 6 LSB, 88% within 1, 98.3% "
+                     "within 2)", min_within_1=0.85, min_within_2=0.97)),
+        default=Tolerance(
+            5, 0.05, "the surface textures are trilinear: the weight frac(lambda) follows "
+                     "llvmpipe's approximated lambda (measured: max 4 LSB, 95.7% within 1, 99.8% "
+                     "within 2)", min_within_1=0.94, min_within_2=0.99))
+    caps = Rules(
+        default=Cap(
+            0.50, "the density view is a checker of lightmap texels, magnified: a pixel within "
+                  "1/16 texel (sub-texel bits) of a texel edge, or as far as a vertex may move, "
+                  "may show either colour (measured: up to 43%)"))
 
     baked_scene = None  # a scene from a file and its bake (--scene FILE.glb)
 

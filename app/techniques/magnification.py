@@ -27,6 +27,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, Range, State, Technique
 from app.techniques.canvas import Canvas
+from app.techniques.tolerances import Cap, Numbers, Rule, Rules, Tolerance
 
 BACKGROUND = (40 / 255, 42 / 255, 48 / 255, 1.0)
 INSET_BACKGROUND = (16 / 255, 16 / 255, 20 / 255, 1.0)
@@ -89,6 +90,23 @@ class Magnification(Technique):
         {"zoom": 32, "filter": "LINEAR"},
         {"texture": "checker8", "zoom": 16},
     )
+    tolerances = Rules(
+        Rule({"filter": "NEAREST", "zoom": Numbers(fractional=True)}, Tolerance(
+            0, 0.06, "at a fractional zoom (1.5, 2.5 pixels per texel) texel edges fall on pixel "
+                     "centres every few pixels: ties, still exact elsewhere (measured: 3.5%)")),
+        Rule({"filter": "NEAREST"}, Tolerance(
+            0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly")),
+        default=Tolerance(
+            1, 0.15, "8-bit fixed-point bilinear against float64: one step; at 2 pixels per texel "
+                     "the weights are 1/4 and 3/4, and a quarter of the results fall exactly "
+                     "halfway between two steps: ties"))
+    caps = Rules(
+        default=Cap(
+            0.35, "a texel magnified 8 times: a pixel within 1/16 texel of a texel edge may show "
+                  "either texel, and the magnifier's grid lines and crosshair lie on pixel "
+                  "centres, either side of which may own them (measured: up to 28%)"))
 
     def build(self, state: State, inputs: Inputs) -> Frame:
         width, height = inputs.size

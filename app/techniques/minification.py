@@ -26,6 +26,7 @@ from app.scene import (
     TextureUnit,
 )
 from app.techniques.base import Inputs, Option, Range, State, Technique
+from app.techniques.tolerances import Cap, Numbers, Rule, Rules, Tolerance
 
 SKY = (154 / 255, 184 / 255, 214 / 255, 1.0)
 TUNNEL_DARK = (8 / 255, 8 / 255, 10 / 255, 1.0)
@@ -85,6 +86,49 @@ class Minification(Technique):
         {"scene": "tunnel", "filter": "LINEAR_MIPMAP_LINEAR"},
         {"filter": "NEAREST_MIPMAP_NEAREST", "bias": -1},
     )
+    # At 128 x 128: near the horizon one pixel covers hundreds of texels, and without mipmaps
+    # the last bits of float32 decide which it reads: those are ties.
+    tolerances = Rules(
+        Rule({"anisotropy": Numbers(above=1)}, Tolerance(
+            255, 1.0, "anisotropic filtering is implementation-defined: the reference takes the "
+                      "extension's N probes along the major axis, llvmpipe weighs an elliptical "
+                      "footprint; bounded statistically over every pixel (measured: 15-76% within "
+                      "1 LSB, 24-78% within 2, PSNR 26.6 dB or more)", min_within_1=0.12,
+            min_within_2=0.20, min_psnr_db=25.0,
+            statistical=True)),
+        Rule({"filter": ("NEAREST", "NEAREST_MIPMAP_NEAREST")}, Tolerance(
+            0, 0.15, "nearest texels of the level chosen are exact; texel edges and level "
+                     "boundaries within the error bounds are ties (most near the horizon)")),
+        Rule({"filter": "LINEAR", "texture": "image"}, Tolerance(
+            1, 0.30, "as LINEAR below; a photo's texels differ from their neighbours everywhere, "
+                     "so more horizon pixels are ties (measured on pebbles: 22-26%)")),
+        Rule({"filter": "LINEAR_MIPMAP_LINEAR", "bias": Numbers(at_most=-2)}, Tolerance(
+            8, 0.25, "a bias of -2 or less keeps most of the ground on level 0, as LINEAR does: "
+                     "near the horizon many samples sit on steep slopes and are ties; between two "
+                     "levels as below (measured at -4: max 6 LSB, 99% within 1)",
+            min_within_1=0.85, min_within_2=0.94)),
+        Rule({"filter": "LINEAR"}, Tolerance(
+            1, 0.15, "8-bit fixed-point bilinear against float64: one step; modelled, one pixel "
+                     "of the horizon still differs by a step from llvmpipe")),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                     "modelled exactly; weight steps within the error bounds are ties")),
+        Rule({"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
+            1, 0.15, "8-bit fixed-point bilinear against float64: one step")),
+        default=Tolerance(
+            8, 0.10, "between two levels the weight is frac(lambda), and llvmpipe's lambda is up "
+                     "to 0.043 from log2 (the spec allows the approximation): bounded "
+                     "statistically (measured: 88% within 1 LSB, 96% within 2, max 7)",
+            min_within_1=0.85, min_within_2=0.94))
+    caps = Rules(
+        Rule({"filter": ("NEAREST", "LINEAR")}, Cap(
+            1.0, "no mipmaps, and far more texels than pixels: a vertex may sit 1/16 pixel from "
+                 "the reference's (4 sub-pixel bits), which moves a sample by more than half a "
+                 "texel, so any texel may be read; that is the aliasing shown. Only the near "
+                 "pixels are constrained (measured: up to 94% unconstrained in the tunnel)")),
+        default=Cap(
+            0.60, "towards the horizon a pixel spans many texels and lambda a whole level, so a "
+                  "sample may read either of two levels (measured: up to 53% with bias -1)"))
 
     def build(self, state: State, inputs: Inputs) -> Frame:
         scene = state["scene"]

@@ -33,6 +33,7 @@ from app.scene import (
 from app.techniques.base import Inputs, Option, Range, State, Technique
 from app.techniques.canvas import Canvas, legend_inset
 from app.techniques.minification import SKY, scene_camera
+from app.techniques.tolerances import TEXEL_EDGES, Cap, Numbers, Rule, Rules, Tolerance
 
 BACKGROUND = (30 / 255, 32 / 255, 38 / 255, 1.0)
 # One colour per level, in whole 8-bit steps: red, orange, yellow, green, cyan, blue,
@@ -123,6 +124,42 @@ class MipmapLevels(Technique):
         {"view": "chain", "texture": "fine"},
         {"view": "chain", "texture": "fine", "averaging": "srgb"},
     )
+    tolerances = Rules(
+        Rule({"view": "chain"}, Tolerance(
+            0, 0.02, "each level drawn at its own LOD with NEAREST: exact")),
+        Rule({"view": "lod", "model": "llvmpipe"}, Tolerance(
+            1, 0.05, "llvmpipe's lambda modelled exactly; the colour ramp is interpolated in "
+                     "float32 and in float64")),
+        Rule({"view": "lod"}, Tolerance(
+            5, 0.05, "llvmpipe's lambda is within 0.043 of log2 (the spec allows it), and the ramp "
+                     "changes by up to 0.38 per unit of lambda: up to 4 steps")),
+        Rule({"filter": "NEAREST_MIPMAP_NEAREST"}, Tolerance(
+            0, 0.08, "nearest texel of the level chosen; level boundaries within llvmpipe's log2 "
+                     "approximation are ties")),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                     "modelled exactly; weight steps within the error bounds are ties (many where "
+                     "neighbouring levels are different solid colours)")),
+        Rule({"filter": "LINEAR_MIPMAP_NEAREST", "max_lod": Numbers(below=3)}, Tolerance(
+            1, 0.2, "GL_TEXTURE_MAX_LOD keeps the far ground on a fine level, minified without "
+                    "a coarser one: samples on steep slopes there are ties")),
+        Rule({"filter": "LINEAR_MIPMAP_NEAREST"}, Tolerance(
+            1, 0.08, "8-bit fixed-point bilinear against float64 within the level chosen")),
+        Rule({"view": "colours"}, Tolerance(
+            12, 0.05, "neighbouring levels are colours up to 255 steps apart, and the blend weight "
+                      "frac(lambda) moves with llvmpipe's log2 approximation (0.043): up to 11 "
+                      "steps; bounded statistically (measured: 55% within 1 LSB, 60% within 2)",
+            min_within_1=0.5, min_within_2=0.55, min_psnr_db=40.0)),
+        default=Tolerance(
+            10, 0.08, "the blend weight frac(lambda) moves with llvmpipe's log2 approximation; on "
+                      "the black and white checker that is up to 9 steps (measured: 95% within 1 "
+                      "LSB)", min_within_1=0.93, min_within_2=0.94))
+    caps = Rules(
+        Rule({"view": ("colours", "lod")}, Cap(
+            0.60, "the levels are solid colours (or lambda is shown as a colour ramp), and lambda "
+                  "may lie anywhere in [log2 max(mu, mv), log2 (mu + mv)], a whole level on an "
+                  "isotropic footprint: about half the pixels may show either of two colours")),
+        default=TEXEL_EDGES)
 
     def build(self, state: State, inputs: Inputs) -> Frame:
         size = SIZES[state["size"]]

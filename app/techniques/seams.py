@@ -45,6 +45,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, State, Technique
 from app.techniques.canvas import Canvas, label_inset
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
 TILES = 2  # per side of each wall
@@ -118,6 +119,26 @@ class Seams(Technique):
         {"scene": "sphere", "wrap": "CLAMP_TO_EDGE"},
         {"scene": "sphere", "seam": "welded"},
     )
+    tolerances = Rules(
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.35, "llvmpipe's fast log2, 8-bit weights and lerps and truncated mip weight, "
+                     "modelled exactly (measured: 0 LSB outside ties in all 16 states); weight "
+                     "steps within the error bounds are ties (up to 31% on the near cube)")),
+        Rule({"scene": "sphere"}, Tolerance(
+            1, 0.02, "the 16 x 8 texture is magnified: 8-bit fixed-point bilinear against float64, "
+                     "one step (measured: max 1)")),
+        Rule({"scene": "cube", "filter": "LINEAR"}, Tolerance(
+            1, 0.08, "8-bit fixed-point bilinear against float64 on level 0: one step (measured: "
+                     "max 1)")),
+        default=Tolerance(
+            5, 0.05, "trilinear: the weight between two levels is frac(lambda), and llvmpipe's "
+                     "lambda is up to 0.043 from log2 (measured: max 4 LSB, 96.9% within 1, "
+                     "99.8% within 2)", min_within_1=0.95, min_within_2=0.99))
+    caps = Rules(
+        default=Cap(
+            0.40, "the near cube's gravel, trilinear: lambda anywhere in its spec range reaches "
+                  "a whole level, and the levels of a high-contrast texture differ widely "
+                  "(measured: up to 31%)"))
 
     draws_mesh_files = True
 

@@ -17,6 +17,7 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
+from app.cpu.sampling import FIXED_POINT_WRAPS
 from app.geometry import cube, quad, rectangle
 from app.scene import (
     IDENTITY,
@@ -33,6 +34,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
 BORDER_COLOR = (242 / 255, 217 / 255, 51 / 255, 1.0)  # whole steps too (see app.cpu.sampling)
@@ -134,6 +136,33 @@ class TextureMapping(Technique):
         {"view": "texture-space", "scale": 3, "wrap": "CLAMP_TO_EDGE"},
         {"texture": "image", "filter": "NEAREST", "env": "REPLACE"},
     )
+    tolerances = Rules(
+        Rule({"texture": "procedural"}, Tolerance(
+            1, 0.02, "the pattern is evaluated in float32 GLSL and in float64 numpy; it is smooth, "
+                     "so they differ by less than one step")),
+        Rule({"filter": "NEAREST"}, Tolerance(
+            0, 0.02, "nearest sampling and the texture environment are exact; samples on a texel "
+                     "edge and results halfway between two steps are ties")),
+        Rule({"model": "llvmpipe", "wrap": FIXED_POINT_WRAPS}, Tolerance(
+            0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly; a weight "
+                     "within the coordinates' error of a rounding step is a tie, which is common "
+                     "where texels and pixels line up at small ratios (texture-space views)")),
+        default=Tolerance(
+            1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, "
+                     "CLAMP_TO_EDGE) or float32, the reference in float64: at most one step "
+                     "apart; minified without mipmaps, more samples sit on steep slopes and are "
+                     "ties"))
+    caps = Rules(
+        Rule({"view": "texture-space"}, Cap(
+            0.45, "the texture flat and repeated up to 3 times across the view, without mipmaps: "
+                  "several texels a pixel, and a vertex 1/16 pixel away (4 sub-pixel bits) moves "
+                  "a sample by a texel's fraction, so high-contrast texels may be either "
+                  "(measured: up to 40% at scale 3)")),
+        default=Cap(
+            0.30, "a NEAREST sample within 1/16 texel of a texel edge may take either texel; the "
+                  "floor is minified without mipmaps towards the back (measured: up to 16% with "
+                  "the shipped textures, 26% with a user's texture of random noise at 64 x 40, "
+                  "where every texel edge has high contrast)"))
 
     draws_mesh_files = True
 
