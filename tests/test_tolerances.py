@@ -11,7 +11,7 @@ import pytest
 
 from app.compare import bound_for, cap_for, compare_case, tolerance_for
 from app.cpu.sampling import MODELS as ARITHMETIC
-from app.techniques import TECHNIQUES, get
+from app.techniques import TECHNIQUES, Technique, get
 from app.techniques.base import Range
 from app.techniques.tolerances import TEXEL_EDGES, Cap, Numbers, Rule, Rules, Tolerance
 
@@ -71,6 +71,14 @@ def candidate_states(technique) -> list[dict]:
 @pytest.mark.parametrize("technique", TECHNIQUES, ids=lambda t: t.name)
 def test_every_rule_names_only_the_techniques_options_and_values(technique):
     assert problems(technique) == []
+
+
+def test_a_technique_without_tolerances_is_refused():
+    class Undeclared(Technique):
+        name, title, summary, options = "undeclared", "Undeclared", "no bounds", ()
+
+    with pytest.raises(ValueError, match="undeclared: no tolerances declared"):
+        Undeclared()
 
 
 def test_a_renamed_option_or_value_is_reported():
