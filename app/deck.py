@@ -53,7 +53,7 @@ def _render(renderer, stop: Stop, state, size, time: float):
 def _pictures(renderer, stop: Stop, folder: Path, size, force: bool) -> dict[str, str]:
     """The stop's files: `after` (its state), `before` (the split's other state), `motion`
     (a GIF from the stop's time on); names relative to the page."""
-    from app.cli import gif_bytes
+    from app.cli.shot import gif_bytes
 
     stem = f"stop-{stop.number:02d}"
     files = {"after": f"{stem}.png"}

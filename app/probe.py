@@ -877,7 +877,7 @@ def run_command(args) -> int:
     import json
 
     from app import techniques
-    from app.cli import chosen_state, load_user_texture, open_renderer
+    from app.cli.steps import chosen_state, load_user_texture, open_renderer
     from app.compare import arithmetic_of, hardware_mipmapped
     from app.techniques import Inputs
 

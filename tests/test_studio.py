@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.cli import build_parser, main, normalmap_recipe
+from app.cli import build_parser, main
+from app.cli.normalmap import normalmap_recipe
 from app.errors import UsageError
 from app.gpu.renderer import read_rgba
 from app.imaging import normalmap

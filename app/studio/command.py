@@ -15,7 +15,7 @@ DEFAULT_IMAGE = ASSETS / "photos" / "gravel.png"  # the slide's pebbles
 
 
 def run_studio(args) -> int:
-    from app.cli import in_window
+    from app.cli.steps import in_window
 
     image_path = args.input or _shown(DEFAULT_IMAGE)
     image = load_image_keeping_depth(image_path)  # a broken image: one line, exit 2, first
@@ -60,6 +60,6 @@ def save(image_path: Path, settings: Settings, stem: Path, force: bool = False,
 
 
 def run_normalmap(argv: list[str]) -> int:
-    from app.cli import build_parser, cmd_normalmap
+    from app.cli import build_parser, normalmap
 
-    return cmd_normalmap(build_parser().parse_args(argv)) or EXIT_OK
+    return normalmap.run(build_parser().parse_args(argv)) or EXIT_OK

@@ -2,7 +2,7 @@
 
 The panel holds a normalmap Recipe. Its defaults are the command's own (its parser, run on
 no options), the command line the studio shows is parsed back by that parser in the tests,
-and Save runs the command (app.cli.cmd_normalmap) with that line. So the studio offers
+and Save runs the command (app.cli.normalmap) with that line. So the studio offers
 only what the command can do, and saves only what the command makes.
 """
 
@@ -29,7 +29,7 @@ def _command_defaults():
 
 
 def default_recipe() -> Recipe:
-    from app.cli import normalmap_recipe
+    from app.cli.normalmap import normalmap_recipe
 
     return normalmap_recipe(_command_defaults())
 

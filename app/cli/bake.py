@@ -1,0 +1,99 @@
+"""`texlab bake`: the lightmap room's lightmaps (or, with --scene, any glTF scene's)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+from app.cli.steps import refuse_existing
+from app.errors import EXIT_OK, UsageError
+
+NAME = "bake"
+HELP = ("bake the lightmap room's lightmaps: direct light from the area lamp with soft "
+        "shadows, plus diffuse interreflections (radiosity, a per-texel final gather through "
+        "Embree); writes room-lightmap.png, room-lightmap-overbright.png (half intensity, for "
+        "MODULATE x 2), room-irradiance.npy (float) and room-lightmap.json (the parameters). "
+        "With --scene FILE.glb: any scene, its emissive materials the lights, unwrapped by "
+        "xatlas, into FILE-lightmap/")
+EXAMPLE = ("texlab bake -o my-lightmaps --resolution 16 --bounces 4\n"
+           "  texlab bake --scene room.glb --resolution 8")
+
+
+def arguments(bake) -> None:
+    bake.add_argument("-o", "--output", type=Path, default=None,
+                      help="folder to write (default: lightmaps; with --scene, "
+                      "FILE-lightmap/ beside the scene)")
+    from app.imaging import bake_defaults as baked
+
+    bake.add_argument("--scene", type=Path, help="a glTF / GLB scene to bake instead of the "
+                      f"room (then --resolution defaults to {baked.SCENE_RESOLUTION} and "
+                      f"--shadow-samples to {baked.SCENE_SHADOW_SAMPLES}: points over all its "
+                      "emitters)")
+    bake.add_argument("--resolution", type=int, default=None, metavar="N",
+                      help=f"lightmap texels per metre, 1 to 64 (default {baked.RESOLUTION})")
+    bake.add_argument("--bounces", type=int, default=baked.BOUNCES, metavar="K", help="bounces "
+                      f"of light after the direct light, 0 to 16 (default {baked.BOUNCES}; 0: "
+                      "direct light only)")
+    bake.add_argument("--shadow-samples", type=int, default=None, metavar="S",
+                      help="shadow rays per lamp patch and texel, 1 to 256 (default "
+                      f"{baked.SHADOW_SAMPLES}): the penumbra's smoothness")
+    bake.add_argument("--force", action="store_true", help="overwrite existing files")
+
+
+def run(args) -> int:
+    from app.imaging import bake_defaults as baked
+    from app.imaging import lightmap
+    from app.imaging.io import write_bytes, write_json, write_png
+    from app.progress import Progress
+
+    scene = args.scene is not None
+    if args.resolution is None:
+        args.resolution = baked.SCENE_RESOLUTION if scene else baked.RESOLUTION
+    if args.shadow_samples is None:
+        args.shadow_samples = baked.SCENE_SHADOW_SAMPLES if scene else baked.SHADOW_SAMPLES
+    if scene and args.output is None:
+        from app.imaging.scenebake import default_folder
+
+        args.output = default_folder(args.scene)
+    args.output = args.output or Path("lightmaps")
+
+    for name, value, top in (("resolution", args.resolution, 64), ("bounces", args.bounces, 16),
+                             ("shadow-samples", args.shadow_samples, 256)):
+        bottom = 0 if name == "bounces" else 1
+        if not bottom <= value <= top:
+            raise UsageError(f"--{name}: {bottom} to {top}, not {value}")
+    if args.output.exists() and not args.output.is_dir():
+        raise UsageError(f"{args.output}: is a file, not a folder")
+    if scene:
+        from app.bake_scene import bake_scene_command
+
+        return bake_scene_command(args)
+    targets = [args.output / name for name in lightmap.FILES]
+    for path in targets:
+        refuse_existing(path, args.force)
+    progress = Progress("bake", 100)
+    done = [0]
+
+    def report(texels_done, texels):
+        while done[0] < texels_done * 100 // texels:
+            done[0] += 1
+            progress.step(f"{texels_done} of {texels} texels")
+
+    baked = lightmap.bake(args.resolution, args.bounces, args.shadow_samples, report)
+    args.output.mkdir(parents=True, exist_ok=True)
+    lightmap_png, overbright_png, irradiance_npy, parameters_json = targets
+    write_png(lightmap_png, baked.lightmap(), args.force)
+    write_png(overbright_png, baked.overbright(), args.force)
+    write_bytes(irradiance_npy, npy_bytes(baked.irradiance), args.force)
+    write_json(parameters_json, baked.parameters, args.force)
+    progress.done(f"{baked.parameters['texels']} texels, {baked.parameters['patches']} patches "
+                  f"into {args.output}")
+    return EXIT_OK
+
+
+def npy_bytes(array) -> bytes:
+    import numpy as np
+
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
