@@ -10,24 +10,21 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-from app.errors import UsageError, warn
-from app.imaging.io import write_bytes, write_picture
+from app.errors import warn
+from app.imaging.io import gif_bytes, write_bytes, write_picture
 from app.progress import Progress
 from app.split import differences, half_label
 from app.techniques.base import Inputs
 from app.tour import Stop, Tour
 
 GIF_FRAMES, GIF_FPS = 24, 12.0  # two seconds of motion
+PAGE = "index.html"
 
 
 def write_deck(renderer, tour: Tour, folder: Path, size: tuple[int, int],
                force: bool = False) -> Path:
-    """folder/index.html and its pictures; nothing is replaced without `force`."""
-    page = folder / "index.html"
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{folder}: is a file, not a folder")
-    if page.exists() and not force:
-        raise UsageError(f"{page}: already exists (use --force to overwrite)")
+    """folder/PAGE and its pictures; nothing is replaced without `force`."""
+    page = folder / PAGE
     folder.mkdir(parents=True, exist_ok=True)
     progress = Progress("tour", len(tour.stops))
     sections = []
@@ -53,8 +50,6 @@ def _render(renderer, stop: Stop, state, size, time: float):
 def _pictures(renderer, stop: Stop, folder: Path, size, force: bool) -> dict[str, str]:
     """The stop's files: `after` (its state), `before` (the split's other state), `motion`
     (a GIF from the stop's time on); names relative to the page."""
-    from app.cli.shot import gif_bytes
-
     stem = f"stop-{stop.number:02d}"
     files = {"after": f"{stem}.png"}
     write_picture(folder / files["after"], _render(renderer, stop, stop.state, size, stop.time),

@@ -7,6 +7,7 @@ Exit codes (documented in README.md and `texlab --help`):
   3  no OpenGL context could be created: one line naming the packages that provide one
 """
 
+import os
 import sys
 
 EXIT_OK = 0
@@ -25,6 +26,21 @@ class UsageError(TexlabError):
     """Bad input: an unknown option or value, a broken image, an unwritable output."""
 
     exit_code = EXIT_USAGE
+
+
+class OutputExists(UsageError):
+    """An output that is there already, and no --force: nothing a user has is replaced."""
+
+    def __init__(self, path, hint: str = ""):
+        super().__init__(f"{path}: already exists (use --force to overwrite{hint})")
+
+
+class NoFolder(UsageError):
+    """An output whose folder is not there (texlab makes only the folders it is given)."""
+
+    def __init__(self, path):
+        super().__init__(f"{path}: cannot write, folder {os.path.dirname(path) or '.'} does "
+                         "not exist")
 
 
 class ShaderError(TexlabError):

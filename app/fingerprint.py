@@ -23,14 +23,12 @@ Each probe draws texel coordinates that are an exact function of the pixel centr
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import replace
 
 import moderngl
 import numpy as np
 
 from app.conformance import SPEC_MINIMUM, Precision, card
-from app.errors import UsageError
 from app.gpu.shaders import ShaderLibrary
 from app.scene import Sampler
 
@@ -507,22 +505,3 @@ def readable(found_card: dict) -> str:
              "conformance parameters (docs/drivers/<driver>.json, --model profile):",
              "  " + ", ".join(f"{k}={v}" for k, v in found_card["precision"].items())]
     return "\n".join(lines)
-
-
-def command(gl, args) -> int:
-    """`texlab fingerprint`: measure, print the card (or its JSON), write it with -o."""
-    import json
-
-    from app.imaging.io import write_json
-
-    path = args.output
-    if path is not None and path.is_dir():
-        path = path / f"{driver_name(gl)}.json"
-    if path is not None and path.exists() and not args.force:
-        raise UsageError(f"{path}: already exists (use --force to overwrite)")
-    found_card = fingerprint(gl)
-    if path is not None:
-        write_json(path, found_card, args.force)
-        print(f"card: {path}", file=sys.stderr)
-    print(json.dumps(found_card, indent=2) if args.json else readable(found_card))
-    return 0

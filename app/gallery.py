@@ -13,6 +13,7 @@ from app.progress import Progress
 from app.techniques import TECHNIQUES, Inputs, Technique
 from app.techniques.base import State, format_value
 
+CONTACT_SHEET = "contact-sheet.png"
 SHEET_COLUMNS = 3
 SHEET_BACKGROUND = (16, 17, 21)
 
@@ -42,15 +43,15 @@ def plan(techniques=TECHNIQUES, settings=()) -> list[tuple[Technique, dict, str]
     return pictures
 
 
+def file_names(techniques=TECHNIQUES, settings=()) -> list[str]:
+    """The pictures render_gallery writes (its gallery.json index aside, which it renews)."""
+    return [name for _, _, name in plan(techniques, settings)] + [CONTACT_SHEET]
+
+
 def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = False,
                    techniques=TECHNIQUES, user_texture=None, settings=()) -> list[Path]:
     folder = Path(folder)
     pictures = plan(techniques, settings)
-    targets = [folder / name for _, _, name in pictures] + [folder / "contact-sheet.png"]
-    if not force:
-        taken = [str(path) for path in targets if path.exists()]
-        if taken:
-            raise UsageError(f"{taken[0]}: already exists (use --force to overwrite, or -o DIR)")
     folder.mkdir(parents=True, exist_ok=True)
     progress = Progress("gallery", len(pictures))
     images, written, index = [], [], []
@@ -67,7 +68,7 @@ def render_gallery(renderer, folder: Path, size: tuple[int, int], force: bool = 
         images.append((image, caption(technique, state)))
         index.append({"file": name, "technique": technique.name, "state": state})
         progress.step(name)
-    written.append(write_png(folder / "contact-sheet.png", contact_sheet(images), force))
+    written.append(write_png(folder / CONTACT_SHEET, contact_sheet(images), force))
     write_json(folder / "gallery.json", index, force=True)
     progress.done(f"{len(written)} files in {folder}")
     return written

@@ -14,13 +14,12 @@ loudly (`check_mutants`), so shader rewrites cannot silently turn mutants into n
 from __future__ import annotations
 
 import shutil
-import sys
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from app.compare import MODELS, compare_case
+from app.compare import compare_case
 from app.errors import UsageError
 from app.gpu.glraw import (
     GL_ENUMS,
@@ -391,46 +390,3 @@ def markdown(outcomes: list[Outcome], model: str, renderer_name: str) -> str:
                     f"{len(o.failed)} / {len(o.states)} ({o.kill_rate:.0%}{unusable}) | "
                     f"{o.largest_lsb} LSB | {'yes' if o.killed else '**no**'} |")
     return "\n".join(rows)
-
-
-def command(renderer, args) -> int:
-    """`texlab mutants`: every mutant (or --only's), the unmutated run first; exit 1 when the
-    unmutated renderer fails a state or a mutant survives."""
-    import json
-
-    from app.progress import Progress
-
-    model = args.model or DEFAULT_MODEL
-    if model not in MODELS:
-        raise UsageError(f"mutants: --model {model!r}: choose {', '.join(MODELS)}")
-    problems = check_mutants()
-    if problems:
-        raise RuntimeError("the mutant table is out of step with the code: " + "; ".join(problems))
-    chosen = [m for m in MUTANTS if not args.only or m.name in args.only]
-    unknown = set(args.only or ()) - {m.name for m in MUTANTS}
-    if unknown:
-        raise UsageError(f"mutants: --only {sorted(unknown)[0]!r}: no such mutant (see "
-                         "texlab mutants --list)")
-    if args.list:
-        print("\n".join(f"{m.name}: {m.bug} [{m.where}]" for m in MUTANTS))
-        return 0
-    made = []
-
-    def progress(total: int) -> Progress:
-        made.append(Progress("mutants", total))
-        return made[0]
-
-    failures, outcomes = run(renderer.gl, chosen, args.size, model, args.quick, progress)
-    survivors = [o for o in outcomes if not o.killed]
-    made[0].done(f"{len(outcomes) - len(survivors)} of {len(outcomes)} mutants killed")
-    if args.json:
-        print(json.dumps({"renderer": renderer.gl.renderer, "model": model,
-                          "size": list(args.size), "unmutated_failures": failures,
-                          "mutants": [o.summary() for o in outcomes]}, indent=2))
-    else:
-        print(markdown(outcomes, model, renderer.gl.renderer))
-    for label in failures:
-        print(f"texlab: the unmutated renderer fails {label}", file=sys.stderr)
-    for outcome in survivors:
-        print(f"texlab: mutant survived: {outcome.mutant.name}", file=sys.stderr)
-    return 1 if failures or survivors else 0

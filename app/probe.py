@@ -127,21 +127,12 @@ def _bytes(colour) -> tuple[int, ...]:
 
 # -- tracing -----------------------------------------------------------------------------------
 
-def parse_pixel(text: str) -> tuple[int, int]:
-    """`X,Y` in picture coordinates; bad input is a UsageError (exit 2)."""
-    try:
-        x, y = (int(part) for part in text.split(","))
-    except ValueError:
-        raise UsageError(f"--pixel: expected X,Y such as 120,80 (picture coordinates, origin "
-                         f"top-left), not {text!r}") from None
-    return x, y
-
-
 def check_pixel(pixel: tuple[int, int], size: tuple[int, int]) -> None:
     x, y = pixel
     if not (0 <= x < size[0] and 0 <= y < size[1]):
-        raise UsageError(f"--pixel: ({x}, {y}) is outside the {size[0]}x{size[1]} picture "
-                         f"(x 0 to {size[0] - 1}, y 0 to {size[1] - 1}, origin top-left)")
+        raise UsageError(f"--pixel must be inside the {size[0]}x{size[1]} picture (x from 0 "
+                         f"to {size[0] - 1}, y from 0 to {size[1] - 1}, origin top-left), "
+                         f"got {x},{y}")
 
 
 def trace_pixel(frame, size, pixel, device: cpu.Device, levels_cache: dict | None = None):
@@ -868,43 +859,3 @@ def probe_frame(frame, size, pixel, device, technique: str, state: dict, model: 
                                  {"gpu": gpu, "low": result.interval.low,
                                   "high": result.interval.high}))
     return result
-
-
-# -- texlab probe ---------------------------------------------------------------------------------
-
-def run_command(args) -> int:
-    """`texlab probe`: trace one pixel of a state, print the story (or --json)."""
-    import json
-
-    from app import techniques
-    from app.cli.steps import chosen_state, load_user_texture, open_renderer
-    from app.compare import arithmetic_of, hardware_mipmapped
-    from app.techniques import Inputs
-
-    technique = techniques.get(args.technique)
-    user_texture = load_user_texture(args.texture)
-    state = chosen_state(technique, args.settings, user_texture)
-    check_pixel(args.pixel, args.size)
-    if args.picture is not None:
-        if args.picture.suffix.lower() != ".png":
-            raise UsageError(f"{args.picture}: the picture is written as PNG; name it .png")
-        if args.picture.exists() and not args.force:
-            raise UsageError(f"{args.picture}: already exists (use --force to overwrite)")
-    with open_renderer(args.backend) as renderer:
-        user_texture = renderer.fit(user_texture, args.texture)
-        reason = technique.unavailable(state, renderer.features)
-        if reason:
-            raise UsageError(f"{technique.name}: {reason}")
-        frame = technique.frame(state, Inputs(args.size, args.time, user_texture))
-        gpu = renderer.render(frame, args.size)
-        device = cpu.Device(arithmetic_of(args.model), renderer.max_anisotropy,
-                            {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)})
-    result = probe_frame(frame, args.size, args.pixel, device, technique.name, state,
-                         args.model, args.time, gpu)
-    if args.picture:
-        from app.imaging.io import write_picture
-        from app.ui.inspector import trace_picture
-
-        write_picture(args.picture, trace_picture(result, frame, gpu), args.force)
-    print(json.dumps(result.as_json(), indent=1) if args.json else result.text())
-    return 0

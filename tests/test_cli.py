@@ -80,9 +80,10 @@ def test_an_existing_output_is_never_overwritten_without_force(gl, tmp_path, cap
      "--technique: unknown technique 'nope' (choose texture-mapping, blend-modes, seams, "
      "magnification, minification, mipmap-levels, lightmaps, bump-mapping, or its number 1 to 8)"),
     (["shot", "--technique", "texture-mapping", "--size", "12", "-o", "x.png"],
-     "expected WIDTHxHEIGHT"),
+     "shot: --size must be WIDTHxHEIGHT such as 640x400, each side from 1 to 8192 pixels, "
+     "got 12"),
     (["shot", "--technique", "texture-mapping", "--size", "0x10", "-o", "x.png"],
-     "each side must be 1 to 8192 pixels"),
+     "--size must be WIDTHxHEIGHT such as 640x400, each side from 1 to 8192 pixels, got 0x10"),
     (["shot", "--technique", "texture-mapping", "-o", "x.jpg"], "must be a .png"),
     (["shot", "--technique", "texture-mapping", "--frames", "3", "-o", "x.png"],
      "--frames needs a .gif output"),
@@ -255,3 +256,97 @@ def test_the_same_state_gives_byte_identical_pictures_in_fresh_processes(gl, tmp
             assert result.returncode == 0, result.stderr
             runs.append(out.read_bytes())
         assert runs[0] == runs[1], technique
+
+
+def test_the_output_guard_refuses_what_exists_and_writes_only_what_it_claimed(tmp_path):
+    from app.cli.output import Outputs
+    from app.errors import OutputExists, UsageError
+    from app.imaging.io import write_bytes
+
+    mine = tmp_path / "mine.png"
+    mine.write_bytes(b"the user's own file")
+    with pytest.raises(OutputExists, match=r"mine.png: already exists \(use --force to "
+                       r"overwrite, or -o DIR\)"):
+        Outputs(force=False).file(mine, hint=", or -o DIR")
+    outputs = Outputs(force=False, inputs=[tmp_path / "in.png"])
+    with pytest.raises(UsageError, match="is the input; texlab never overwrites it"):
+        outputs.file(tmp_path / "in.png")
+    outputs.file(tmp_path / "a.png", "normal")
+    with pytest.raises(UsageError, match="given for both the normal and the height"):
+        outputs.file(tmp_path / "a.png", "height")
+    with pytest.raises(RuntimeError, match="without being claimed"):
+        outputs.write(write_bytes, tmp_path / "b.png", b"data")
+    with pytest.raises(UsageError, match="cannot write, folder .*none does not exist"):
+        outputs.file(tmp_path / "none" / "b.png")
+    folder = outputs.folder(tmp_path / "new" / "levels")
+    outputs.file(folder / "level-00.png")
+    assert not folder.exists()  # a claimed folder is made by its first write, not before
+    outputs.write(write_bytes, folder / "level-00.png", b"level 0")
+    assert (folder / "level-00.png").read_bytes() == b"level 0"
+    assert mine.read_bytes() == b"the user's own file"
+
+
+def test_force_replaces_a_file_whole_in_one_rename(tmp_path):
+    from app.cli.output import Outputs
+    from app.imaging.io import write_bytes
+
+    out = tmp_path / "card.json"
+    out.write_bytes(b"old card")
+    reader = out.open("rb")  # a reader that opened the old file keeps it whole
+    old_inode = out.stat().st_ino
+    outputs = Outputs(force=True)
+    outputs.write(write_bytes, outputs.file(out), b"new card")
+    assert out.read_bytes() == b"new card" and out.stat().st_ino != old_inode
+    assert reader.read() == b"old card"
+    reader.close()
+    assert [p.name for p in tmp_path.iterdir()] == ["card.json"]  # no temporary left
+
+
+def test_a_folder_is_no_file_output_and_a_file_no_folder_output(tmp_path):
+    taken = tmp_path / "shots.png"  # a folder, named as a picture would be
+    taken.mkdir()
+    for force in ([], ["--force"]):
+        line = one_line_error(texlab("shot", "--technique", "texture-mapping", "-o",
+                                     str(taken), *force, env={"TEXLAB_BACKEND": "none"}), 2)
+        assert line == f"texlab: {taken}: is a folder, not a file"
+    assert list(taken.iterdir()) == []
+    image = tmp_path / "in.png"
+    Image.fromarray(np.zeros((4, 4, 4), np.uint8)).save(image)
+    line = one_line_error(texlab("mipchain", str(image), "-o", str(image), "--force"), 2)
+    assert line == f"texlab: {image}: is a file, not a folder"
+
+
+def test_an_output_is_refused_before_any_work(tmp_path):
+    image = tmp_path / "in.png"
+    Image.fromarray(np.zeros((8, 8, 4), np.uint8)).save(image)
+    levels = tmp_path / "levels"
+    levels.mkdir()
+    (levels / "level-03-1x1.png").write_bytes(b"mine")
+    line = one_line_error(texlab("mipchain", str(image), "-o", str(levels)), 2)
+    assert "level-03-1x1.png: already exists (use --force to overwrite)" in line
+    assert [p.name for p in levels.iterdir()] == ["level-03-1x1.png"]  # levels 0-2 unwritten
+
+
+@pytest.mark.parametrize("args, message", [
+    (["shot", "--technique", "1", "--size", "0x5"], "shot: --size must be WIDTHxHEIGHT such as "
+     "640x400, each side from 1 to 8192 pixels, got 0x5"),
+    (["compare", "--jobs", "0"], "compare: --jobs must be an integer from 1 to 256, got 0"),
+    (["compare", "--jobs", "two"], "compare: --jobs must be an integer from 1 to 256, got two"),
+    (["shot", "--technique", "1", "--time", "-1"], "shot: --time must be a number 0 or more, "
+     "got -1"),
+    (["shot", "--technique", "1", "--time", "nan"], "shot: --time must be a number 0 or more, "
+     "got nan"),
+    (["shot", "--technique", "1", "--fps", "0"], "shot: --fps must be a number over 0, got 0"),
+    (["shot", "--technique", "1", "--frames", "0"], "shot: --frames must be an integer 1 or "
+     "more, got 0"),
+    (["seamless", "in.png", "--check", "--overlap", "0"], "seamless: --overlap must be a number "
+     "over 0 and up to 1, got 0"),
+    (["tour", "--start", "0"], "tour: --start must be an integer 1 or more, got 0"),
+    (["tour", "--start", "99"], "--start must be a stop from 1 to 35, got 99"),
+    (["probe", "--technique", "1", "--size", "96x64", "--pixel", "96,0"], "--pixel must be "
+     "inside the 96x64 picture (x from 0 to 95, y from 0 to 63, origin top-left), got 96,0"),
+])
+def test_a_number_out_of_its_range_is_refused_naming_the_range(tmp_path, args, message):
+    line = one_line_error(texlab(*args, "-o", "x.png") if args[0] == "shot" else
+                          texlab(*args, env={"DISPLAY": ""}), 2)
+    assert line.startswith("texlab: ") and line.endswith(message)

@@ -233,10 +233,10 @@ def test_bake_writes_its_files_and_keeps_existing_ones(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--resolution", "0"], "--resolution: 1 to 64, not 0"),
-    (["--bounces", "-1"], "--bounces: 0 to 16, not -1"),
-    (["--shadow-samples", "999"], "--shadow-samples: 1 to 256, not 999"),
-    (["--resolution", "many"], "invalid int value: 'many'"),
+    (["--resolution", "0"], "bake: --resolution must be an integer from 1 to 64, got 0"),
+    (["--bounces", "-1"], "bake: --bounces must be an integer from 0 to 16, got -1"),
+    (["--shadow-samples", "999"], "--shadow-samples must be an integer from 1 to 256, got 999"),
+    (["--resolution", "many"], "--resolution must be an integer from 1 to 64, got many"),
 ])
 def test_bad_bake_options_are_one_line_and_exit_2(tmp_path, args, message):
     line = one_line_error(texlab("bake", "-o", str(tmp_path / "maps"), *args), 2)

@@ -150,8 +150,9 @@ def _decode_png16_rgb(data: bytes, width: int, height: int) -> np.ndarray:
 @pytest.mark.parametrize("args, message", [
     (["--bits", "12"], "invalid choice: 12"),
     (["--fine", "0", "--medium", "0", "--large", "0"], "every band's weight is 0"),
-    (["--intensity", "-1"], "--intensity: must be 0 or more"),
-    (["--denoise", "40"], "--denoise: a radius of 0 to 16"),
+    (["--intensity", "-1"], "--intensity must be a number from 0 to 1000000, got -1"),
+    (["--medium", "inf"], "--medium must be a number from 0 to 1000000, got inf"),
+    (["--denoise", "40"], "--denoise must be an integer from 0 to 16, got 40"),
     (["--wrap", "--clamp"], "not allowed with argument"),
 ])
 def test_bad_options_are_one_line_and_exit_2(tmp_path, args, message):

@@ -220,11 +220,13 @@ def test_the_schema_rejects_what_it_should():
 
 
 @pytest.mark.parametrize("pixel, message", [
-    ("96,10", "texlab: --pixel: (96, 10) is outside the 96x64 picture"),
-    ("10,-1", "texlab: --pixel: (10, -1) is outside the 96x64 picture"),
-    ("10x20", "texlab: probe: argument --pixel: expected X,Y"),
-    ("a,b", "texlab: probe: argument --pixel: expected X,Y"),
-    ("1,2,3", "texlab: probe: argument --pixel: expected X,Y"),
+    ("96,10", "texlab: --pixel must be inside the 96x64 picture (x from 0 to 95, y from 0 to "
+              "63, origin top-left), got 96,10"),
+    ("10,-1", "texlab: --pixel must be inside the 96x64 picture"),
+    ("10x20", "texlab: probe: --pixel must be X,Y such as 120,80"),
+    ("a,b", "texlab: probe: --pixel must be X,Y such as 120,80"),
+    ("1,2,3", "texlab: probe: --pixel must be X,Y such as 120,80 (picture coordinates, origin "
+              "top-left), got 1,2,3"),
 ])
 def test_bad_pixels_are_one_line_and_exit_2(pixel, message):
     result = texlab("probe", "--technique", "texture-mapping", "--size", "96x64",

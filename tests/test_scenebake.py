@@ -97,4 +97,4 @@ def test_scene_errors_are_one_line(tmp_path, room_scene, capsys):
     assert main(["bake", "--scene", str(tmp_path / "none.glb")]) == 2
     assert "no such file" in capsys.readouterr().err
     assert main(["bake", "--scene", str(room_scene), "--resolution", "0"]) == 2
-    assert "--resolution: 1 to 64, not 0" in capsys.readouterr().err
+    assert "--resolution must be an integer from 1 to 64, got 0" in capsys.readouterr().err

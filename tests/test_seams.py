@@ -97,7 +97,7 @@ def test_check_reports_before_and_after(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     ([], "give -o OUT.png, or --check"),
-    (["-o", "x.png", "--overlap", "0"], "--overlap: a share from 0 (excluded) to 1"),
+    (["-o", "x.png", "--overlap", "0"], "--overlap must be a number over 0 and up to 1, got 0"),
     (["-o", "x.png", "--method", "mirror"], "invalid choice: 'mirror'"),
     (["-o", "x.jpg"], "name it .png"),
 ])

@@ -17,15 +17,15 @@ from PIL import Image
 
 from app.cli import build_parser, main
 from app.cli.normalmap import normalmap_recipe
+from app.cli.studio import save
 from app.errors import UsageError
 from app.gpu.renderer import read_rgba
 from app.imaging import normalmap
 from app.imaging.io import load_image
-from app.studio.command import DEFAULT_IMAGE, save
 from app.studio.engine import MapMaker, preview_height
 from app.studio.live import Live
 from app.studio.preview import View, heights_at
-from app.studio.settings import Settings, outputs_for
+from app.studio.settings import DEFAULT_IMAGE, Settings, outputs_for
 
 from conftest import ROOT
 from test_window import Window, display  # noqa: F401  (the Xvfb fixture, by name)

@@ -3,7 +3,9 @@
 One module per command in this package, each with its NAME, HELP, EXAMPLE, its
 `arguments(parser)` and its `run(args)`; COMMANDS lists them in the order `texlab --help`
 shows them. The options several commands share are declared in options.py, the argument
-types in types.py, the steps several commands take in steps.py.
+types (numeric ranges included) in types.py, the output guard in output.py, the steps
+several commands take in steps.py. A command's arguments are added when it is the one
+parsed (Commands), so its registries are imported for it alone.
 
 Exit codes: 0 success; 1 an internal error (a bug: the traceback is printed), and for
 `compare`, a case outside its tolerance; 2 bad input or usage (one line naming the file or
@@ -13,6 +15,7 @@ option and the reason); 3 no OpenGL context could be created (the line names the
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from app.cli import (
@@ -44,8 +47,26 @@ class Parser(argparse.ArgumentParser):
     """argparse that reports a usage error in one line (exit 2), not usage + message."""
 
     def error(self, message):
+        # a range type's `argument --jobs: must be ...` reads `--jobs must be ...`
+        message = re.sub(r"^argument ([^:]+): must be ", r"\1 must be ", message)
         command = self.prog.removeprefix("texlab").strip()
         raise UsageError(f"{command}: {message}" if command else message)
+
+
+class Commands(argparse._SubParsersAction):
+    """The commands' sub-parsers, each given its arguments only when its command is parsed:
+    so a command's start-up imports its own registries (techniques, models, bench items,
+    backends...) and nobody else's."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.pending = {}  # command name -> its arguments(parser), not called yet
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        arguments = self.pending.pop(values[0], None)
+        if arguments is not None:
+            arguments(self.choices[values[0]])
+        super().__call__(parser, namespace, values, option_string)
 
 
 def main(argv=None) -> int:
@@ -74,12 +95,12 @@ def build_parser() -> Parser:
                     "headless\n  texlab COMMAND --help           what a command does, with "
                     "an example", epilog=EPILOG,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND", action=Commands)
     for command in COMMANDS:
         sub = commands.add_parser(command.NAME, help=command.HELP,
                                   description=f"{command.HELP}\n\nexample:\n"
                                   f"  {command.EXAMPLE}", epilog=EPILOG,
                                   formatter_class=argparse.RawDescriptionHelpFormatter)
         sub.set_defaults(handler=command.run)
-        command.arguments(sub)
+        commands.pending[command.NAME] = command.arguments
     return parser

@@ -1,12 +1,15 @@
-"""`texlab bake`: the lightmap room's lightmaps (or, with --scene, any glTF scene's)."""
+"""`texlab bake`: the lightmap room's lightmaps, or with --scene any glTF scene's (the
+bakers: app.imaging.lightmap and app.imaging.scenebake), with progress."""
 
 from __future__ import annotations
 
 import io
 from pathlib import Path
 
-from app.cli.steps import refuse_existing
-from app.errors import EXIT_OK, UsageError
+from app.cli.output import Outputs
+from app.cli.types import integer
+from app.errors import EXIT_OK
+from app.progress import Progress
 
 NAME = "bake"
 HELP = ("bake the lightmap room's lightmaps: direct light from the area lamp with soft "
@@ -29,12 +32,12 @@ def arguments(bake) -> None:
                       f"room (then --resolution defaults to {baked.SCENE_RESOLUTION} and "
                       f"--shadow-samples to {baked.SCENE_SHADOW_SAMPLES}: points over all its "
                       "emitters)")
-    bake.add_argument("--resolution", type=int, default=None, metavar="N",
+    bake.add_argument("--resolution", type=integer(1, 64), default=None, metavar="N",
                       help=f"lightmap texels per metre, 1 to 64 (default {baked.RESOLUTION})")
-    bake.add_argument("--bounces", type=int, default=baked.BOUNCES, metavar="K", help="bounces "
-                      f"of light after the direct light, 0 to 16 (default {baked.BOUNCES}; 0: "
-                      "direct light only)")
-    bake.add_argument("--shadow-samples", type=int, default=None, metavar="S",
+    bake.add_argument("--bounces", type=integer(0, 16), default=baked.BOUNCES, metavar="K",
+                      help="bounces of light after the direct light, 0 to 16 (default "
+                      f"{baked.BOUNCES}; 0: direct light only)")
+    bake.add_argument("--shadow-samples", type=integer(1, 256), default=None, metavar="S",
                       help="shadow rays per lamp patch and texel, 1 to 256 (default "
                       f"{baked.SHADOW_SAMPLES}): the penumbra's smoothness")
     bake.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -44,7 +47,6 @@ def run(args) -> int:
     from app.imaging import bake_defaults as baked
     from app.imaging import lightmap
     from app.imaging.io import write_bytes, write_json, write_png
-    from app.progress import Progress
 
     scene = args.scene is not None
     if args.resolution is None:
@@ -56,21 +58,11 @@ def run(args) -> int:
 
         args.output = default_folder(args.scene)
     args.output = args.output or Path("lightmaps")
-
-    for name, value, top in (("resolution", args.resolution, 64), ("bounces", args.bounces, 16),
-                             ("shadow-samples", args.shadow_samples, 256)):
-        bottom = 0 if name == "bounces" else 1
-        if not bottom <= value <= top:
-            raise UsageError(f"--{name}: {bottom} to {top}, not {value}")
-    if args.output.exists() and not args.output.is_dir():
-        raise UsageError(f"{args.output}: is a file, not a folder")
+    outputs = Outputs(args.force)
+    outputs.folder(args.output)
     if scene:
-        from app.bake_scene import bake_scene_command
-
-        return bake_scene_command(args)
-    targets = [args.output / name for name in lightmap.FILES]
-    for path in targets:
-        refuse_existing(path, args.force)
+        return bake_scene(args, outputs)
+    targets = outputs.files(args.output / name for name in lightmap.FILES)
     progress = Progress("bake", 100)
     done = [0]
 
@@ -80,14 +72,31 @@ def run(args) -> int:
             progress.step(f"{texels_done} of {texels} texels")
 
     baked = lightmap.bake(args.resolution, args.bounces, args.shadow_samples, report)
-    args.output.mkdir(parents=True, exist_ok=True)
     lightmap_png, overbright_png, irradiance_npy, parameters_json = targets
-    write_png(lightmap_png, baked.lightmap(), args.force)
-    write_png(overbright_png, baked.overbright(), args.force)
-    write_bytes(irradiance_npy, npy_bytes(baked.irradiance), args.force)
-    write_json(parameters_json, baked.parameters, args.force)
+    outputs.write(write_png, lightmap_png, baked.lightmap())
+    outputs.write(write_png, overbright_png, baked.overbright())
+    outputs.write(write_bytes, irradiance_npy, npy_bytes(baked.irradiance))
+    outputs.write(write_json, parameters_json, baked.parameters)
     progress.done(f"{baked.parameters['texels']} texels, {baked.parameters['patches']} patches "
                   f"into {args.output}")
+    return EXIT_OK
+
+
+def bake_scene(args, outputs: Outputs) -> int:
+    """`texlab bake --scene FILE.glb`: app.imaging.scenebake writes the files claimed here."""
+    from app.imaging import scenebake
+
+    outputs.files(args.output / name for name in scenebake.FILES)
+    progress = Progress("bake", scenebake.STAGES + args.bounces)
+    baked = scenebake.bake_scene(args.scene, float(args.resolution), args.bounces,
+                                 args.shadow_samples, progress=progress.step)
+    scenebake.write(baked, args.output, args.force)
+    figures = baked.parameters
+    seams = figures["seams"]
+    progress.done(f"{figures['triangles']:,} triangles, {figures['charts']} charts, "
+                  f"{figures['texels']:,} texels into {args.output} (seam jump "
+                  f"{seams['before']['seam_jump']:.1%} -> {seams['after']['seam_jump']:.1%} "
+                  f"of the level; inside charts {seams['after']['interior_jump']:.1%})")
     return EXIT_OK
 
 

@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 
 from app.cli.options import backend_option, mesh_option
+from app.cli.output import Outputs
 from app.cli.steps import load_user_texture, open_renderer, technique_with_mesh
-from app.cli.types import jobs_type, setting_type, size_type
+from app.cli.types import integer, setting_type, size_type
 from app.errors import EXIT_BUG, EXIT_OK, UsageError
 
 NAME = "compare"
@@ -18,6 +19,8 @@ EXAMPLE = "texlab compare --technique texture-mapping --json"
 
 
 def arguments(compare) -> None:
+    from app.compare import MODELS
+
     which = compare.add_mutually_exclusive_group()
     which.add_argument("--technique", help="one technique (default: --all)")
     which.add_argument("--all", action="store_true", help="every technique")
@@ -27,7 +30,7 @@ def arguments(compare) -> None:
     compare.add_argument("--size", type=size_type, default=(128, 128), help="image size WxH")
     compare.add_argument("--texture", type=Path, help="your image for the 'image' textures")
     mesh_option(compare)
-    compare.add_argument("--model", choices=("conformance", "profile", "spec", "llvmpipe"),
+    compare.add_argument("--model", choices=tuple(MODELS),
                          default="conformance",
                          help="how pixels are checked: inside the interval any conformant "
                          "implementation may produce (conformance, default), the same narrowed "
@@ -38,7 +41,7 @@ def arguments(compare) -> None:
     compare.add_argument("--html", type=Path, metavar="DIR", help="write a report page with "
                          "GPU | CPU | diff per case")
     compare.add_argument("--force", action="store_true", help="overwrite an existing report")
-    compare.add_argument("--jobs", type=jobs_type, default=None, metavar="N", help="worker "
+    compare.add_argument("--jobs", type=integer(1, 256), default=None, metavar="N", help="worker "
                          "processes, each with its own GL context (default: the cores, at "
                          "most one per 8 cases); the results do not depend on N")
     backend_option(compare)
@@ -58,8 +61,9 @@ def run(args) -> int:
         chosen = [technique_with_mesh(t, None, "compare", args.scene) for t in chosen
                   if t.name == "lightmaps" or args.technique]
     user_texture = load_user_texture(args.texture)
-    if args.html and (args.html / "index.html").exists() and not args.force:
-        raise UsageError(f"{args.html / 'index.html'}: already exists (use --force to overwrite)")
+    if args.html:  # the report's page; app.compare.write_report writes it and its pictures
+        outputs = Outputs(args.force)
+        outputs.file(outputs.folder(args.html) / "index.html")
     plan = []
     for technique in chosen:
         names = {option.name for option in technique.options}

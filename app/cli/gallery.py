@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.cli.options import output_options
+from app.cli.output import Outputs
 from app.cli.steps import load_user_texture, open_renderer
 from app.cli.types import setting_type, size_type
 from app.errors import EXIT_OK
@@ -29,8 +30,12 @@ def arguments(gallery) -> None:
 
 
 def run(args) -> int:
-    from app.gallery import render_gallery
+    from app.gallery import file_names, render_gallery
 
+    outputs = Outputs(args.force)
+    folder = outputs.folder(args.output)
+    outputs.files((folder / name for name in file_names(settings=args.settings)),
+                  hint=", or -o DIR")
     user_texture = load_user_texture(args.texture)
     with open_renderer(args.backend) as renderer:
         render_gallery(renderer, args.output, args.size, args.force,

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import sys
+
 from app.cli.options import backend_option
 from app.cli.steps import open_renderer
 from app.cli.types import size_type
+from app.errors import EXIT_BUG, EXIT_OK, UsageError
+from app.progress import Progress
 
 NAME = "mutants"
 HELP = ("inject real bug classes into the GPU side (shaders, sampler set-up) and check the "
@@ -27,7 +32,45 @@ def arguments(mutants) -> None:
 
 
 def run(args) -> int:
+    """Every mutant (or --only's), the unmutated run first; exit 1 when the unmutated
+    renderer fails a state or a mutant survives."""
     from app import mutants
+    from app.compare import MODELS
+
+    model = args.model or mutants.DEFAULT_MODEL
+    if model not in MODELS:
+        raise UsageError(f"mutants: --model {model!r}: choose {', '.join(MODELS)}")
+    problems = mutants.check_mutants()
+    if problems:
+        raise RuntimeError("the mutant table is out of step with the code: " + "; ".join(problems))
+    chosen = [m for m in mutants.MUTANTS if not args.only or m.name in args.only]
+    unknown = set(args.only or ()) - {m.name for m in mutants.MUTANTS}
+    if unknown:
+        raise UsageError(f"mutants: --only {sorted(unknown)[0]!r}: no such mutant (see "
+                         "texlab mutants --list)")
+    if args.list:
+        print("\n".join(f"{m.name}: {m.bug} [{m.where}]" for m in mutants.MUTANTS))
+        return EXIT_OK
+    made = []
+
+    def progress(total: int) -> Progress:
+        made.append(Progress("mutants", total))
+        return made[0]
 
     with open_renderer(args.backend) as renderer:
-        return mutants.command(renderer, args)
+        renderer_name = renderer.gl.renderer
+        failures, outcomes = mutants.run(renderer.gl, chosen, args.size, model, args.quick,
+                                         progress)
+    survivors = [o for o in outcomes if not o.killed]
+    made[0].done(f"{len(outcomes) - len(survivors)} of {len(outcomes)} mutants killed")
+    if args.json:
+        print(json.dumps({"renderer": renderer_name, "model": model,
+                          "size": list(args.size), "unmutated_failures": failures,
+                          "mutants": [o.summary() for o in outcomes]}, indent=2))
+    else:
+        print(mutants.markdown(outcomes, model, renderer_name))
+    for label in failures:
+        print(f"texlab: the unmutated renderer fails {label}", file=sys.stderr)
+    for outcome in survivors:
+        print(f"texlab: mutant survived: {outcome.mutant.name}", file=sys.stderr)
+    return EXIT_BUG if failures or survivors else EXIT_OK

@@ -6,11 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.cli.options import output_options
-from app.cli.steps import open_renderer, refuse_unwritable
-from app.cli.types import size_type
+from app.cli.output import Outputs
+from app.cli.steps import claim_pngs, open_renderer
+from app.cli.types import integer, number, size_type
 from app.errors import EXIT_OK, UsageError
 
-DEFAULT_INTENSITY = 2.0
+WEIGHT = number(0, 1e6)  # the intensity, a band's weight, the sharpening amount
 
 NAME = "normalmap"
 HELP = ("make a normal map from a photo or a height map (brighter = higher), like CrazyBump: "
@@ -20,39 +21,42 @@ EXAMPLE = "texlab normalmap wall.jpg -o wall-normals.png --medium 1 --preview wa
 
 
 def arguments(normalmap) -> None:
+    from app.imaging.normalmap import BANDS, BITS, CHANNELS, CONVENTIONS, MAX_DENOISE
+    from app.imaging.normalmap import DEFAULT_RECIPE as DEFAULT
+
     normalmap.add_argument("input", type=Path, help="the photo or height map (16-bit grey "
                            "PNGs keep all 16 bits)")
     normalmap.add_argument("-o", "--output", type=Path, required=True, help="the normal map, "
                            "a .png")
-    normalmap.add_argument("--channel", choices=("luminance", "r", "g", "b", "a"),
+    normalmap.add_argument("--channel", choices=CHANNELS,
                            default="luminance", help="where the height comes from (default: "
                            "luminance, Rec. 709 weights)")
     normalmap.add_argument("--invert", action="store_true", help="darker = higher")
-    normalmap.add_argument("--intensity", type=float, default=DEFAULT_INTENSITY,
-                           help=f"how steep the slopes are (default {DEFAULT_INTENSITY:g}; "
+    normalmap.add_argument("--intensity", type=WEIGHT, default=DEFAULT.intensity,
+                           help=f"how steep the slopes are (default {DEFAULT.intensity:g}; "
                            "means the same at every band)")
-    from app.imaging.normalmap import BANDS, DEFAULT_BANDS
-
     for name, radius in BANDS.items():
-        band, default = name.replace("_", "-"), getattr(DEFAULT_BANDS, name)
+        band, default = name.replace("_", "-"), getattr(DEFAULT.bands, name)
         scale = "the height as it is" if radius == 0 else ("the height blurred over "
                                                   f"{2 * radius + 1} texels")
-        normalmap.add_argument(f"--{band}", type=float, default=default, metavar="W",
+        normalmap.add_argument(f"--{band}", type=WEIGHT, default=default, metavar="W",
                                help=f"weight of the {band} detail band: slopes of {scale} "
                                f"(default {default:g})")
-    normalmap.add_argument("--denoise", type=int, default=0, metavar="R", help="blur the "
-                           "heights first over a (2R + 1)^2 box (default 0: off)")
-    normalmap.add_argument("--sharpen", type=float, default=0.0, metavar="A", help="unsharp "
+    normalmap.add_argument("--denoise", type=integer(0, MAX_DENOISE), default=DEFAULT.denoise,
+                           metavar="R", help="blur the heights first over a (2R + 1)^2 box "
+                           "(default 0: off)")
+    normalmap.add_argument("--sharpen", type=WEIGHT, default=DEFAULT.sharpen, metavar="A",
+                           help="unsharp "
                            "mask of amount A after denoising (default 0: off)")
     edges = normalmap.add_mutually_exclusive_group()
-    edges.add_argument("--wrap", dest="wrap", action="store_true", default=True,
+    edges.add_argument("--wrap", dest="wrap", action="store_true", default=DEFAULT.wrap,
                        help="slopes wrap around the edges, so tiling textures tile (default)")
     edges.add_argument("--clamp", dest="wrap", action="store_false", help="slopes stop at the "
                        "edges (for pictures that do not tile)")
-    normalmap.add_argument("--convention", choices=("opengl", "directx"), default="opengl",
+    normalmap.add_argument("--convention", choices=CONVENTIONS, default=DEFAULT.convention,
                            help="green up the picture (OpenGL, default) or down (DirectX)")
-    normalmap.add_argument("--bits", type=int, choices=(8, 16), default=8, help="8-bit RGBA "
-                           "(default) or 16-bit RGB PNGs")
+    normalmap.add_argument("--bits", type=int, choices=BITS, default=DEFAULT.bits,
+                           help="8-bit RGBA (default) or 16-bit RGB PNGs")
     normalmap.add_argument("--height", type=Path, metavar="OUT.png", help="also write the "
                            "height (displacement) map used, grey")
     normalmap.add_argument("--cavity", type=Path, metavar="OUT.png", help="also write a "
@@ -76,7 +80,8 @@ def run(args) -> int:
     targets = {"normal": args.output, "height": args.height, "cavity": args.cavity,
                "preview": args.preview}
     targets = {name: path for name, path in targets.items() if path is not None}
-    refuse_unwritable(targets, args.input, args.force)
+    outputs = Outputs(args.force, inputs=[args.input])
+    claim_pngs(outputs, targets)
     progress = Progress("normalmap", 2 + len(targets))
     image = load_image_keeping_depth(args.input)
     if image.ndim == 2 and args.channel not in ("luminance", "r"):
@@ -87,26 +92,20 @@ def run(args) -> int:
     progress.step("the GPU path" if args.gpu else "numpy")
     for name in ("normal", "height", "cavity"):
         if name in targets:
-            write_png(targets[name], getattr(maps, name), args.force)
+            outputs.write(write_png, targets[name], getattr(maps, name))
             progress.step(targets[name].name)
     if args.preview:
-        write_picture_of_preview(maps, recipe, args)
+        write_picture_of_preview(maps, recipe, args, outputs)
         progress.step(args.preview.name)
     progress.done(f"{args.output}")
     return EXIT_OK
 
 
 def normalmap_recipe(args):
-    from app.imaging.normalmap import BANDS, MAX_DENOISE, Bands, Recipe
+    """The Recipe of the parsed options (their ranges are their types')."""
+    from app.imaging.normalmap import BANDS, Bands, Recipe
 
-    bands = list(BANDS)
-    for name in ("intensity", *bands, "sharpen"):
-        value = getattr(args, name)
-        if not (value >= 0 and value < 1e6):
-            raise UsageError(f"--{name.replace('_', '-')}: must be 0 or more, not {value}")
-    if not 0 <= args.denoise <= MAX_DENOISE:
-        raise UsageError(f"--denoise: a radius of 0 to {MAX_DENOISE} texels, not {args.denoise}")
-    bands = Bands(**{name: getattr(args, name) for name in bands})
+    bands = Bands(**{name: getattr(args, name) for name in BANDS})
     if not bands.used():
         raise UsageError("every band's weight is 0: the normal map would be flat")
     return Recipe(args.intensity, bands, args.wrap, args.denoise, args.sharpen,
@@ -131,7 +130,7 @@ def _make_maps(height, recipe, args):
         gl.release()
 
 
-def write_picture_of_preview(maps, recipe, args) -> None:
+def write_picture_of_preview(maps, recipe, args, outputs) -> None:
     from app.imaging.io import write_picture
     from app.techniques.bump_mapping import preview_frame, preview_textures
 
@@ -139,4 +138,4 @@ def write_picture_of_preview(maps, recipe, args) -> None:
     with open_renderer(args.backend) as renderer:
         picture = renderer.render(preview_frame(heights, normals, args.preview_size),
                                   args.preview_size)
-    write_picture(args.preview, picture, args.force)
+    outputs.write(write_picture, args.preview, picture)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.cli.types import setting_type
+from app.cli.types import number, setting_type
 
 EPILOG = """exit codes: 0 success; 1 internal error (a bug) or, for compare, a case outside its
 tolerance; 2 bad input or usage; 3 no OpenGL context (install Mesa's EGL or OSMesa).
@@ -19,7 +19,7 @@ def technique_options(sub, required: bool) -> None:
                      metavar="OPT=VAL", help="an option's value, e.g. filter=NEAREST (repeatable)")
     sub.add_argument("--texture", type=Path, help="your image (selects texture=image)")
     mesh_option(sub)
-    sub.add_argument("--time", type=float, default=0.0, help="animation time in seconds")
+    sub.add_argument("--time", type=number(0), default=0.0, help="animation time in seconds")
 
 
 def mesh_option(sub) -> None:

@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 from app import phases
 from app.cli.options import output_options, technique_options
-from app.cli.steps import (
-    chosen_state,
-    load_user_texture,
-    open_renderer,
-    refuse_existing,
-    technique_with_mesh,
-)
-from app.cli.types import camera_type, setting_type, size_type
+from app.cli.output import Outputs
+from app.cli.steps import chosen_state, load_user_texture, open_renderer, technique_with_mesh
+from app.cli.types import camera_type, integer, number, setting_type, size_type
 from app.errors import EXIT_OK, UsageError
 
 NAME = "shot"
@@ -32,14 +26,15 @@ def arguments(shot) -> None:
     shot.add_argument("--camera", type=camera_type, metavar="YAW,PITCH,ZOOM", help="turn the "
                       "camera as the window's mouse does: degrees about the target, and a "
                       "distance factor (a window screenshot's PNG text names its camera)")
-    shot.add_argument("--frames", type=int, help="frames of a GIF animation (default 48)")
-    shot.add_argument("--fps", type=float, default=24.0, help="GIF frame rate (default 24)")
+    shot.add_argument("--frames", type=integer(1), help="frames of a GIF animation (default 48)")
+    shot.add_argument("--fps", type=number(0, above_low=True), default=24.0,
+                      help="GIF frame rate (default 24)")
     output_options(shot)
 
 
 def run(args) -> int:
     from app import techniques
-    from app.imaging.io import write_bytes, write_picture
+    from app.imaging.io import gif_bytes, write_bytes, write_picture
     from app.split import labelled_halves
     from app.ui.orbit import Orbit
 
@@ -53,14 +48,11 @@ def run(args) -> int:
         raise UsageError(f"{args.output}: the output must be a .png or, for an animation, .gif")
     if suffix == ".png" and args.frames not in (None, 1):
         raise UsageError(f"{args.output}: --frames needs a .gif output")
-    if args.fps <= 0:
-        raise UsageError(f"--fps: must be positive, not {args.fps}")
     frames = 1 if suffix == ".png" else (args.frames or 48)
-    if frames < 1:
-        raise UsageError(f"--frames: must be at least 1, not {frames}")
     left_state = split_state(technique, state, args.split)
     orbit = args.camera or Orbit()
-    refuse_existing(args.output, args.force)
+    outputs = Outputs(args.force)
+    outputs.file(args.output)
     with open_renderer(args.backend) as renderer:
         phases.mark("context")  # moderngl and the OpenGL context
         user_texture = renderer.fit(user_texture, args.texture)
@@ -85,9 +77,9 @@ def run(args) -> int:
             if n == 0:
                 phases.mark("first frame")
     if suffix == ".png":
-        write_picture(args.output, pictures[0], args.force)
+        outputs.write(write_picture, args.output, pictures[0])
     else:
-        write_bytes(args.output, gif_bytes(pictures, args.fps), args.force)
+        outputs.write(write_bytes, args.output, gif_bytes(pictures, args.fps))
     phases.mark("encode")
     print(args.output)
     return EXIT_OK
@@ -118,13 +110,3 @@ def _inputs(args, user_texture, extra_time: float = 0.0):
     from app.techniques import Inputs
 
     return Inputs(args.size, args.time + extra_time, user_texture)
-
-
-def gif_bytes(pictures, fps: float) -> bytes:
-    from PIL import Image
-
-    frames = [Image.fromarray(p).convert("RGB") for p in pictures]
-    buffer = io.BytesIO()
-    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:],
-                   duration=round(1000 / fps), loop=0)
-    return buffer.getvalue()

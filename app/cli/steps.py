@@ -91,20 +91,10 @@ def no_display_reason() -> str | None:
     return None
 
 
-def refuse_existing(path: Path, force: bool) -> None:
-    if path.exists() and not force:
-        raise UsageError(f"{path}: already exists (use --force to overwrite)")
-
-
-def refuse_unwritable(targets: dict, source: Path, force: bool) -> None:
-    """Before any work: outputs must be PNGs, distinct, not the input, and new (or --force)."""
-    seen = {}
+def claim_pngs(outputs, targets: dict) -> None:
+    """The image tools' outputs, before any work: PNGs, distinct, not the input, new (or
+    --force)."""
     for name, path in targets.items():
         if path.suffix.lower() != ".png":
             raise UsageError(f"{path}: the {name} image is written as PNG; name it .png")
-        if path.resolve() == source.resolve():
-            raise UsageError(f"{path}: is the input; texlab never overwrites it")
-        if path.resolve() in seen:
-            raise UsageError(f"{path}: given for both the {seen[path.resolve()]} and the {name}")
-        seen[path.resolve()] = name
-        refuse_existing(path, force)
+        outputs.file(path, name)

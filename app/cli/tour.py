@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.cli.options import output_options
+from app.cli.output import Outputs
 from app.cli.steps import in_window, open_renderer
-from app.cli.types import size_type
+from app.cli.types import integer, size_type
 from app.errors import EXIT_OK, UsageError
 
 NAME = "tour"
@@ -25,7 +26,7 @@ def arguments(tour) -> None:
     tour.add_argument("--html", type=Path, metavar="DIR", help="write the tour as a "
                       "self-contained static web page (pictures, captions, before/after "
                       "sliders, GIFs; arrow keys navigate) instead of opening the window")
-    tour.add_argument("--start", type=int, default=1, metavar="N", help="open at stop N")
+    tour.add_argument("--start", type=integer(1), default=1, metavar="N", help="open at stop N")
     tour.add_argument("--size", type=size_type, default=None, help="window size WxH "
                       "(default 1024x640), or the deck's picture size (default 640x400)")
     tour.add_argument("--paused", action="store_true", help="start with the animation paused")
@@ -42,14 +43,16 @@ def run(args) -> int:
         print(f"{tour.path}: {len(tour.stops)} stops, every one valid")
         return EXIT_OK
     if args.html:
-        from app.deck import write_deck
+        from app.deck import PAGE, write_deck
 
+        outputs = Outputs(args.force)
+        outputs.file(outputs.folder(args.html) / PAGE)
         with open_renderer(args.backend) as renderer:
             page = write_deck(renderer, tour, args.html, args.size or (640, 400), args.force)
         print(page)
         return EXIT_OK
     if not 1 <= args.start <= len(tour.stops):
-        raise UsageError(f"--start: a stop from 1 to {len(tour.stops)}, not {args.start}")
+        raise UsageError(f"--start must be a stop from 1 to {len(tour.stops)}, got {args.start}")
     def open_window():
         from functools import partial
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageOps, UnidentifiedImageError
 
-from app.errors import UsageError, warn
+from app.errors import NoFolder, OutputExists, UsageError, warn
 
 # Pillow's own guard against decompression bombs warns at 89 Mpixels and fails at twice that;
 # texlab refuses anything over 64 Mpixels outright (an 8192 x 8192 texture is plenty).
@@ -158,6 +158,15 @@ def png16_bytes(image: np.ndarray) -> bytes:
             + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6)) + chunk(b"IEND", b""))
 
 
+def gif_bytes(pictures: list[np.ndarray], fps: float) -> bytes:
+    """Rendered pictures as a looping GIF animation, `fps` frames a second (opaque RGB)."""
+    frames = [Image.fromarray(p).convert("RGB") for p in pictures]
+    buffer = io.BytesIO()
+    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:],
+                   duration=round(1000 / fps), loop=0)
+    return buffer.getvalue()
+
+
 def write_png(path: str | os.PathLike, image: np.ndarray, force: bool = False) -> Path:
     return write_bytes(path, png_bytes(image), force)
 
@@ -178,12 +187,12 @@ def write_bytes(path: str | os.PathLike, data: bytes, force: bool = False) -> Pa
     """Write `data` to `path` atomically. An existing file is an error unless `force`."""
     path = Path(path)
     if path.exists() and not force:
-        raise UsageError(f"{path}: already exists (use --force to overwrite)")
+        raise OutputExists(path)
     if path.is_dir():
         raise UsageError(f"{path}: is a directory")
     folder = path.parent
     if not folder.is_dir():
-        raise UsageError(f"{path}: cannot write, folder {folder} does not exist")
+        raise NoFolder(path)
     handle, temporary = None, None
     try:
         handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
@@ -196,7 +205,7 @@ def write_bytes(path: str | os.PathLike, data: bytes, force: bool = False) -> Pa
         else:
             os.link(temporary, path)  # unlike a rename, a link never replaces a file
     except FileExistsError:
-        raise UsageError(f"{path}: already exists (use --force to overwrite)") from None
+        raise OutputExists(path) from None
     except OSError as error:
         raise UsageError(f"{path}: cannot write ({error.strerror or error})") from None
     finally:

@@ -28,6 +28,9 @@ def level_sizes(width: int, height: int) -> list[tuple[int, int]]:
     return sizes
 
 
+FILTERS = ("box",)  # the 2 x 2 box average (box_chain); the one there is
+
+
 def box_chain(image: np.ndarray, srgb: bool = False) -> list[np.ndarray]:
     """Levels 1 to q of an H x W x 4 uint8 image (row 0 on top), each H' x W' x 4 uint8."""
     return _srgb_chain(image) if srgb else _linear_chain(image)

@@ -58,6 +58,11 @@ class Bands:
 DEFAULT_BANDS = Bands(fine=1.0, medium=0.5, large=0.25, very_large=0.0)
 
 
+CHANNELS = ("luminance", "r", "g", "b", "a")  # where a height can come from
+CONVENTIONS = ("opengl", "directx")  # green up the picture, or down
+BITS = (8, 16)  # per channel of the PNGs written
+
+
 @dataclass(frozen=True)
 class Recipe:
     """Everything `texlab normalmap` does to a height map, for both paths."""
@@ -69,6 +74,11 @@ class Recipe:
     sharpen: float = 0.0  # unsharp mask amount against the 3 x 3 mean, after denoising
     convention: str = "opengl"
     bits: int = 8
+
+
+# `texlab normalmap IN -o OUT`: what the command does with no options (its options default to
+# these fields, and the studio's panel starts from them)
+DEFAULT_RECIPE = Recipe(intensity=2.0, bands=DEFAULT_BANDS)
 
 
 def height_from_image(image: np.ndarray, channel: str = "luminance",

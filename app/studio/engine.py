@@ -15,8 +15,7 @@ from PIL import Image
 
 from app.errors import UsageError
 from app.imaging import normalmap
-from app.imaging.normalmap import Maps, Recipe
-from app.studio.settings import default_recipe
+from app.imaging.normalmap import DEFAULT_RECIPE, Maps, Recipe
 
 PREVIEW_LONG_SIDE = 512  # live maps are made at most this large; Save makes them full size
 
@@ -33,6 +32,9 @@ def preview_height(height: np.ndarray) -> np.ndarray:
     return np.asarray(image.resize(size, Image.Resampling.BOX), dtype=np.float32)
 
 
+PATHS = ("numpy", "GPU")  # where the live maps can be made
+
+
 class MapMaker:
     """Maps of the preview heights for a recipe. `path` is "numpy" or "GPU": the faster one
     measured here, unless asked for (the bench times each); `status` says both figures."""
@@ -42,7 +44,7 @@ class MapMaker:
         self.size = (self.height.shape[1], self.height.shape[0])
         self.gpu, self.gpu_ms, self.gpu_missing = None, None, None
         self._kept = {}  # the CPU path's steps, by what they depend on
-        recipe = default_recipe()  # the command's, timed on a fresh recipe (nothing kept)
+        recipe = DEFAULT_RECIPE  # the command's, timed through make_maps (nothing kept)
         self.cpu_ms = self._time(lambda: normalmap.make_maps(self.height, recipe))
         if gl is not None and path != "numpy":
             self._try_gpu(gl, recipe)

@@ -1,37 +1,25 @@
 """What the studio's panel holds, and the `texlab normalmap` command that makes the same maps.
 
-The panel holds a normalmap Recipe. Its defaults are the command's own (its parser, run on
-no options), the command line the studio shows is parsed back by that parser in the tests,
-and Save runs the command (app.cli.normalmap) with that line. So the studio offers
-only what the command can do, and saves only what the command makes.
+The panel holds a normalmap Recipe. Its defaults are the command's own (DEFAULT_RECIPE,
+which the command's options default to), the command line the studio shows is parsed back
+by the command's parser in the tests, and Save runs the command (`texlab normalmap`) with
+that line. So the studio offers only what the command can do, and saves only what the
+command makes.
 """
 
 from __future__ import annotations
 
 import shlex
-from dataclasses import dataclass, field, fields, replace
-from functools import cache
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
-from app.imaging.normalmap import BANDS, Recipe
+from app.imaging.io import ASSETS
+from app.imaging.normalmap import BANDS, DEFAULT_RECIPE, Recipe
 from app.scene import Lighting
 
+DEFAULT_IMAGE = ASSETS / "photos" / "gravel.png"  # the slide's pebbles: what the studio opens
 MAPS = ("normal", "height", "cavity")  # what Save writes, as `-o`, `--height`, `--cavity`
 DECIMALS = 2  # slider values are kept rounded as shown, so the command line is exact
-
-
-@cache
-def _command_defaults():
-    """`texlab normalmap IN -o OUT` parsed: every option at its default."""
-    from app.cli import build_parser
-
-    return build_parser().parse_args(["normalmap", "in.png", "-o", "out.png"])
-
-
-def default_recipe() -> Recipe:
-    from app.cli.normalmap import normalmap_recipe
-
-    return normalmap_recipe(_command_defaults())
 
 
 @dataclass(frozen=True)
@@ -39,7 +27,7 @@ class Settings:
     """The recipe of `texlab normalmap`, with `invert` (a property of the height, not of the
     recipe) and the preview's height scale, which is no part of the maps."""
 
-    recipe: Recipe = field(default_factory=default_recipe)
+    recipe: Recipe = DEFAULT_RECIPE
     invert: bool = False
     height_scale: float = Lighting.parallax_depth  # preview only: how deep the heights reach
 
@@ -64,7 +52,7 @@ class Settings:
 
     def options(self) -> list[str]:
         """The command's options that differ from its defaults, in its --help order."""
-        default, recipe = default_recipe(), self.recipe
+        default, recipe = DEFAULT_RECIPE, self.recipe
         chosen = ["--invert"] if self.invert else []
         if recipe.intensity != default.intensity:
             chosen += ["--intensity", _number(recipe.intensity)]

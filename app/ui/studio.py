@@ -21,7 +21,6 @@ from app.errors import EXIT_OK, TexlabError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
 from app.imaging.normalmap import BANDS, MAX_DENOISE, height_from_image
-from app.studio.command import save
 from app.studio.engine import PREVIEW_LONG_SIDE
 from app.studio.live import Live
 from app.studio.preview import METHOD_TITLES, METHODS, SHAPES, View
@@ -50,9 +49,10 @@ CHOICES = (  # recipe field, label, (value, shown), ...
 )
 
 
-def run_window(image_path: Path, image: np.ndarray, stem: Path, args) -> int:
+def run_window(image_path: Path, image: np.ndarray, stem: Path, args, save_maps) -> int:
+    """`save_maps`: the Save button's writer (texlab studio's save: the normalmap command)."""
     with glfw_window(args.size, f"studio: {image_path.name}") as (glfw, window):
-        studio = Studio(glfw, window, image_path, image, stem, args)
+        studio = Studio(glfw, window, image_path, image, stem, args, save_maps)
         try:
             studio.loop()
         finally:
@@ -61,7 +61,8 @@ def run_window(image_path: Path, image: np.ndarray, stem: Path, args) -> int:
 
 
 class Studio:
-    def __init__(self, glfw, window, image_path: Path, image: np.ndarray, stem: Path, args):
+    def __init__(self, glfw, window, image_path: Path, image: np.ndarray, stem: Path, args,
+                 save_maps):
         from app.gpu.context import window_context
         from app.ui.imgui_layer import ImguiLayer, imgui
 
@@ -82,6 +83,7 @@ class Studio:
         self.shot_requested = self.window_shot_requested = False
         self.settled = False  # the last frame's panels changed nothing, all input acted on
         self.save_requested = False
+        self.save_maps = save_maps
         self.ready_said = False
         glfw.set_key_callback(window, self.on_key)
         self.layer = ImguiLayer(self.gl, glfw, window)  # after our own callbacks: in front
@@ -305,7 +307,8 @@ class Studio:
     def save(self, force: bool) -> None:
         stem = Path(self.stem_text or self.image_path.stem)
         try:
-            written = save(self.image_path, self.live.settings, stem, force, self.on_gpu)
+            written = self.save_maps(self.image_path, self.live.settings, stem, force,
+                                     self.on_gpu)
         except TexlabError as error:
             self.message = f"not saved: {error}"
         else:
