@@ -350,3 +350,35 @@ def test_a_number_out_of_its_range_is_refused_naming_the_range(tmp_path, args, m
     line = one_line_error(texlab(*args, "-o", "x.png") if args[0] == "shot" else
                           texlab(*args, env={"DISPLAY": ""}), 2)
     assert line.startswith("texlab: ") and line.endswith(message)
+
+
+def test_every_command_is_one_module_of_the_package():
+    """Each command module declares its name, help, example, arguments and run, and the
+    package lists every one; the rest of app/cli/ is the shared modules."""
+    import app.cli as cli
+
+    shared = {"__init__", "options", "output", "steps", "types"}
+    modules = {path.stem for path in (ROOT / "app" / "cli").glob("*.py")} - shared
+    assert {command.__name__.rsplit(".", 1)[1] for command in cli.COMMANDS} == modules
+    for command in cli.COMMANDS:
+        assert command.EXAMPLE.startswith(("texlab ", "GALLIUM_DRIVER=")) and command.HELP
+        assert callable(command.arguments) and callable(command.run), command.__name__
+    assert [command.NAME for command in cli.COMMANDS] == list(
+        cli.build_parser()._subparsers._group_actions[0].choices)
+
+
+def test_no_module_below_the_commands_imports_them():
+    """app.cli is the top layer: only `python -m app` reaches it from the rest of app/."""
+    import ast
+
+    importers = []
+    for path in (ROOT / "app").rglob("*.py"):
+        if path.parent.name == "cli" or path.name == "__main__.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([alias.name for alias in node.names] if isinstance(node, ast.Import)
+                     else [f"{node.module}.{alias.name}" for alias in node.names]
+                     if isinstance(node, ast.ImportFrom) else [])  # app.cli.x, app.x
+            if any(name == "app.cli" or name.startswith("app.cli.") for name in names):
+                importers.append(str(path.relative_to(ROOT)))
+    assert importers == []
