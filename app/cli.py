@@ -474,9 +474,7 @@ def load_user_texture(path: Path | None):
     from app.imaging.io import load_image
     from app.scene import ImageTexture
 
-    pixels = load_image(path)
-    stat = path.stat()
-    return ImageTexture(f"file:{path.resolve()}:{stat.st_mtime_ns}:{stat.st_size}", pixels)
+    return ImageTexture(load_image(path), label=path.name)
 
 
 def technique_with_mesh(technique, path, command, scene=None):

@@ -3,10 +3,9 @@ the CPU so that both renderers read the very same vertex data."""
 
 from __future__ import annotations
 
-from functools import cache, lru_cache
-
 import numpy as np
 
+from app.memo import memo
 from app.scene import Mesh
 
 
@@ -62,24 +61,24 @@ def _normalised(vectors: np.ndarray, fallback) -> np.ndarray:
     return np.where(length > 1e-12, vectors / np.where(length == 0, 1.0, length), fallback)
 
 
-def quad(key: str, corners, uv=((0, 0), (1, 0), (1, 1), (0, 1)), colors=None) -> Mesh:
+def quad(corners, uv=((0, 0), (1, 0), (1, 1), (0, 1)), colors=None, label="quad") -> Mesh:
     """Two counter-clockwise triangles over four corners given bottom-left, bottom-right,
     top-right, top-left (the order of the lecture's glTexCoord/glVertex example)."""
-    return Mesh.build(key, corners, [(0, 1, 2), (0, 2, 3)], uv, colors=colors)
+    return Mesh.build(corners, [(0, 1, 2), (0, 2, 3)], uv, colors=colors, label=label)
 
 
-@cache
-def unit_quad(key: str = "quad", colors: tuple | None = None) -> Mesh:
+@memo(size=8)
+def unit_quad(colors: tuple | None = None) -> Mesh:
     corners = ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))
-    return quad(key, corners, colors=None if colors is None else np.array(colors))
+    return quad(corners, colors=None if colors is None else np.array(colors))
 
 
 # Cube faces as (normal axis, sign); each face gets the whole texture, u along its right.
 _CUBE_FACES = ((2, 1), (0, 1), (2, -1), (0, -1), (1, 1), (1, -1))
 
 
-@cache
-def cube(key: str = "cube") -> Mesh:
+@memo(size=1)
+def cube() -> Mesh:
     """A unit cube (-1..1) with split corners: 24 vertices so each face has its own normal and
     its own (u, v) from (0, 0) to (1, 1), and a colour per corner to modulate."""
     positions, uvs, colors, indices = [], [], [], []
@@ -95,10 +94,10 @@ def cube(key: str = "cube") -> Mesh:
             uvs.append((u, v))
             colors.append((*(0.55 + 0.45 * (corner * 0.5 + 0.5)), 1.0))
         indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-    return Mesh.build(key, positions, indices, uvs, colors=colors)
+    return Mesh.build(positions, indices, uvs, colors=colors, label="cube")
 
 
-def strokes(key: str, segments, width: float, color, z: float = 0.0) -> Mesh:
+def strokes(segments, width: float, color, z: float = 0.0) -> Mesh:
     """Line segments ((x0, y0), (x1, y1)) drawn as quads `width` wide in the plane z: lines as
     triangles, so both renderers rasterise them by the same triangle rules."""
     positions, indices = [], []
@@ -114,19 +113,19 @@ def strokes(key: str, segments, width: float, color, z: float = 0.0) -> Mesh:
         indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
     colors = np.tile(np.asarray(color, dtype=np.float32), (len(positions), 1))
     uv = np.zeros((len(positions), 2))
-    return Mesh.build(key, positions, indices, uv, colors=colors)
+    return Mesh.build(positions, indices, uv, colors=colors, label="strokes")
 
 
-@lru_cache(maxsize=1024)
-def rectangle(key: str, left: float, bottom: float, right: float, top: float,
+@memo(size=1024)
+def rectangle(left: float, bottom: float, right: float, top: float,
               z: float = 0.0, uv=((0, 0), (1, 0), (1, 1), (0, 1))) -> Mesh:
     """An axis-aligned quad, e.g. a label placed on whole pixels of an orthographic view.
-    Diagrams ask for the same ones every frame: built once (the key names the place)."""
+    Diagrams ask for the same ones every frame: built once per place."""
     corners = ((left, bottom, z), (right, bottom, z), (right, top, z), (left, top, z))
-    return quad(key, corners, uv=uv)
+    return quad(corners, uv=uv, label="rectangle")
 
 
-def _tiles(key: str, corners_of, uvs_of, count_u: int, count_v: int) -> Mesh:
+def _tiles(label: str, corners_of, uvs_of, count_u: int, count_v: int) -> Mesh:
     """A grid of separate quads. Each tile's texture coordinates start near zero (shifted by
     whole repeats): under REPEAT the picture is the same, and the float32 coordinates the
     GPU interpolates stay small, so they keep their precision however far the tile is."""
@@ -140,7 +139,7 @@ def _tiles(key: str, corners_of, uvs_of, count_u: int, count_v: int) -> Mesh:
             positions += list(corners)
             uvs += list(uv)
             indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-    return Mesh.build(key, positions, indices, uvs)
+    return Mesh.build(positions, indices, uvs, label=label)
 
 
 def _receding(near: float, far: float, count: int) -> np.ndarray:
@@ -149,8 +148,8 @@ def _receding(near: float, far: float, count: int) -> np.ndarray:
     return near * (far / near) ** (np.arange(count + 1) / count)
 
 
-@cache
-def ground(key: str = "ground", half_width: float = 40.0, near: float = 0.6,
+@memo(size=4)
+def ground(half_width: float = 40.0, near: float = 0.6,
            far: float = 300.0, repeat: float = 0.5, columns: int = 4, rows: int = 14) -> Mesh:
     """The plane y = 0 from z = -near to z = -far (the camera looks down -z), `repeat`
     texture repeats per unit, as tiles (see _tiles)."""
@@ -165,11 +164,11 @@ def ground(key: str = "ground", half_width: float = 40.0, near: float = 0.6,
         x0, x1, z0, z1 = xs[column], xs[column + 1], -zs[row], -zs[row + 1]
         return np.array(((x0, z0), (x1, z0), (x1, z1), (x0, z1))) * repeat
 
-    return _tiles(key, corners, uvs, columns, rows)
+    return _tiles("ground", corners, uvs, columns, rows)
 
 
-@cache
-def tunnel(key: str = "tunnel", radius: float = 1.0, near: float = 0.4, far: float = 120.0,
+@memo(size=4)
+def tunnel(radius: float = 1.0, near: float = 0.4, far: float = 120.0,
            around: int = 12, rings: int = 16, repeats_around: int = 4,
            repeat_along: float = 1.0) -> Mesh:
     """The inside of a cylinder along -z, seen from its axis: u runs around it
@@ -190,10 +189,10 @@ def tunnel(key: str = "tunnel", radius: float = 1.0, near: float = 0.4, far: flo
         v0, v1 = -zs[row] * repeat_along, -zs[row + 1] * repeat_along
         return ((u1, v0), (u0, v0), (u0, v1), (u1, v1))
 
-    return _tiles(key, corners, uvs, around, rings)
+    return _tiles("tunnel", corners, uvs, around, rings)
 
 
-def squares(key: str, centres, half: float, color, z: float = 0.0) -> Mesh:
+def squares(centres, half: float, color, z: float = 0.0) -> Mesh:
     """Small axis-aligned squares (dots, markers) in the plane z, one colour."""
     positions, indices = [], []
     for x, y in centres:
@@ -202,11 +201,12 @@ def squares(key: str, centres, half: float, color, z: float = 0.0) -> Mesh:
                       (x + half, y + half, z), (x - half, y + half, z)]
         indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
     colors = np.tile(np.asarray(color, dtype=np.float32), (len(positions), 1))
-    return Mesh.build(key, positions, indices, np.zeros((len(positions), 2)), colors=colors)
+    return Mesh.build(positions, indices, np.zeros((len(positions), 2)), colors=colors,
+                      label="squares")
 
 
-@cache
-def sphere(key: str = "sphere", around: int = 16, rings: int = 8,
+@memo(size=8)
+def sphere(around: int = 16, rings: int = 8,
            shared_seam: bool = False) -> Mesh:
     """A unit sphere: u runs once around it, v from the south pole (0) to the north (1).
     Its seam at u = 0 / 1 has its own vertices, so uv is continuous on every triangle. With
@@ -232,11 +232,11 @@ def sphere(key: str = "sphere", around: int = 16, rings: int = 8,
             if ring < rings - 1:
                 indices.append((a, d, c))
     positions = np.array(positions)
-    return Mesh.build(key, positions, indices, uvs, normals=positions)
+    return Mesh.build(positions, indices, uvs, normals=positions, label="sphere")
 
 
-@cache
-def torus(key: str = "torus", major: float = 0.7, minor: float = 0.3, around: int = 24,
+@memo(size=4)
+def torus(major: float = 0.7, minor: float = 0.3, around: int = 24,
           tube: int = 10, repeats: int = 3) -> Mesh:
     """A torus in the xy plane, its texture mirrored: the second half of the ring reads u
     backwards (as models mirror one half's texture onto the other), so its tangent frames
@@ -267,10 +267,10 @@ def torus(key: str = "torus", major: float = 0.7, minor: float = 0.3, around: in
                        np.zeros(len(positions))], axis=1)
     normals = positions - centre
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return Mesh.build(key, positions, indices, uvs, normals=normals)
+    return Mesh.build(positions, indices, uvs, normals=normals, label="torus")
 
 
-def facing_strips(key: str, starts, ends, width: float, colour, eye) -> Mesh:
+def facing_strips(starts, ends, width: float, colour, eye) -> Mesh:
     """Segments in 3D as quads turned towards the eye (so they have width on screen): the
     tangent frames of bump-mapping, a model's UV seams."""
     def unit(vectors):
@@ -282,5 +282,5 @@ def facing_strips(key: str, starts, ends, width: float, colour, eye) -> Mesh:
     count = len(starts)
     indices = np.arange(count)[:, None] * 4 + np.array([[0, 1, 2], [0, 2, 3]]).reshape(1, -1)
     colours = np.tile(colour, (count * 4, 1))
-    return Mesh.build(key, corners.reshape(-1, 3), indices.reshape(-1, 3),
-                      np.zeros((count * 4, 2)), colors=colours)
+    return Mesh.build(corners.reshape(-1, 3), indices.reshape(-1, 3),
+                      np.zeros((count * 4, 2)), colors=colours, label="strips")

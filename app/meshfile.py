@@ -20,12 +20,12 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from app.errors import UsageError, warn
+from app.memo import memo
 from app.scene import ImageTexture, Mesh
 
 SUFFIXES = (".obj", ".gltf", ".glb", ".ply")
@@ -103,7 +103,7 @@ class _Parts:
     material: object
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)  # the file's path, modification time and size: read again once it changes
 def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
     for name in _missing_textures(path):
         warn(f"{path}: the texture {name} it names is missing; drawn with the technique's "
@@ -126,9 +126,8 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
     if uv is None:
         warn(f"{path}: no texture coordinates; box-projected ones generated")
         positions, faces, uv, normals, colors = _box_uv(positions, faces, normals, colors)
-    key = f"meshfile:{path}:{mtime_ns}:{size}"
-    mesh = Mesh.build(key, positions, faces, np.where(np.isfinite(uv), uv, 0.0),
-                      normals=normals, colors=colors)
+    mesh = Mesh.build(positions, faces, np.where(np.isfinite(uv), uv, 0.0),
+                      normals=normals, colors=colors, label=path.name)
     stored = gltf_tangents(path, len(mesh.positions)) if parts.uv is not None else None
     if stored is not None:  # the file's own directions (its normal map was baked on them);
         # the handedness from the UVs as read, v up: trimesh turns glTF's v-down around
@@ -136,8 +135,8 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
         stored.setflags(write=False)
         mesh = replace(mesh, tangents=stored)
     material = parts.material
-    texture = _texture(f"{key}:base", _first(material, "baseColorTexture", "image"))
-    normal_map = _texture(f"{key}:normal", _first(material, "normalTexture"))
+    texture = _texture(f"{path.name}:base", _first(material, "baseColorTexture", "image"))
+    normal_map = _texture(f"{path.name}:normal", _first(material, "normalTexture"))
     return ModelFile(path, mesh, texture, normal_map, parts.uv is not None, colors is not None)
 
 
@@ -364,9 +363,9 @@ def _first(material, *names):
     return None
 
 
-def _texture(key: str, image) -> ImageTexture | None:
+def _texture(label: str, image) -> ImageTexture | None:
     """A PIL image as an RGBA8 texture (row 0 on top, as the scene's textures)."""
     if image is None or not hasattr(image, "convert"):
         return None
     pixels = np.asarray(image.convert("RGBA"), dtype=np.uint8)
-    return ImageTexture(key, pixels)
+    return ImageTexture(pixels, label=label)

@@ -253,7 +253,7 @@ class _Story:
                                                               == primitive]))
         cy, cx = self._in_quad()
         bary, weights = q["barycentric"][cy, cx], q["weights"][cy, cx]
-        lines = [f"draw {draw_index} (mesh {draw.mesh.key}), triangle {primitive}: vertices "
+        lines = [f"draw {draw_index} (mesh {draw.mesh.label}), triangle {primitive}: vertices "
                  f"{', '.join(str(int(i)) for i in corner)}",
                  "window corners (x, y, z): " + ", ".join(v(p, 2) for p in q["window"]),
                  f"clip w: {v(q['w'])}",

@@ -16,13 +16,13 @@ the surface: the points the baker lit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from app.imaging import bake_defaults
 from app.imaging.io import asset_image, asset_photo
 from app.imaging.radiosity import Rectangle
+from app.memo import memo
 from app.scene import Mesh
 
 WIDTH, HEIGHT, DEPTH = 4.0, 3.0, 5.0
@@ -87,7 +87,7 @@ TEXTURES = {"floor": "checker", "bricks": "bricks", "box-bricks": "bricks",
             "box-pebbles": "pebbles"}
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def material_pixels(material: str) -> np.ndarray:
     """The surface texture of a material (RGBA8): shipped textures, or plaster (the gravel
     photo, flattened to a faint grain) tinted white, red or green; the lamp is white."""
@@ -128,7 +128,7 @@ class Layout:
         return np.stack([u, v], axis=-1)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def layout(resolution: int = DEFAULT_RESOLUTION) -> Layout:
     """Blocks packed in rows (tallest first) into a texture whose width is a power of two."""
     counts = [tuple(max(1, round(length * resolution)) for length in s.rectangle.size)
@@ -163,7 +163,7 @@ def meshes(resolution: int = DEFAULT_RESOLUTION) -> dict[str, Mesh]:
     return _meshes(resolution)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def _meshes(resolution: int) -> dict[str, Mesh]:
     grouped: dict[str, list] = {}
     plan = layout(resolution)
@@ -180,8 +180,7 @@ def _meshes(resolution: int) -> dict[str, Mesh]:
         positions = np.concatenate([p[0] for p in parts])
         indices = [(4 * k, 4 * k + 1, 4 * k + 2) for k in range(len(parts))]
         indices += [(4 * k, 4 * k + 2, 4 * k + 3) for k in range(len(parts))]
-        result[material] = Mesh.build(f"room:{material}:{resolution}", positions, indices,
-                                      np.concatenate([p[1] for p in parts]),
+        result[material] = Mesh.build(positions, indices, np.concatenate([p[1] for p in parts]),
                                       normals=np.concatenate([p[3] for p in parts]),
-                                      uv2=np.concatenate([p[2] for p in parts]))
+                                      uv2=np.concatenate([p[2] for p in parts]), label=material)
     return result

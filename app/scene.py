@@ -18,6 +18,7 @@ Conventions, decided once for the whole project:
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,6 +70,33 @@ def _frozen_array(values, dtype, columns: int, name: str) -> np.ndarray:
     return array
 
 
+def content_key(*parts) -> str:
+    """The digest that names frozen data for every cache, GPU and CPU: arrays by dtype, shape
+    and bytes, other parts by their repr. Equal data gives equal keys whoever built it, and
+    different data different keys (a 128-bit BLAKE2b), so no one invents names by hand."""
+    digest = hashlib.blake2b(digest_size=16)
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            digest.update(f"array {part.dtype.str} {part.shape}|".encode())
+            digest.update(np.ascontiguousarray(part).data)
+        else:
+            digest.update(f"{type(part).__name__} {part!r}|".encode())
+    return digest.hexdigest()
+
+
+class _ByContent:
+    """Equality and hashing by `key`, the digest of the object's frozen data: two meshes or
+    textures holding the same data are one resource (one GPU object, one memo entry)."""
+
+    __slots__ = ()
+
+    def __eq__(self, other):
+        return type(other) is type(self) and other.key == self.key
+
+    def __hash__(self):
+        return hash(self.key)
+
+
 def _check(value: str, allowed: tuple[str, ...], what: str) -> None:
     if value not in allowed:
         raise ValueError(f"{what} {value!r} is not one of {', '.join(allowed)}")
@@ -102,18 +130,20 @@ class Sampler:
 
 
 @dataclass(frozen=True, eq=False)
-class ImageTexture:
-    """A 2D RGBA8 texture image. `key` names its pixels (and levels): equal keys mean equal
-    contents, so renderers cache uploads by key. `base_format` says which channels the
-    texture holds for the texture environment (a LUMINANCE texture keeps L in its red
-    channel). `mipmaps` says where levels 1..q come from; for "chain", `levels` holds them,
-    each H x W x 4 uint8 of the sizes app.imaging.mipmap.level_sizes gives."""
+class ImageTexture(_ByContent):
+    """A 2D RGBA8 texture image. `base_format` says which channels the texture holds for the
+    texture environment (a LUMINANCE texture keeps L in its red channel). `mipmaps` says
+    where levels 1..q come from; for "chain", `levels` holds them, each H x W x 4 uint8 of
+    the sizes app.imaging.mipmap.level_sizes gives. `key` is the digest of all of that,
+    computed once here: renderers cache uploads by it. `label` is for people only (the file
+    names `texlab code` writes, the probe's trace); it is not part of the identity."""
 
-    key: str
     pixels: np.ndarray
     base_format: str = "RGBA"
     mipmaps: str = "none"
     levels: tuple[np.ndarray, ...] = ()
+    label: str = "texture"
+    key: str = field(init=False, repr=False)
 
     def __post_init__(self):
         pixels = np.ascontiguousarray(self.pixels, dtype=np.uint8)
@@ -127,10 +157,12 @@ class ImageTexture:
         expected = level_sizes(*self.size)[1:] if self.mipmaps == "chain" else []
         if [(level.shape[1], level.shape[0]) for level in levels] != expected or \
                 any(level.shape[2] != 4 for level in levels):
-            raise ValueError(f"texture {self.key}: levels must be {expected} for a chain")
+            raise ValueError(f"texture {self.label}: levels must be {expected} for a chain")
         for level in levels:
             level.setflags(write=False)
         object.__setattr__(self, "levels", levels)
+        object.__setattr__(self, "key", content_key(pixels, self.base_format, self.mipmaps,
+                                                    *levels))
 
     @property
     def size(self) -> tuple[int, int]:
@@ -144,12 +176,14 @@ class ProceduralTexture:
     sampler's wrap modes still apply to (u, v) first; its filters do not (there are no texels)."""
 
     pattern: str = "rings"
+    key: str = field(init=False, repr=False, compare=False)  # the digest of the parameters
 
     def __post_init__(self):
         _check(self.pattern, PROCEDURAL_PATTERNS, "procedural pattern")
+        object.__setattr__(self, "key", content_key("procedural", self.pattern))
 
     @property
-    def key(self) -> str:
+    def label(self) -> str:
         return f"procedural:{self.pattern}"
 
 
@@ -283,11 +317,12 @@ class Material:
 
 
 @dataclass(frozen=True, eq=False)
-class Mesh:
+class Mesh(_ByContent):
     """Indexed triangles. Per vertex: position, normal, uv, uv2, primary colour (RGBA float)
-    and tangent (xyz, w = handedness of the bitangent). `key` names the geometry for caches."""
+    and tangent (xyz, w = handedness of the bitangent). `key` is the digest of those arrays,
+    computed once here: caches hold the geometry by it. `label` is for people only (the
+    probe's trace, the comments of `texlab code`); it is not part of the identity."""
 
-    key: str
     positions: np.ndarray
     indices: np.ndarray
     normals: np.ndarray
@@ -295,9 +330,17 @@ class Mesh:
     uv2: np.ndarray
     colors: np.ndarray
     tangents: np.ndarray
+    label: str = "mesh"
+    key: str = field(init=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "key", content_key(self.positions, self.indices, self.normals,
+                                                    self.uv, self.uv2, self.colors,
+                                                    self.tangents))
 
     @classmethod
-    def build(cls, key, positions, indices, uv, normals=None, colors=None, uv2=None) -> Mesh:
+    def build(cls, positions, indices, uv, normals=None, colors=None, uv2=None,
+              label: str = "mesh") -> Mesh:
         """A mesh from the arrays a technique has; normals (per face, averaged), white
         colours, uv2 = uv and tangents are derived when not given."""
         from app.geometry import face_normals, tangents_from_uv
@@ -321,7 +364,7 @@ class Mesh:
         for name, array in (("normals", normals), ("uv", uv), ("uv2", uv2), ("colors", colors)):
             if len(array) != count:
                 raise ValueError(f"{name} has {len(array)} rows for {count} vertices")
-        return cls(key, positions, indices, normals, uv, uv2, colors, tangents)
+        return cls(positions, indices, normals, uv, uv2, colors, tangents, label)
 
 
 @dataclass(frozen=True)

@@ -3,22 +3,22 @@ assets/textures/ and bitmap-font labels."""
 
 from __future__ import annotations
 
-from functools import cache, lru_cache
-
 from app.imaging.font import label_image
 from app.imaging.io import asset_image
+from app.memo import memo
 from app.scene import ImageTexture
 
 
-@cache
+@memo(size=32)
 def shipped(name: str) -> ImageTexture:
     """assets/textures/NAME.png (checker, bricks, pebbles; `make assets` regenerates them)."""
-    return ImageTexture(f"asset:{name}", asset_image(name))
+    return ImageTexture(asset_image(name), label=f"asset:{name}")
 
 
-@lru_cache(maxsize=256)
+@memo(size=256)
 def label(text: str, scale: int) -> ImageTexture:
-    return ImageTexture(f"label:{scale}:{text}", label_image(text, scale))
+    """`text` in the bitmap font at `scale`; its label is the text (tests read it back)."""
+    return ImageTexture(label_image(text, scale), label=f"label:{scale}:{text}")
 
 
 def user_image(user_texture: ImageTexture | None) -> ImageTexture:

@@ -186,7 +186,7 @@ def test_odd_sizes_upload_exactly_with_a_full_chain(renderer, size):
     width, height = size
     rng = np.random.default_rng(width * 100 + height)
     pixels = rng.integers(0, 256, (height, width, 4), dtype=np.uint8)
-    texture = ImageTexture(f"test:odd:{size}", pixels, mipmaps="hardware")
+    texture = ImageTexture(pixels, mipmaps="hardware")
     levels = renderer.texture_levels(texture)
     assert np.array_equal(levels[0], pixels)
     assert [(level.shape[1], level.shape[0]) for level in levels] == level_sizes(width, height)

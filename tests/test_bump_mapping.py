@@ -81,7 +81,7 @@ def test_sixteen_bit_output_keeps_the_extra_precision():
     assert np.abs(coarse - exact).max() > 100 * np.abs(fine - exact).max()
 
 
-@pytest.mark.parametrize("mesh", [quad("q", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
+@pytest.mark.parametrize("mesh", [quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
                                   sphere(), torus()], ids=["quad", "sphere", "torus"])
 def test_tangent_frames_are_orthonormal_and_point_where_u_grows(mesh):
     t, w, n = mesh.tangents[:, :3], mesh.tangents[:, 3], mesh.normals

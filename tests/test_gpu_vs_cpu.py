@@ -116,9 +116,9 @@ def test_the_grid_and_compare_default_to_the_conformance_model():
 def _flat_triangles(points, colours, size):
     camera = Camera(eye=(0, 0, 1), target=(0, 0, 0), ortho=(0, size[0], 0, size[1]),
                     near=0.1, far=10)
-    draws = tuple(Draw(Mesh.build(f"tri{i}", [(x, y, 0) for x, y in tri], [(0, 1, 2)],
+    draws = tuple(Draw(Mesh.build([(x, y, 0) for x, y in tri], [(0, 1, 2)],
                                   np.zeros((3, 2)), colors=np.tile(colour, (3, 1))))
-                  for i, (tri, colour) in enumerate(zip(points, colours, strict=True)))
+                  for tri, colour in zip(points, colours, strict=True))
     return Frame(camera, draws, clear_color=(0, 0, 0, 1))
 
 
@@ -164,10 +164,10 @@ def _random_frames(count=40):
     each under (the procedural texture is continuous: LINEAR)."""
     rng = np.random.default_rng(20261213)
     image = rng.integers(0, 256, (16, 16, 4)).astype(np.uint8)
-    textures = [ImageTexture("random16", image), ProceduralTexture("rings")]
+    textures = [ImageTexture(image), ProceduralTexture("rings")]
     for trial in range(count):
         positions = rng.uniform(-1.5, 1.5, (12, 3))
-        mesh = Mesh.build(f"random{trial}", positions, np.arange(12).reshape(4, 3),
+        mesh = Mesh.build(positions, np.arange(12).reshape(4, 3),
                           rng.uniform(-1, 2, (12, 2)), colors=rng.uniform(0, 1, (12, 4)))
         filter_ = ("NEAREST", "LINEAR")[trial % 2]
         wrap = ("REPEAT", "MIRRORED_REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER")[trial % 4]

@@ -195,7 +195,7 @@ def test_the_uv_layout_view_draws_the_model_s_triangles():
 
     technique = get("texture-mapping").with_model(meshfile.load(MODELS / "crate.obj"))
     frame = technique.frame(technique.state({"view": "texture-space"}), Inputs((160, 100)))
-    layout = next(d for d in frame.draws if d.mesh.key.startswith("strokes:")
+    layout = next(d for d in frame.draws if d.mesh.label == "strokes"
                   and len(d.mesh.indices) > 30)
     assert len(layout.mesh.indices) == 2 * 30  # 30 distinct UV edges, one quad each
 

@@ -128,16 +128,16 @@ def test_srgb_chain_averages_in_linear_light():
 
 def test_a_chain_texture_checks_its_level_sizes():
     image = np.zeros((8, 8, 4), dtype=np.uint8)
-    ImageTexture("ok", image, mipmaps="chain", levels=tuple(box_chain(image)))
+    ImageTexture(image, mipmaps="chain", levels=tuple(box_chain(image)))
     with pytest.raises(ValueError, match="levels must be"):
-        ImageTexture("bad", image, mipmaps="chain", levels=tuple(box_chain(image))[:-1])
+        ImageTexture(image, mipmaps="chain", levels=tuple(box_chain(image))[:-1])
 
 
 def test_hardware_levels_are_a_box_filter_of_the_level_above_within_one_step(renderer):
     rng = np.random.default_rng(9)
     for shape in ((64, 64), (16, 64), (1, 32)):
         image = rng.integers(0, 256, (*shape, 4)).astype(np.uint8)
-        levels = renderer.texture_levels(ImageTexture(f"hw{shape}", image, mipmaps="hardware"))
+        levels = renderer.texture_levels(ImageTexture(image, mipmaps="hardware"))
         assert [level.shape[:2][::-1] for level in levels] == level_sizes(shape[1], shape[0])
         for above, level in zip(levels, levels[1:], strict=False):
             box = box_chain(above)[0].astype(int)
@@ -150,7 +150,7 @@ def test_llvmpipe_generates_levels_with_two_rounded_eight_bit_lerps(renderer):
     if "llvmpipe" not in renderer.gl.renderer:
         pytest.skip(f"a measurement of llvmpipe, not of {renderer.gl.renderer}")
     image = np.random.default_rng(4).integers(0, 256, (64, 64, 4)).astype(np.uint8)
-    levels = renderer.texture_levels(ImageTexture("lerps", image, mipmaps="hardware"))
+    levels = renderer.texture_levels(ImageTexture(image, mipmaps="hardware"))
     lerp = lambda a, b: np.floor(a + (b - a) * 128 / 256 + 0.5)  # noqa: E731
     for above, level in zip(levels, levels[1:], strict=False):
         q = above.astype(float).reshape(level.shape[0], 2, level.shape[1], 2, 4)
@@ -160,7 +160,7 @@ def test_llvmpipe_generates_levels_with_two_rounded_eight_bit_lerps(renderer):
 
 def test_a_cpu_chain_uploads_level_for_level(renderer):
     image = np.random.default_rng(6).integers(0, 256, (32, 32, 4)).astype(np.uint8)
-    texture = ImageTexture("uploaded", image, mipmaps="chain", levels=tuple(box_chain(image)))
+    texture = ImageTexture(image, mipmaps="chain", levels=tuple(box_chain(image)))
     read = renderer.texture_levels(texture)
     assert np.array_equal(read[0], image)
     assert all(np.array_equal(a, b) for a, b in zip(read[1:], texture.levels, strict=True))

@@ -107,7 +107,7 @@ def test_the_nine_by_nine_in_the_slide_units_tilts_bu_4_by_76_degrees(renderer):
         bu = heights[8 - 7, 4] - heights[8 - 7, 6]  # the slide's texel (5, 7): bU = 4
         assert math.degrees(math.atan(strength * bu)) == pytest.approx(degrees, abs=0.5)
         (label,) = frame.insets  # the picture says which heights it uses
-        text = [d for d in label.frame.draws][0].material.units[0].texture.key
+        text = [d for d in label.frame.draws][0].material.units[0].texture.label
         assert ("SLIDE UNITS" in text) == (units == "slide")
     pictures = [render(renderer, "bump-mapping", height="nine", surface="quad", units=u)
                 for u in ("scaled", "slide")]

@@ -27,24 +27,24 @@ def test_invalid_state_names_are_rejected():
     with pytest.raises(ValueError, match="interpolation"):
         Material(interpolation="linear")
     with pytest.raises(ValueError, match="H x W x 4"):
-        ImageTexture("bad", np.zeros((4, 4, 3), dtype=np.uint8))
+        ImageTexture(np.zeros((4, 4, 3), dtype=np.uint8))
 
 
 def test_mesh_build_checks_its_arrays():
     with pytest.raises(ValueError, match="index points past"):
-        Mesh.build("m", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)], np.zeros((3, 2)))
+        Mesh.build([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)], np.zeros((3, 2)))
     with pytest.raises(ValueError, match="uv has 2 rows for 3 vertices"):
-        Mesh.build("m", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)], np.zeros((2, 2)))
+        Mesh.build([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)], np.zeros((2, 2)))
 
 
 def test_quad_normals_and_tangents_follow_u_with_right_handedness():
-    mesh = quad("q", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)))
+    mesh = quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)))
     assert mesh.normals == pytest.approx(np.tile([0, 0, 1], (4, 1)))
     assert mesh.tangents == pytest.approx(np.tile([1, 0, 0, 1], (4, 1)))
 
 
 def test_mirrored_uvs_flip_the_tangent_handedness():
-    mirrored = quad("m", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)),
+    mirrored = quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)),
                     uv=((1, 0), (0, 0), (0, 1), (1, 1)))
     assert mirrored.tangents[:, :3] == pytest.approx(np.tile([-1, 0, 0], (4, 1)))
     assert (mirrored.tangents[:, 3] == -1).all()

@@ -168,7 +168,7 @@ def test_a_welded_seam_runs_u_backwards_across_one_strip():
         return u.max(axis=1) - u.min(axis=1)
 
     assert spread(sphere()).max() <= 1 / 16 + 1e-6
-    welded = spread(sphere("sphere:welded", shared_seam=True))
+    welded = spread(sphere(shared_seam=True))
     assert welded.max() == pytest.approx(15 / 16) and (welded > 0.5).sum() == 14
 
 

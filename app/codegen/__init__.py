@@ -68,7 +68,7 @@ PYTHON_UNIFORMS = ("u_env_mode", "u_base_format", "u_env_color", "u_combine_rgb"
 def _moderngl_unit(unit: TextureUnit, index: int) -> list[str]:
     sampler, texture = unit.sampler, unit.texture
     if not isinstance(texture, ImageTexture):
-        return [f"# {texture.key}: computed in the shader from (s, t); no texture object"]
+        return [f"# {texture.label}: computed in the shader from (s, t); no texture object"]
     width, height = texture.size
     lines = [f"texture = ctx.texture(({width}, {height}), 4, texels)  # RGBA8, bottom row first"]
     if texture.mipmaps == "hardware":

@@ -35,9 +35,10 @@ class Program:
 
 
 def texture_file(texture: ImageTexture) -> str:
-    """The file name a texture's texels are written to and read from."""
-    safe = "".join(c if c.isalnum() else "_" for c in texture.key.split(":", 1)[-1])
-    return f"{safe.strip('_') or 'texture'}.rgba"
+    """The file name a texture's texels are written to and read from: its label, and the
+    start of its content key (labels need not be unique)."""
+    safe = "".join(c if c.isalnum() else "_" for c in texture.label.split(":", 1)[-1])
+    return f"{safe.strip('_') or 'texture'}-{texture.key[:8]}.rgba"
 
 
 def texture_files(frame: Frame) -> dict[str, np.ndarray]:
@@ -287,9 +288,8 @@ def _draw(program: Program, frame: Frame, draw: Draw) -> list[str]:
 
 
 def mesh_name(mesh: Mesh) -> str:
-    """A mesh's name for a comment: `technique:floor:...` -> floor, `cube` -> cube."""
-    parts = mesh.key.split(":")
-    return parts[1] if len(parts) > 1 else parts[0]
+    """A mesh's name for a comment: its label (floor, cube, ...)."""
+    return mesh.label
 
 
 def _texture_matrix(unit: TextureUnit) -> list[str]:

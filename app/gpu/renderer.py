@@ -227,14 +227,16 @@ class GpuRenderer:
         if texture is None or max(texture.size) <= self.max_texture_size:
             return texture
         pixels = fit_to_texture_size(texture.pixels, self.max_texture_size, name)
-        return ImageTexture(f"{texture.key}:fit{self.max_texture_size}", pixels)
+        return ImageTexture(pixels, label=texture.label)
 
     def texture(self, texture: ImageTexture) -> moderngl.Texture:
+        """The GL texture holding `texture`'s data: one per content key, however many
+        ImageTexture objects carry that data."""
         self._used.add(texture.key)
         if texture.key not in self._textures:
             width, height = texture.size
             if max(width, height) > self.max_texture_size:
-                raise UsageError(f"{texture.key}: {width}x{height} is larger than this GPU's "
+                raise UsageError(f"{texture.label}: {width}x{height} is larger than this GPU's "
                                  f"GL_MAX_TEXTURE_SIZE ({self.max_texture_size})")
             gl_texture = self.ctx.texture((width, height), 4, gl_rows(texture.pixels).tobytes(),
                                           alignment=1)

@@ -30,7 +30,6 @@ class Live:
         self.renderer = renderer
         self.maker = MapMaker(height, renderer.gl, path)
         self.settings, self.view = Settings(), View()
-        self.version = 0
         self.textures = None  # the preview's (heights, normals) ImageTextures
 
     def update_maps(self) -> Pictures | None:
@@ -39,8 +38,7 @@ class Live:
             return None
         recipe = self.settings.recipe
         maps = self.maker.maps(recipe, self.settings.invert)
-        self.version += 1
-        self.textures = preview_textures(maps, recipe, f"studio:{self.version}")
+        self.textures = preview_textures(maps, recipe)
         normal = eight_bit(maps.normal[..., :3])
         opaque = np.full(normal.shape[:2], 255, np.uint8)
         return Pictures(np.dstack([normal, opaque]), grey_rgba(maps.height),
@@ -51,7 +49,7 @@ class Live:
         size = (side, side)
         heights, normals = self.textures
         frame = preview_frame(self.view, heights, normals, self.settings.recipe.intensity,
-                              self.settings.height_scale, self.version)
+                              self.settings.height_scale)
         target = self.renderer.target(size)
         self.renderer.draw(frame, target, size)
         return target

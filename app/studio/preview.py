@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from functools import cache
 
 import numpy as np
 from pyglm import glm
 
 from app.geometry import cube, sphere, torus
 from app.imaging import normalmap
+from app.memo import memo
 from app.scene import Frame, ImageTexture, Light, Lighting, Mesh, model_tuple
 from app.techniques.bump_mapping import (
     ALBEDO,
@@ -47,13 +47,8 @@ REPEATS = {"sphere": SURFACE_REPEATS["sphere"], "cube": (1.0, 1.0),
 DEGREES_PER_PIXEL = 0.4
 
 
-@cache
-def _sphere(steps) -> Mesh:
-    return sphere(f"studio:sphere:{steps[0]}x{steps[1]}", *steps)
-
-
 def shape_mesh(shape: str) -> Mesh:
-    return {"sphere": lambda: _sphere(SPHERE_STEPS), "cube": cube, "plane": SURFACES["quad"],
+    return {"sphere": lambda: sphere(*SPHERE_STEPS), "cube": cube, "plane": SURFACES["quad"],
             "torus": torus}[shape]()
 
 
@@ -90,15 +85,14 @@ class View:
 
 
 def preview_frame(view: View, heights: ImageTexture, normals: ImageTexture, intensity: float,
-                  height_scale: float, version: int) -> Frame:
-    """The preview (square) of textures made by the studio; `version` names this set of maps
-    (the displaced mesh is built from it)."""
+                  height_scale: float) -> Frame:
+    """The preview (square) of textures made by the studio."""
     method = "normal-map" if view.method == "displacement" else view.method
     lighting = Lighting(method=method, strength=intensity, parallax_depth=height_scale,
                         albedo=ALBEDO, ambient=TERMS["all"][0], diffuse=TERMS["all"][1],
                         specular=TERMS["all"][2])
     if view.method == "displacement":
-        mesh = displaced_sphere(heights, height_scale * math.pi, version)
+        mesh = displaced_sphere(heights, height_scale * math.pi)
         shape = "sphere"
     else:
         mesh, shape = shape_mesh(view.shape), view.shape
@@ -108,13 +102,14 @@ def preview_frame(view: View, heights: ImageTexture, normals: ImageTexture, inte
     return Frame(CAMERA, (draw,), lights=(Light((*view.light, 0.0)),), clear_color=BACKGROUND)
 
 
-def displaced_sphere(heights: ImageTexture, depth: float, version: int) -> Mesh:
+@memo(size=2)  # built once per set of maps and depth, not at every frame
+def displaced_sphere(heights: ImageTexture, depth: float) -> Mesh:
     """The tessellated sphere, each vertex moved out along its normal by depth * (h - 1/2),
     keeping the sphere's own normals: the normal map shades it, the geometry gives the
     outline. h is the height around the vertex: the heights box-filtered over the texels
     between two vertices (a vertex is a sample; finer detail would alias into spikes), then
     read as the shader reads them, bilinear and repeating."""
-    base = _sphere(DISPLACED_STEPS)
+    base = sphere(*DISPLACED_STEPS)
     repeats = np.array(REPEATS["sphere"])
     grey = heights.pixels[..., 0].astype(np.int32)
     spacing = grey.shape[1] * repeats[0] / DISPLACED_STEPS[0]  # texels from vertex to vertex
@@ -122,8 +117,8 @@ def displaced_sphere(heights: ImageTexture, depth: float, version: int) -> Mesh:
     smooth = normalmap.box_sums(grey, radius, wrap=True) / (2 * radius + 1) ** 2
     height = heights_at(smooth, base.uv * repeats)
     radius = 1.0 + depth * (height - 0.5)
-    return Mesh.build(f"studio:displaced:{version}:{depth:g}", base.positions * radius[:, None],
-                      base.indices, base.uv, normals=base.normals)
+    return Mesh.build(base.positions * radius[:, None], base.indices, base.uv,
+                      normals=base.normals, label="displaced sphere")
 
 
 def heights_at(grey: np.ndarray, uv: np.ndarray) -> np.ndarray:

@@ -14,13 +14,12 @@ INTENSITY textures), magenta stripes say so.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 from pyglm import glm
 
 from app import textures
 from app.geometry import quad, sphere
+from app.memo import memo
 from app.scene import (
     BASE_FORMATS,
     COMBINE_ALPHA_FUNCTIONS,
@@ -209,11 +208,11 @@ class BlendModes(Technique):
 
 # -- the scene -----------------------------------------------------------------------------
 
-@lru_cache(maxsize=32)
+@memo(size=32)
 def _texture(name: str, base_format: str = "RGBA") -> ImageTexture:
     """A shipped texture read as `base_format` (its pixels stay RGBA8)."""
-    return ImageTexture(f"asset:{name}:{base_format}", textures.shipped(name).pixels,
-                        base_format=base_format)
+    shipped = textures.shipped(name)
+    return ImageTexture(shipped.pixels, base_format=base_format, label=shipped.label)
 
 
 def _stage(mode: str, colour, combine: Combine | None = None) -> TexEnvStage:
@@ -310,39 +309,32 @@ def _light_in(model: tuple[float, ...]) -> np.ndarray:
     return np.array(glm.normalize(inverse * LIGHT))
 
 
-@lru_cache(maxsize=2)
+@memo(size=2)
 def _gradient_quad(light_as_colour: bool):
     corners = ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))
     if not light_as_colour:
-        return quad("blend-modes:quad", corners, colors=QUAD_COLOURS)
+        return quad(corners, colors=QUAD_COLOURS)
     light = _light_in(_QUAD_MODEL)  # the quad's tangent frame is x, y, z itself
     colours = np.tile([*(light * 0.5 + 0.5), 1.0], (4, 1))
-    return quad("blend-modes:quad:light", corners, colors=colours)
+    return quad(corners, colors=colours)
 
 
-@lru_cache(maxsize=2)
 def _sphere(light_as_colour: bool):
     """The sphere with, per vertex, diffuse light as its colour (ambient + N.L), or for DOT3
     the light vector in the vertex's tangent frame encoded as a colour (l * 0.5 + 0.5)."""
-    return _coloured(sphere(), light_as_colour, "blend-modes:sphere")
-
-
-_MODEL_MESHES: dict = {}
+    return _coloured(sphere(), light_as_colour)
 
 
 def _model_colours(model, light_as_colour: bool) -> Mesh:
     """A model's mesh with its own vertex colours, or, without them or for DOT3, the
     sphere's colours computed on it (built once per model)."""
-    key = (model.mesh.key, light_as_colour)
-    if key not in _MODEL_MESHES:
-        base = model.mesh
-        _MODEL_MESHES.clear()  # one model at a time
-        _MODEL_MESHES[key] = base if model.has_colors and not light_as_colour else \
-            _coloured(base, light_as_colour, f"blend-modes:{base.key}")
-    return _MODEL_MESHES[key]
+    if model.has_colors and not light_as_colour:
+        return model.mesh
+    return _coloured(model.mesh, light_as_colour)
 
 
-def _coloured(base: Mesh, light_as_colour: bool, name: str) -> Mesh:
+@memo(size=4)  # the sphere's two and a model's two
+def _coloured(base: Mesh, light_as_colour: bool) -> Mesh:
     light = _light_in(_SPHERE_MODEL)
     normals = base.normals.astype(np.float64)
     if light_as_colour:
@@ -350,13 +342,11 @@ def _coloured(base: Mesh, light_as_colour: bool, name: str) -> Mesh:
         bitangents = np.cross(normals, tangents) * base.tangents[:, 3:]
         local = np.stack([tangents @ light, bitangents @ light, normals @ light], axis=1)
         colours = np.concatenate([local * 0.5 + 0.5, np.ones((len(local), 1))], axis=1)
-        key = f"{name}:light"
     else:
         diffuse = 0.15 + 0.85 * np.clip(normals @ light, 0.0, 1.0)
         colours = np.stack([diffuse, diffuse * 0.96, diffuse * 0.9, np.ones_like(diffuse)], 1)
-        key = f"{name}:lit"
-    return Mesh.build(key, base.positions, base.indices, base.uv, normals=base.normals,
-                      colors=colours)
+    return Mesh.build(base.positions, base.indices, base.uv, normals=base.normals,
+                      colors=colours, label=base.label)
 
 
 # -- the tables ----------------------------------------------------------------------------
@@ -392,24 +382,24 @@ def _grid(size, rows: int, columns: int, squares_per_cell: int):
 CELL_UV = tuple((u + 0.37 / 128, v + 0.37 / 128) for u, v in ((0, 0), (1, 0), (1, 1), (0, 1)))
 
 
-def _cell(key, x, y, side, units, colours=QUAD_COLOURS):
+def _cell(x, y, side, units, colours=QUAD_COLOURS):
     corners = ((x, y, 0), (x + side, y, 0), (x + side, y + side, 0), (x, y + side, 0))
-    return Draw(quad(key, corners, uv=CELL_UV, colors=colours), Material(units))
+    return Draw(quad(corners, uv=CELL_UV, colors=colours, label="cell"), Material(units))
 
 
-def _inputs_row(canvas, key: str, inputs, x0: int, y: int, side: int) -> list[Draw]:
+def _inputs_row(canvas, inputs, x0: int, y: int, side: int) -> list[Draw]:
     """The table's inputs, under its last row: each a cell as the table draws it (units, and
     vertex colours) and its name to the right, so a reader can check a cell by eye."""
     draws = [canvas.label("INPUTS", (4, y + side / 2 - 4), (0, 0))]
     stride = side + 40  # a cell and room for its name
     for index, (name, units, colours) in enumerate(inputs):
         x = x0 + index * stride
-        draws.append(_cell(f"{key}:input:{index}", x, y, side, units, colours))
+        draws.append(_cell(x, y, side, units, colours))
         draws.append(canvas.label(name, (x + side, y + side / 2 - 4), (4, 0)))
     return draws
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def table_frame(state_items: tuple, size: tuple[int, int]) -> Frame:
     """The tables stand still: 30 to 60 cells built once per state and size, not at every
     frame (building them took 12 ms)."""
@@ -428,7 +418,7 @@ def modes_table(state: State, size) -> Frame:
     draws = []
     if label_scale:  # Cp the vertex colours, Cs the decal (RGBA), Cc the environment colour
         flat = ((*colour[:3], 1.0),) * 4
-        draws += _inputs_row(canvas, f"table:{size}:{state['color']}", (
+        draws += _inputs_row(canvas, (
             ("CP", (), QUAD_COLOURS),
             ("CS", (TextureUnit(_texture("decal"), NEAREST, _stage("REPLACE", colour)),),
              QUAD_COLOURS),
@@ -437,9 +427,8 @@ def modes_table(state: State, size) -> Frame:
         for column, base_format in enumerate(BASE_FORMATS):
             unit = TextureUnit(_texture("decal", base_format), NEAREST, _stage(mode, colour))
             x, y = xs[column], ys[row]
-            draws.append(_cell(f"table:{size}:{row}:{column}:c", x, y, side, (unit,)))
-            draws.append(_cell(f"table:{size}:{row}:{column}:a", x + side + 2, y, side,
-                               (unit, show_alpha)))
+            draws.append(_cell(x, y, side, (unit,)))
+            draws.append(_cell(x + side + 2, y, side, (unit, show_alpha)))
             if label_scale and row == 0:
                 draws.append(canvas.label(SHORT_FORMATS[base_format], (x, y + side), (1, 3)))
         if label_scale:
@@ -461,7 +450,7 @@ def combine_table(state: State, size) -> Frame:
         source = {"PREVIOUS": ((first,), QUAD_COLOURS), "PRIMARY_COLOR": ((), QUAD_COLOURS),
                   "CONSTANT": ((), ((*colour[:3], 1.0),) * 4)}[state["source"]]
         grey = ((colour[3],) * 3 + (1.0,),) * 4
-        draws += _inputs_row(canvas, f"combine:{size}:{state['source']}:{state['color']}", (
+        draws += _inputs_row(canvas, (
             ("A0", (TextureUnit(_texture("decal"), NEAREST, _stage("REPLACE", colour)),),
              QUAD_COLOURS),
             ("A1", *source), ("A2", (), grey)), xs[0], ys[-1], side)
@@ -474,7 +463,7 @@ def combine_table(state: State, size) -> Frame:
                               rgb_scale=scale, alpha_scale=scale)
             unit = TextureUnit(_texture("decal"), NEAREST, _stage("COMBINE", colour, combine))
             x, y = xs[column], ys[row]
-            draws.append(_cell(f"combine:{size}:{row}:{column}", x, y, side, (first, unit)))
+            draws.append(_cell(x, y, side, (first, unit)))
             if label_scale and row == 0:
                 draws.append(canvas.label(SHORT_OPERANDS[operand], (x, y + side), (1, 3)))
         if label_scale:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
@@ -27,6 +26,7 @@ from app.geometry import facing_strips as _strips
 from app.geometry import quad, sphere, torus
 from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
+from app.memo import memo
 from app.scene import (
     BUMP_METHODS,
     Camera,
@@ -228,13 +228,13 @@ def frames_legend(size) -> Inset | None:
 DISPLACED_GRID = (160, 80)  # quads around and from pole to pole: enough for bricks' edges
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def displaced_sphere(heights: ImageTexture) -> Mesh:
     """The sphere tessellated finely, each vertex moved out along N by its height (texel
     nearest its (u, v), with the sphere's texture repeats). The displacement is the one bump
     mapping imitates at strength 1: bU = h(x-1) - h(x+1) tilts N' as a slope of that height
     over two texels does, so d = 2 h x (one texel's length on the sphere)."""
-    mesh = sphere(f"displaced:{heights.key}", *DISPLACED_GRID)
+    mesh = sphere(*DISPLACED_GRID)
     repeats = np.array(SURFACE_REPEATS["sphere"])
     grey = heights.pixels[..., 0].astype(np.float64) / 255.0
     rows, columns = grey.shape
@@ -244,7 +244,7 @@ def displaced_sphere(heights: ImageTexture) -> Mesh:
     texel = 2.0 * np.pi / (columns * repeats[0])  # one texel's length around the equator
     lift = 2.0 * texel * grey[y, x]
     positions = mesh.positions * (1.0 + lift)[:, None]
-    return Mesh.build(f"displaced:{heights.key}", positions, mesh.indices, mesh.uv)
+    return Mesh.build(positions, mesh.indices, mesh.uv, label="displaced sphere")
 
 
 def surface_draw(surface: str, heights: ImageTexture, normals: ImageTexture, sampler: Sampler,
@@ -300,7 +300,7 @@ def preview_frame(heights: ImageTexture, normals: ImageTexture, size) -> Frame:
                  clear_color=BACKGROUND)
 
 
-SURFACES = {"quad": lambda: quad("bump:quad", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
+SURFACES = {"quad": lambda: quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
             "sphere": sphere, "torus": torus}
 # Texture repeats per surface, so that texels come out about square on each.
 SURFACE_REPEATS = {"quad": (1.0, 1.0), "sphere": (2.0, 1.0), "torus": (1.0, 1.3)}
@@ -332,34 +332,29 @@ def _light(azimuth: float, elevation: float, time: float) -> tuple[float, float,
     return (math.cos(up) * math.cos(azimuth), math.cos(up) * math.sin(azimuth), math.sin(up))
 
 
-@lru_cache(maxsize=16)
-def _heights_of(name: str) -> ImageTexture:
-    return textures.shipped(HEIGHTS[name])
-
-
 def height_map(name: str, user_texture: ImageTexture | None) -> ImageTexture:
     """The heights to bump with: a shipped height map, or an image's luminance."""
     if name != "image":
-        return _heights_of(name)
+        return textures.shipped(HEIGHTS[name])
     source = user_texture or textures.shipped("pebbles")
     return _luminance(source)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _luminance(source: ImageTexture) -> ImageTexture:
     grey = np.round(normalmap.height_from_image(source.pixels) * 255).astype(np.uint8)
     pixels = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
-    return ImageTexture(f"{source.key}:luminance", pixels)
+    return ImageTexture(pixels, label=f"{source.label}:luminance")
 
 
-@lru_cache(maxsize=32)
+@memo(size=32)
 def normal_map(heights: ImageTexture, strength: float) -> ImageTexture:
     """The normal map `texlab normalmap` makes of these heights (its default bands, wrapping):
     the fine slopes bump mapping takes, and the wider, softer ones, so the two differ."""
     height = heights.pixels[..., 0].astype(np.float32) / 255.0
     encoded = normalmap.encode(normalmap.normals(height, intensity=strength,
                                                  bands=normalmap.DEFAULT_BANDS))
-    return ImageTexture(f"{heights.key}:normals:{strength:g}", encoded)
+    return ImageTexture(encoded, label=f"{heights.label}:normals")
 
 
 # -- the tangent frames as lines -----------------------------------------------------------
@@ -372,7 +367,7 @@ def frame_lines(mesh: Mesh, model, eye) -> list[Draw]:
     return [Draw(mesh_, Material()) for mesh_ in _frame_meshes(mesh, model, tuple(eye))]
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     matrix = np.array(glm.mat4(*model), dtype=np.float64)
     normal_matrix = np.linalg.inv(matrix[:3, :3]).T
@@ -383,10 +378,10 @@ def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     b = np.cross(n, t) * mesh.tangents[:, 3:]
     step = max(1, len(positions) // 160)  # about 160 frames at most: lines, not a forest
     meshes = []
-    for name, axis, colour in zip("TBN", (t, b, n), FRAME_COLOURS, strict=True):
+    for axis, colour in zip((t, b, n), FRAME_COLOURS, strict=True):
         starts = positions[::step] + n[::step] * 0.01
-        meshes.append(_strips(f"{mesh.key}:frames:{name}", starts, starts + axis[::step] * 0.16,
-                              0.012, colour, np.asarray(eye)))
+        meshes.append(_strips(starts, starts + axis[::step] * 0.16, 0.012, colour,
+                              np.asarray(eye)))
     return meshes
 
 
@@ -408,8 +403,7 @@ def height_view(state: State, inputs: Inputs) -> Frame:
     y0 = (size[1] - side) // 2
     sampler = NEAREST if state["height"] == "nine" else LINEAR
     unit = TextureUnit(heights, sampler, TexEnvStage("REPLACE"))
-    draws = [Draw(quad(f"height-view:{x0},{y0},{side}",
-                       ((x0, y0, 0), (x0 + side, y0, 0), (x0 + side, y0 + side, 0),
+    draws = [Draw(quad(((x0, y0, 0), (x0 + side, y0, 0), (x0 + side, y0 + side, 0),
                         (x0, y0 + side, 0))), Material((unit,)))]
     if state["height"] == "nine" and side >= 9 * 14:
         draws += _lecture_numbers(canvas, x0, y0, side / 9)
@@ -533,17 +527,15 @@ def _square(left, bottom, side):
             ((right, top), (left, top)), ((left, top), (left, bottom))]
 
 
-def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe,
-                     key: str = "normalmap-preview"):
+def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe):
     """The tool's height and normal maps as 8-bit textures for preview_frame: 16-bit maps
-    rounded to 8 bits, DirectX's green turned back up. `key` names these contents (the
-    renderer caches textures by key)."""
+    rounded to 8 bits, DirectX's green turned back up."""
     rgb = eight_bit(maps.normal[..., :3]).copy()
     if recipe.convention == "directx":
         rgb[..., 1] = 255 - rgb[..., 1]
     opaque = np.full(rgb.shape[:2], 255, np.uint8)
-    return (ImageTexture(f"{key}:heights", grey_rgba(maps.height)),
-            ImageTexture(f"{key}:normals", np.dstack([rgb, opaque])))
+    return (ImageTexture(grey_rgba(maps.height), label="heights"),
+            ImageTexture(np.dstack([rgb, opaque]), label="normals"))
 
 
 def eight_bit(image: np.ndarray) -> np.ndarray:

@@ -5,10 +5,10 @@ whole pixels so that every label pixel samples the centre of its own texel."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 from app import textures
 from app.geometry import rectangle, squares, strokes
+from app.memo import memo
 from app.scene import Camera, Draw, Frame, Inset, Material, Sampler, TexEnvStage, TextureUnit
 
 LABEL_SAMPLER = Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
@@ -84,7 +84,7 @@ class Canvas:
         x0, y0 = self.to_world(left, bottom)
         x1, y1 = self.to_world(left + width, bottom + height)
         unit = TextureUnit(texture, LABEL_SAMPLER, TexEnvStage("REPLACE"))
-        return Draw(_label_mesh(x0, y0, x1, y1), Material((unit,), alpha_test=0.5))
+        return Draw(rectangle(x0, y0, x1, y1, z=LABEL_DEPTH), Material((unit,), alpha_test=0.5))
 
 
 def label_inset(text: str, x: int, top: int, background, scale: int = 1) -> Inset:
@@ -121,17 +121,11 @@ def legend_inset(entries, x: int, top: int, background, title: str = "") -> Inse
     return Inset(frame, (x & ~1, (top - LEGEND_HEIGHT - 4) & ~1, width, LEGEND_HEIGHT))
 
 
-@lru_cache(maxsize=512)
+@memo(size=512)
 def _stroke_mesh(segments, width, color, depth):
-    key = f"strokes:{hash((segments, width, color, depth))}"
-    return strokes(key, segments, width, color, z=depth)
+    return strokes(segments, width, color, z=depth)
 
 
-@lru_cache(maxsize=512)
+@memo(size=512)
 def _dot_mesh(centres, half, color, depth):
-    return squares(f"dots:{hash((centres, half, color, depth))}", centres, half, color, z=depth)
-
-
-@lru_cache(maxsize=512)
-def _label_mesh(x0, y0, x1, y1):
-    return rectangle(f"label-quad:{x0!r},{y0!r},{x1!r},{y1!r}", x0, y0, x1, y1, z=LABEL_DEPTH)
+    return squares(centres, half, color, z=depth)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import UsageError
+from app.memo import memo
 from app.scene import (
     Camera,
     Draw,
@@ -29,7 +30,7 @@ from app.scene import (
     TextureUnit,
 )
 
-WHITE = ImageTexture("lightmap-scene:white", np.full((1, 1, 4), 255, np.uint8))
+WHITE = ImageTexture(np.full((1, 1, 4), 255, np.uint8), label="white")
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,22 +65,21 @@ def load(scene_path: Path, folder: Path | None = None) -> BakedScene:
     colours[faces.ravel(), :3] = np.repeat(scene.albedo, 3, axis=0)
     normals = np.zeros((len(uv), 3))
     normals[faces.ravel()] = np.repeat(scene.normals, 3, axis=0)
-    stat = (folder / "uv2.npz").stat()
-    key = f"lightmap-scene:{folder.resolve()}:{stat.st_mtime_ns}"
     positions = scene.positions[vertex]
-    mesh = Mesh.build(key, positions, faces, uv, normals=normals, colors=colours)
+    mesh = Mesh.build(positions, faces, uv, normals=normals, colors=colours,
+                      label=scene_path.name)
     irradiance = np.load(folder / "irradiance.npy")
     lights = scene.emission.max(axis=1) > 0
     centre = scene.corners[lights].reshape(-1, 3).mean(axis=0)
-    return BakedScene(mesh, _texture(f"{key}:map", irradiance),
-                      _texture(f"{key}:half", irradiance / 2.0), _frame_camera(positions),
+    return BakedScene(mesh, _texture("lightmap", irradiance),
+                      _texture("lightmap-overbright", irradiance / 2.0), _frame_camera(positions),
                       tuple(float(c) for c in centre - np.array([0.0, 0.05, 0.0])))
 
 
-def _texture(key: str, values: np.ndarray) -> ImageTexture:
+def _texture(label: str, values: np.ndarray) -> ImageTexture:
     rgb = np.floor(np.clip(values, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
-    return ImageTexture(key, np.concatenate([rgb, np.full((*rgb.shape[:2], 1), 255, np.uint8)],
-                                            axis=2))
+    return ImageTexture(np.concatenate([rgb, np.full((*rgb.shape[:2], 1), 255, np.uint8)],
+                                       axis=2), label=label)
 
 
 def _frame_camera(positions: np.ndarray) -> Camera:
@@ -119,9 +119,10 @@ def frame(baked: BakedScene, state, times_two, density) -> Frame:
                  clear_color=(0.0, 0.0, 0.0, 1.0))
 
 
+@memo(size=2)  # drawn every frame: built (and its digest taken) once
 def density_checker(size: tuple[int, int]) -> ImageTexture:
     width, height = size
     y, x = np.mgrid[0:height, 0:width]
     pixels = np.where(((x + y) % 2 == 0)[..., None], (235, 235, 225, 255),
                       (120, 120, 115, 255)).astype(np.uint8)
-    return ImageTexture(f"lightmap-scene:density:{width}x{height}", pixels)
+    return ImageTexture(pixels, label="density")

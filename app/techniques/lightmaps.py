@@ -16,12 +16,12 @@ places the surface in the lightmap, which every surface shares without overlap. 
 from __future__ import annotations
 
 import json
-from functools import lru_cache
 
 import numpy as np
 
 from app import room
 from app.imaging.io import ASSETS, load_image
+from app.memo import memo
 from app.scene import (
     Camera,
     Combine,
@@ -107,7 +107,7 @@ class Lightmaps(Technique):
         return configured
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def room_frame(state_items: tuple) -> Frame:
     """The room is still (the window's orbit moves the camera on top): its frame depends on
     the state alone, so each state's is built once, not every frame."""
@@ -148,39 +148,39 @@ def material_for(material: str, state: State) -> Material:
     return Material((surface, light), cull_back_faces=True)
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def surface_texture(material: str) -> ImageTexture:
-    return ImageTexture(f"room:{material}", room.material_pixels(material), mipmaps="hardware")
+    return ImageTexture(room.material_pixels(material), mipmaps="hardware", label=material)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def plain_texture(material: str) -> ImageTexture:
     """One texel of the material's mean colour: the albedo the bake gave the surface."""
     rgb = np.round(np.array(room.albedos()[material]) * 255).astype(np.uint8)
-    return ImageTexture(f"room:{material}:plain", np.array([[[*rgb, 255]]], dtype=np.uint8))
+    return ImageTexture(np.array([[[*rgb, 255]]], dtype=np.uint8), label=f"{material}:plain")
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def lightmap(name: str, exposure: int = 1) -> ImageTexture:
     """A shipped lightmap (assets/lightmaps/, `make assets` bakes them again); at another
     exposure, made from the baked irradiance as the baker makes them: H x exposure (halved
     for the overbright recipe), clipped to [0, 1], in 8 bits."""
     if exposure == 1:
-        return ImageTexture(f"lightmap:{name}", load_image(LIGHTMAPS / f"{name}.png"))
+        return ImageTexture(load_image(LIGHTMAPS / f"{name}.png"), label=name)
     from app.imaging.lightmap import Bake
 
     exposed = Bake(np.load(LIGHTMAPS / "room-irradiance.npy") * float(exposure), exposure)
     pixels = exposed.overbright() if name.endswith("overbright") else exposed.lightmap()
-    return ImageTexture(f"lightmap:{name}:x{exposure}", pixels)
+    return ImageTexture(pixels, label=f"{name}:x{exposure}")
 
 
-@lru_cache(maxsize=1)
+@memo(size=1)
 def baked_resolution() -> int:
     """The texels per metre the shipped lightmaps were baked at: their layout follows."""
     return int(json.loads((LIGHTMAPS / "room-lightmap.json").read_text())["resolution"])
 
 
-@lru_cache(maxsize=1)
+@memo(size=1)
 def density_checker() -> ImageTexture:
     """One square per lightmap texel, over the whole lightmap: gutters and unused texels
     dark blue."""
@@ -193,7 +193,7 @@ def density_checker() -> ImageTexture:
         block = (slice(top, top + count_v), slice(left, left + count_u))
         pixels[block] = np.where(light[block][..., None], (235, 235, 225, 255),
                                  (120, 120, 115, 255))
-    return ImageTexture(f"lightmap:density:{width}x{height}", pixels)
+    return ImageTexture(pixels, label="density")
 
 
 TECHNIQUE = Lightmaps()

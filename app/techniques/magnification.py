@@ -11,10 +11,10 @@ the texel centres that it blends between as yellow squares.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 
 from app import textures
 from app.geometry import rectangle
+from app.memo import memo
 from app.scene import (
     Draw,
     Frame,
@@ -101,7 +101,7 @@ class Magnification(Technique):
         canvas = Canvas(inputs.size, width / 2, height / 2, height / 2)  # world = pixels
         sampler = Sampler(state["filter"], state["filter"], "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"))
-        quad = rectangle(f"magnified:{x0},{y0},{side!r}", x0, y0, x0 + side, y0 + side)
+        quad = rectangle(x0, y0, x0 + side, y0 + side)
         draws = [Draw(quad, Material((unit,)))]
         insets = ()
         if state["magnifier"] == "on" and min(inputs.size) // 3 >= MAGNIFIER_MIN_SIDE:
@@ -122,15 +122,15 @@ def magnified_texture(name: str, user_texture) -> ImageTexture:
     return central_texels(textures.user_image(user_texture), IMAGE_TEXELS)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def central_texels(image: ImageTexture, side: int) -> ImageTexture:
     """The central side x side texels (fewer for a smaller image): magnified, a few texels
     fill the picture, as the pixel art's 16 do."""
     width, height = image.size
     side = min(side, width, height)
     x0, y0 = (width - side) // 2, (height - side) // 2
-    return ImageTexture(f"{image.key}:centre{side}",
-                        image.pixels[y0:y0 + side, x0:x0 + side].copy())
+    return ImageTexture(image.pixels[y0:y0 + side, x0:x0 + side].copy(),
+                        label=f"{image.label}:centre")
 
 
 def magnifier_centre(name: str, size, origin, zoom: float, texels: int) -> tuple[int, int]:
@@ -185,7 +185,7 @@ def magnifier(state: State, unit: TextureUnit, size, centre, origin, zoom) -> In
     left, right, bottom, top = canvas.inset(1.0)
     blocks = TextureUnit(unit.texture, Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
                                                "CLAMP_TO_EDGE"), TexEnvStage("REPLACE"))
-    picture = rectangle(f"magnifier-texture:{texels}", 0, 0, texels, texels)
+    picture = rectangle(0, 0, texels, texels)
     draws = [Draw(picture, Material((blocks,)))]
     columns = range(max(0, math.ceil(left)), min(texels, math.floor(right)) + 1)
     rows = range(max(0, math.ceil(bottom)), min(texels, math.floor(top)) + 1)

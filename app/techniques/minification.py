@@ -9,11 +9,10 @@ The camera glides forward (the texture moves towards it), so the shimmer shows i
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 from app import textures
 from app.geometry import ground, tunnel
 from app.imaging.mipmap import box_chain
+from app.memo import memo
 from app.scene import (
     MIN_FILTERS,
     Camera,
@@ -109,14 +108,14 @@ def scene_texture(name: str, mips: str) -> ImageTexture:
     return mipmapped(textures.shipped(name), mips)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def mipmapped(texture: ImageTexture, mips: str) -> ImageTexture:
     """`texture` with mipmaps from the hardware or from the CPU box filter."""
     pixels = texture.pixels
     if mips == "cpu":
-        return ImageTexture(f"{texture.key}:box", pixels, mipmaps="chain",
-                            levels=tuple(box_chain(pixels)))
-    return ImageTexture(f"{texture.key}:hardware", pixels, mipmaps="hardware")
+        return ImageTexture(pixels, mipmaps="chain", levels=tuple(box_chain(pixels)),
+                            label=texture.label)
+    return ImageTexture(pixels, mipmaps="hardware", label=texture.label)
 
 
 def scene_camera(scene: str) -> Camera:

@@ -11,8 +11,6 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
 from app import textures
@@ -20,6 +18,7 @@ from app.cpu.renderer import lod_colour
 from app.geometry import ground, rectangle
 from app.imaging.mipmap import box_chain, level_sizes
 from app.imaging.procedural import fine_checker
+from app.memo import memo
 from app.scene import (
     Draw,
     Frame,
@@ -167,16 +166,16 @@ def legend_for(view: str, texture_size, size) -> Inset | None:
     return legend if fits else None
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def level_colours(size: tuple[int, int]) -> ImageTexture:
     """A texture whose every level is one solid colour: level 0 red, level 1 orange, ..."""
     images = [np.full((h, w, 4), (*LEVEL_COLOURS[k % len(LEVEL_COLOURS)], 255), dtype=np.uint8)
               for k, (w, h) in enumerate(level_sizes(*size))]
-    return ImageTexture(f"level-colours:{size[0]}x{size[1]}", images[0], mipmaps="chain",
-                        levels=tuple(images[1:]))
+    return ImageTexture(images[0], mipmaps="chain", levels=tuple(images[1:]),
+                        label="level-colours")
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def picture(name: str, size: tuple[int, int], source: str, averaging: str,
             user_texture: ImageTexture | None = None) -> ImageTexture:
     if name == "fine":
@@ -185,11 +184,10 @@ def picture(name: str, size: tuple[int, int], source: str, averaging: str,
         pixels = resized(user_texture.pixels, size)
     else:
         pixels = textures.shipped("pebbles").pixels[: size[1], : size[0]]
-    source_key = user_texture.key if name == "image" and user_texture is not None else name
-    key = f"mipmap-levels:{source_key}:{size[0]}x{size[1]}"
+    label = user_texture.label if name == "image" and user_texture is not None else name
     if source == "hardware":
-        return ImageTexture(f"{key}:hardware", pixels, mipmaps="hardware")
-    return ImageTexture(f"{key}:{averaging}", pixels, mipmaps="chain",
+        return ImageTexture(pixels, mipmaps="hardware", label=label)
+    return ImageTexture(pixels, mipmaps="chain", label=label,
                         levels=tuple(box_chain(pixels, srgb=averaging == "srgb")))
 
 
@@ -236,8 +234,7 @@ def chain_view(texture: ImageTexture, size: tuple[int, int]) -> Frame:
                           min_lod=float(level), max_lod=float(level))
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"))
         right, level_top = x + width * scale, bottom + height * scale
-        draws.append(Draw(rectangle(f"chain:{texture.key}:{level}:{size}", x, bottom, right,
-                                    level_top), Material((unit,))))
+        draws.append(Draw(rectangle(x, bottom, right, level_top), Material((unit,))))
         if level < LABELLED_LEVELS:
             text = level_label(texture, level)
             anchor, offset = ((x, level_top), (0, 4)) if level == 0 else \

@@ -20,7 +20,6 @@
 from __future__ import annotations
 
 import colorsys
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
@@ -30,6 +29,7 @@ from app.geometry import cube, rectangle, sphere
 from app.imaging import seamless
 from app.imaging.atlas import pack
 from app.imaging.io import asset_photo
+from app.memo import memo
 from app.scene import (
     Camera,
     Draw,
@@ -147,8 +147,7 @@ def wall(state: State, inputs: Inputs) -> Frame:
         left = size[0] / 2 - side - gap / 2 if index == 0 else size[0] / 2 + gap / 2
         unit = TextureUnit(texture, WALL_SAMPLER, TexEnvStage("REPLACE"),
                            uv_transform=(TILES, TILES, 0.0, 0.0))
-        wall_quad = rectangle(f"seams:wall:{left},{bottom},{side}", left, bottom, left + side,
-                              bottom + side)
+        wall_quad = rectangle(left, bottom, left + side, bottom + side)
         draws.append(Draw(wall_quad, Material((unit,))))
         draws.append(canvas.label(name, (left, bottom + side), (0, 6)))
         for k in range(1, TILES):  # the inner tile borders, where the copies meet
@@ -165,20 +164,20 @@ def photo_texture(name: str, user_texture: ImageTexture | None) -> ImageTexture:
     return raw_photo(name)
 
 
-@lru_cache(maxsize=2)
+@memo(size=2)
 def raw_photo(name: str) -> ImageTexture:
-    return ImageTexture(f"seams:{name}", asset_photo(name), mipmaps="hardware")
+    return ImageTexture(asset_photo(name), mipmaps="hardware", label=name)
 
 
-@lru_cache(maxsize=2)
+@memo(size=2)
 def mipmapped(image: ImageTexture) -> ImageTexture:
-    return ImageTexture(f"seams:{image.key}", image.pixels, mipmaps="hardware")
+    return ImageTexture(image.pixels, mipmaps="hardware", label=image.label)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def seamless_photo(raw: ImageTexture, method: str) -> ImageTexture:
     pixels = seamless.make_seamless(raw.pixels, method)
-    return ImageTexture(f"{raw.key}:{method}", pixels, mipmaps="hardware")
+    return ImageTexture(pixels, mipmaps="hardware", label=f"{raw.label}:{method}")
 
 
 # -- the atlas on a cube -----------------------------------------------------------------------
@@ -233,15 +232,14 @@ CUBE_MODEL = model_tuple(glm.rotate(glm.radians(28.0), glm.vec3(1, 0, 0))
                          * glm.rotate(glm.radians(-35.0), glm.vec3(0, 1, 0)))
 
 
-@lru_cache(maxsize=2)
+@memo(size=2)
 def atlas(gutter: int) -> tuple[ImageTexture, tuple]:
     images = [textures.shipped(name).pixels for name in ATLAS_MATERIALS]
     packed = pack(images, columns=3, cell=ATLAS_CELL, gutter=gutter)
-    return ImageTexture(f"seams:atlas:{gutter}", packed.pixels, mipmaps="hardware"), \
-        packed.regions
+    return ImageTexture(packed.pixels, mipmaps="hardware", label="atlas"), packed.regions
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def atlas_mesh(regions) -> Mesh:
     """The cube with face k's (u, v) squeezed into region k of the atlas."""
     base = cube()
@@ -250,8 +248,8 @@ def atlas_mesh(regions) -> Mesh:
         u0, v0, u1, v1 = regions[cell]
         corners = slice(4 * face, 4 * face + 4)
         uv[corners] = np.array([u0, v0]) + uv[corners] * np.array([u1 - u0, v1 - v0])
-    return Mesh.build(f"seams:atlas-cube:{regions}", base.positions, base.indices, uv,
-                      normals=base.normals, colors=base.colors)
+    return Mesh.build(base.positions, base.indices, uv, normals=base.normals,
+                      colors=base.colors, label="cube")
 
 
 def _fov(size, degrees: float) -> float:
@@ -295,28 +293,24 @@ def _eye_in_model(distance: float) -> tuple:
     return tuple(glm.vec3(inverse * glm.vec4(0.0, 0.0, distance, 1.0)))
 
 
-_MODEL_TEXTURES: dict = {}
-
-
 def model_texture(model, gutter: bool) -> ImageTexture:
     """The model's texture with hardware mipmaps (a grey checker where it has none); with
     `gutter`, its charts dilated GUTTER texels into the texels no triangle covers."""
+    return _charted_texture(model.mesh, model.texture or textures.shipped("checker"), gutter)
+
+
+@memo(size=2)  # one model at a time, with and without gutters
+def _charted_texture(mesh: Mesh, source: ImageTexture, gutter: bool) -> ImageTexture:
     from app.imaging.uvraster import dilate, rasterise
 
-    key = (model.mesh.key, gutter)
-    if key not in _MODEL_TEXTURES:
-        source = model.texture or textures.shipped("checker")
-        pixels = source.pixels
-        if gutter:
-            height, width = pixels.shape[:2]
-            covered = rasterise(model.mesh.uv.astype(np.float64) % 1.0, model.mesh.indices,
-                                (width, height)).covered
-            pixels = np.round(dilate(pixels, covered, GUTTER)).astype(np.uint8)
-            pixels[..., 3] = 255
-        _MODEL_TEXTURES.clear()
-        _MODEL_TEXTURES[key] = ImageTexture(f"seams:{model.mesh.key}:{gutter}", pixels,
-                                            mipmaps="hardware")
-    return _MODEL_TEXTURES[key]
+    pixels = source.pixels
+    if gutter:
+        height, width = pixels.shape[:2]
+        covered = rasterise(mesh.uv.astype(np.float64) % 1.0, mesh.indices,
+                            (width, height)).covered
+        pixels = np.round(dilate(pixels, covered, GUTTER)).astype(np.uint8)
+        pixels[..., 3] = 255
+    return ImageTexture(pixels, mipmaps="hardware", label=source.label)
 
 
 def uv_seams(mesh: Mesh) -> np.ndarray:
@@ -339,22 +333,15 @@ def uv_seams(mesh: Mesh) -> np.ndarray:
     return edges[first[seam[once]]]
 
 
-_SEAMS: dict = {}
-
-
+@memo(size=1)  # one model at a time, seen from one eye
 def seam_strips(mesh: Mesh, eye) -> Mesh:
     """The seams as thin strips turned towards the eye, a hair off the surface."""
     from app.geometry import facing_strips
 
-    key = (mesh.key, eye)
-    if key not in _SEAMS:
-        edges = uv_seams(mesh)
-        lift = mesh.normals[edges].mean(axis=1) * 0.004
-        starts, ends = mesh.positions[edges[:, 0]] + lift, mesh.positions[edges[:, 1]] + lift
-        _SEAMS.clear()
-        _SEAMS[key] = facing_strips(f"seams:{mesh.key}:lines", starts, ends, 0.012,
-                                    SEAM_COLOUR, np.asarray(eye))
-    return _SEAMS[key]
+    edges = uv_seams(mesh)
+    lift = mesh.normals[edges].mean(axis=1) * 0.004
+    starts, ends = mesh.positions[edges[:, 0]] + lift, mesh.positions[edges[:, 1]] + lift
+    return facing_strips(starts, ends, 0.012, SEAM_COLOUR, np.asarray(eye))
 
 
 # -- the sphere's seam ------------------------------------------------------------------------
@@ -363,7 +350,7 @@ def sphere_seam(state: State, inputs: Inputs) -> Frame:
     sampler = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR", state["wrap"], "CLAMP_TO_EDGE")
     unit = TextureUnit(hue_bands(), sampler, TexEnvStage("REPLACE"))
     welded = state["seam"] == "welded"
-    mesh = sphere("sphere:welded" if welded else "sphere", shared_seam=welded)
+    mesh = sphere(shared_seam=welded)
     # u = 0 lies along +x: turned a quarter about y, the seam faces the camera.
     model = model_tuple(glm.rotate(glm.radians(15.0), glm.vec3(1, 0, 0))
                         * glm.rotate(glm.radians(-90.0), glm.vec3(0, 1, 0))
@@ -374,7 +361,7 @@ def sphere_seam(state: State, inputs: Inputs) -> Frame:
     return Frame(camera, (draw,), clear_color=BACKGROUND)
 
 
-@lru_cache(maxsize=1)
+@memo(size=1)
 def hue_bands() -> ImageTexture:
     """16 x 8 texels whose hue goes once round the colour wheel along u, so that the last
     column continues smoothly into the first: only a wrong seam can show."""
@@ -384,7 +371,7 @@ def hue_bands() -> ImageTexture:
             value = 0.45 + 0.55 * (row + 0.5) / 8
             rgb = colorsys.hsv_to_rgb(column / 16, 0.75, value)
             pixels[row, column] = (*(round(255 * c) for c in rgb), 255)
-    return ImageTexture("seams:hue-bands", pixels, mipmaps="hardware")
+    return ImageTexture(pixels, mipmaps="hardware", label="hue-bands")
 
 
 SCENES = {"wall": wall, "cube": atlas_cube, "sphere": sphere_seam}

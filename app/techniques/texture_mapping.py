@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
 
 from app import textures
 from app.geometry import cube, quad, rectangle
+from app.memo import memo
 from app.scene import (
     IDENTITY,
     WRAP_MODES,
@@ -198,7 +198,7 @@ def scene(state: State, unit: TextureUnit, inputs: Inputs, model=None,
     the unit sphere, so drawn a little larger than the cube's -1..1)."""
     material = Material((unit,), interpolation=state["interpolation"])
     uv = tuple(zip(state["uv"][0::2], state["uv"][1::2], strict=True))
-    floor = Draw(_floor_quad(uv), material, _floor_model())
+    floor = Draw(_floor_quad(uv), material, FLOOR_MODEL)
     mesh, scale = (cube(), 1.0) if model is None else (model.mesh, MODEL_SCALE)
     box = Draw(mesh, Material((model_unit or unit,), interpolation=state["interpolation"],
                               cull_back_faces=True), _cube_model(inputs.time, scale))
@@ -208,19 +208,17 @@ def scene(state: State, unit: TextureUnit, inputs: Inputs, model=None,
 MODEL_SCALE = 1.35  # the unit sphere against the cube's corners at sqrt(3)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _floor_quad(uv):
     corners = ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))
-    return quad(f"texture-mapping:floor:{uv!r}", corners, uv=uv, colors=QUAD_COLORS)
+    return quad(corners, uv=uv, colors=QUAD_COLORS, label="floor")
 
 
-@lru_cache(maxsize=1)
-def _floor_model():
-    # Tilted back 70 degrees with its near edge brought towards the camera: w changes by
-    # half across it, so affine interpolation visibly bends the texture along the diagonal.
-    return model_tuple(glm.translate(glm.vec3(-1.0, -0.38, 0.9))
-                       * glm.rotate(glm.radians(-70.0), glm.vec3(1, 0, 0))
-                       * glm.scale(glm.vec3(0.92)))
+# Tilted back 70 degrees with its near edge brought towards the camera: w changes by half
+# across it, so affine interpolation visibly bends the texture along the diagonal.
+FLOOR_MODEL = model_tuple(glm.translate(glm.vec3(-1.0, -0.38, 0.9))
+                          * glm.rotate(glm.radians(-70.0), glm.vec3(1, 0, 0))
+                          * glm.scale(glm.vec3(0.92)))
 
 
 def _cube_model(time: float, scale: float = 1.0):
@@ -254,8 +252,7 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
     corners = quad_coordinates(state)
     canvas = uv_canvas(state, size)
     left, right, bottom, top = canvas.bounds
-    plane = rectangle(f"texture-space:{left!r},{right!r},{bottom!r},{top!r}",
-                      left, bottom, right, top, uv=((left, bottom), (right, bottom),
+    plane = rectangle(left, bottom, right, top, uv=((left, bottom), (right, bottom),
                                                     (right, top), (left, top)))
     flat = TextureUnit(unit.texture, unit.sampler, TexEnvStage("REPLACE"))
     label_scale = max(1, size[1] // 240)
@@ -283,29 +280,16 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
 LAYOUT_TRIANGLES = 20_000  # drawn in the UV layout view; more would be a solid blot
 
 
-@lru_cache(maxsize=8)
-def _layout_edges(mesh_key: str, matrix: tuple, mesh_holder) -> tuple:
-    return tuple(_uv_edges(mesh_holder[0], np.array(matrix)))
+@memo(size=8)
+def _layout_edges(mesh, matrix: tuple) -> tuple:
+    return tuple(_uv_edges(mesh, np.array(matrix)))
 
 
 def uv_layout(mesh, matrix: np.ndarray) -> tuple:
     """The edges of a mesh's triangles at their (u, v) after the texture matrix (each edge
     once), at most LAYOUT_TRIANGLES triangles' worth (an even sample of a larger mesh);
     built once per mesh and matrix."""
-    return _layout_edges(mesh.key, tuple(map(tuple, matrix)), _Holder(mesh))
-
-
-class _Holder(tuple):
-    """A mesh carried through lru_cache without being part of its key."""
-
-    def __new__(cls, mesh):
-        return super().__new__(cls, (mesh,))
-
-    def __hash__(self):
-        return 0
-
-    def __eq__(self, other):
-        return isinstance(other, _Holder)
+    return _layout_edges(mesh, tuple(map(tuple, matrix)))
 
 
 def _uv_edges(mesh, matrix: np.ndarray):
