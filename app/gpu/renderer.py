@@ -74,7 +74,8 @@ class GpuRenderer:
         self._levels_set: dict[str, tuple[int, int]] = {}  # base and max level, where set
         self._samplers: dict[Sampler, int] = {}
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
-        self._used: set = set()  # cache keys the current frame has used
+        self._picture = 0  # pictures drawn so far: draw and draw_split each draw one
+        self._last_used: dict[str, int] = {}  # mesh or texture key -> the last picture using it
         self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME  # in the frame being drawn
         self.uniforms = Uniforms()
 
@@ -86,26 +87,30 @@ class GpuRenderer:
         self.draw(frame, target, size)
         return read_rgba(target, size)
 
-    def draw(self, frame: Frame, target: moderngl.Framebuffer, size: tuple[int, int],
-             scissor: tuple[int, int, int, int] | None = None) -> None:
-        """Draw `frame` over the whole of `target`, or only inside `scissor` (x, y, width,
-        height): a split screen draws two frames, each into its half."""
-        target.use()
-        self._used.clear()
-        self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME
-        self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.depth_func = "<"
-        self._view(frame, target, (0, 0, *size), scissor or (0, 0, *size))
-        self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
-        self._evict_unused()
+    def draw(self, frame: Frame, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        """Draw `frame` over the whole of `target`: one picture."""
+        self._draw_picture(((frame, (0, 0, *size)),), target, size)
 
     def draw_split(self, left: Frame, right: Frame, target: moderngl.Framebuffer,
                    size: tuple[int, int]) -> None:
         """Two frames side by side, each over the whole viewport but kept to its half (so
-        neither is squeezed): the A/B comparison of a split screen."""
+        neither is squeezed): the A/B comparison of a split screen, one picture."""
         half = size[0] // 2
-        self.draw(left, target, size, scissor=(0, 0, half, size[1]))
-        self.draw(right, target, size, scissor=(half, 0, size[0] - half, size[1]))
+        self._draw_picture(((left, (0, 0, half, size[1])),
+                            (right, (half, 0, size[0] - half, size[1]))), target, size)
+
+    def _draw_picture(self, halves, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        """Each (frame, scissor) over the whole viewport, kept to its scissor rectangle; then
+        what the last pictures in flight did not use may go (see _evict_unused)."""
+        target.use()
+        self._picture += 1
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = "<"
+        for frame, scissor in halves:
+            self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME
+            self._view(frame, target, (0, 0, *size), scissor)
+        self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
+        self._evict_unused()
 
     def render_split(self, left: Frame, right: Frame, size: tuple[int, int]) -> np.ndarray:
         target = self.target(size)
@@ -232,7 +237,7 @@ class GpuRenderer:
     def texture(self, texture: ImageTexture) -> moderngl.Texture:
         """The GL texture holding `texture`'s data: one per content key, however many
         ImageTexture objects carry that data."""
-        self._used.add(texture.key)
+        self._last_used[texture.key] = self._picture
         if texture.key not in self._textures:
             width, height = texture.size
             if max(width, height) > self.max_texture_size:
@@ -263,7 +268,7 @@ class GpuRenderer:
     def _vertex_array(self, variant: Variant, program: moderngl.Program,
                       mesh: Mesh) -> moderngl.VertexArray:
         key = (variant, mesh.key)
-        self._used.add(mesh.key)
+        self._last_used[mesh.key] = self._picture
         if key not in self._vaos:
             buffers = self._mesh_buffers(mesh)
             content = [(buffers.buffers[field], _format(getattr(mesh, field)), name)
@@ -282,19 +287,28 @@ class GpuRenderer:
     # -- lifetime --------------------------------------------------------------------------
 
     def _evict_unused(self) -> None:
-        """Past CACHE_LIMIT meshes or textures, drop those this frame did not use (labels and
-        diagrams that depend on the window size leave stale ones behind on every resize)."""
+        """Past CACHE_LIMIT meshes or textures, drop those none of the last PICTURES_IN_FLIGHT
+        pictures used (labels and diagrams that depend on the window size leave stale ones
+        behind on every resize). What the pictures in flight use always stays, however many
+        they are: a split screen, or a frame of more than CACHE_LIMIT, is not rebuilt."""
+        stale = self._picture - PICTURES_IN_FLIGHT
+
+        def unused(keys):
+            return [key for key in keys if self._last_used.get(key, stale) <= stale]
+
         if len(self._meshes) > CACHE_LIMIT:
-            for key in [k for k in self._meshes if k not in self._used]:
+            for key in unused(self._meshes):
                 for vao_key in [v for v in self._vaos if v[1] == key]:
                     self._vaos.pop(vao_key).release()
                 mesh = self._meshes.pop(key)
                 for buffer in (*mesh.buffers.values(), mesh.index_buffer):
                     buffer.release()
+                self._last_used.pop(key, None)
         if len(self._textures) > CACHE_LIMIT:
-            for key in [k for k in self._textures if k not in self._used]:
+            for key in unused(self._textures):
                 self._textures.pop(key).release()
                 self._levels_set.pop(key, None)
+                self._last_used.pop(key, None)
 
     def reload_shaders(self) -> list[str]:
         """Recompile the cached programs; vertex arrays are rebuilt against the new ones.
@@ -347,6 +361,7 @@ class GpuRenderer:
         self._meshes.clear()
         self._textures.clear()
         self._levels_set.clear()
+        self._last_used.clear()
         self._samplers.clear()
         self._targets.clear()
 
@@ -419,6 +434,10 @@ def combine_uniforms(combine) -> dict:
 
 
 CACHE_LIMIT = 64
+# The pictures whose meshes and textures are never evicted: the one just drawn and the one
+# before it, so that a window alternating two pictures (its scene, then the reference view's
+# or the inspector's render of another state) does not rebuild either.
+PICTURES_IN_FLIGHT = 2
 # New specialised programs a frame may compile (each about 1 ms to link and a few to JIT
 # on llvmpipe, at its first draw); its other new states draw with the generic program.
 MAX_NEW_VARIANTS_PER_FRAME = 4
