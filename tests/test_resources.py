@@ -110,10 +110,10 @@ def test_a_split_screen_past_cache_limit_keeps_both_halves(renderer):
     renderer.render_split(left, right, SIZE)
     assert renderer.gl_names() == names
     small = _frame(_textured(_square(0, 0, 8), _texture(7)))
-    for _ in range(2):  # two pictures later, what no picture in flight uses is gone
-        renderer.render(small, SIZE)
+    renderer.render(small, SIZE)  # the picture after: what it does not use is gone
     live = renderer.live_objects()
-    assert live["textures"] == 1 and live["buffers"] == len(names["buffers"]) // (2 * half)
+    one_mesh = len(names["buffers"]) // (2 * half)
+    assert live["textures"] == 1 and live["buffers"] == one_mesh
 
 
 def test_drawing_takes_no_digest(renderer, monkeypatch):

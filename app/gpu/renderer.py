@@ -289,8 +289,8 @@ class GpuRenderer:
     def _evict_unused(self) -> None:
         """Past CACHE_LIMIT meshes or textures, drop those none of the last PICTURES_IN_FLIGHT
         pictures used (labels and diagrams that depend on the window size leave stale ones
-        behind on every resize). What the pictures in flight use always stays, however many
-        they are: a split screen, or a frame of more than CACHE_LIMIT, is not rebuilt."""
+        behind on every resize). What the pictures in flight use always stays, however much
+        it is: a split screen, or a frame of more than CACHE_LIMIT, is not rebuilt."""
         stale = self._picture - PICTURES_IN_FLIGHT
 
         def unused(keys):
@@ -434,10 +434,10 @@ def combine_uniforms(combine) -> dict:
 
 
 CACHE_LIMIT = 64
-# The pictures whose meshes and textures are never evicted: the one just drawn and the one
-# before it, so that a window alternating two pictures (its scene, then the reference view's
-# or the inspector's render of another state) does not rebuild either.
-PICTURES_IN_FLIGHT = 2
+# The pictures whose meshes and textures are never evicted: the one just drawn, both halves
+# of a split screen included. Frames the GPU has still queued need no more: GL defers
+# deleting an object until the commands that use it have run (GL 4.5 core, section 5.1.3).
+PICTURES_IN_FLIGHT = 1
 # New specialised programs a frame may compile (each about 1 ms to link and a few to JIT
 # on llvmpipe, at its first draw); its other new states draw with the generic program.
 MAX_NEW_VARIANTS_PER_FRAME = 4
