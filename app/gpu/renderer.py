@@ -8,7 +8,6 @@ objects, framebuffers), caches them by the key of what they hold, and releases t
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import moderngl
 import numpy as np
@@ -21,6 +20,7 @@ from app.gpu.shaders import ShaderLibrary
 from app.gpu.variants import TEXTURE_SOURCES, Variant, draw_choices, generic, specialised
 from app.imaging.io import fit_to_texture_size
 from app.imaging.mipmap import level_sizes
+from app.memo import memo
 from app.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
@@ -387,7 +387,7 @@ class ByIdentity:
 
 
 @ByIdentity
-@lru_cache(maxsize=256)
+@memo(size=256)
 def unit_columns(units: tuple[TextureUnit, ...]) -> tuple[tuple[str, list], ...]:
     """The per-unit uniform arrays for a material's units (unused units padded): computed
     once per distinct set of units, and the same lists each time, which Uniforms then
@@ -444,7 +444,7 @@ MAX_NEW_VARIANTS_PER_FRAME = 4
 
 
 @ByIdentity
-@lru_cache(maxsize=512)
+@memo(size=512)
 def variant_of(material: Material) -> Variant:
     """A material's specialised program (its choices read from its unit uniforms)."""
     return specialised(material, dict(unit_columns(material.units)))
