@@ -23,7 +23,7 @@ from pyglm import glm
 
 from app import textures
 from app.geometry import facing_strips as _strips
-from app.geometry import quad, sphere, torus
+from app.geometry import quad, rectangle, sphere, torus
 from app.imaging import normalmap
 from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.memo import memo
@@ -300,8 +300,12 @@ def preview_frame(heights: ImageTexture, normals: ImageTexture, size) -> Frame:
                  clear_color=BACKGROUND)
 
 
-SURFACES = {"quad": lambda: quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
-            "sphere": sphere, "torus": torus}
+@memo(size=1)
+def _flat_quad() -> Mesh:
+    return quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)))
+
+
+SURFACES = {"quad": _flat_quad, "sphere": sphere, "torus": torus}
 # Texture repeats per surface, so that texels come out about square on each.
 SURFACE_REPEATS = {"quad": (1.0, 1.0), "sphere": (2.0, 1.0), "torus": (1.0, 1.3)}
 def _tilted(degrees: float, scale: float) -> tuple[float, ...]:
@@ -403,8 +407,7 @@ def height_view(state: State, inputs: Inputs) -> Frame:
     y0 = (size[1] - side) // 2
     sampler = NEAREST if state["height"] == "nine" else LINEAR
     unit = TextureUnit(heights, sampler, TexEnvStage("REPLACE"))
-    draws = [Draw(quad(((x0, y0, 0), (x0 + side, y0, 0), (x0 + side, y0 + side, 0),
-                        (x0, y0 + side, 0))), Material((unit,)))]
+    draws = [Draw(rectangle(x0, y0, x0 + side, y0 + side), Material((unit,)))]
     if state["height"] == "nine" and side >= 9 * 14:
         draws += _lecture_numbers(canvas, x0, y0, side / 9)
         if x0 >= 20 and y0 >= 20:
