@@ -136,7 +136,7 @@ class ImageTexture(_ByContent):
     where levels 1..q come from; for "chain", `levels` holds them, each H x W x 4 uint8 of
     the sizes app.imaging.mipmap.level_sizes gives. `key` is the digest of all of that,
     computed once here: renderers cache uploads by it. `label` is for people only (the file
-    names `texlab code` writes, the probe's trace); it is not part of the identity."""
+    names `texlab code` writes, error messages); it is not part of the identity."""
 
     pixels: np.ndarray
     base_format: str = "RGBA"

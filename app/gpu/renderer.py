@@ -99,14 +99,14 @@ class GpuRenderer:
         self._draw_picture(((left, (0, 0, half, size[1])),
                             (right, (half, 0, size[0] - half, size[1]))), target, size)
 
-    def _draw_picture(self, halves, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
-        """Each (frame, scissor) over the whole viewport, kept to its scissor rectangle; then
-        what the last pictures in flight did not use may go (see _evict_unused)."""
+    def _draw_picture(self, views, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        """Each (frame, scissor) of `views` over the whole viewport, kept to its scissor
+        rectangle; then what the pictures in flight did not use may go (_evict_unused)."""
         target.use()
         self._picture += 1
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
-        for frame, scissor in halves:
+        for frame, scissor in views:
             self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME
             self._view(frame, target, (0, 0, *size), scissor)
         self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
