@@ -4,22 +4,22 @@ the GPU that draws it."""
 
 from __future__ import annotations
 
-from functools import cache, lru_cache
-
+from app.core.memo import memo
 from app.core.scene import ImageTexture
 from app.imaging.font import label_image
 from app.imaging.io import asset_image, fit_to_texture_size
 
 
-@cache
+@memo(size=32)
 def shipped(name: str) -> ImageTexture:
     """assets/textures/NAME.png (checker, bricks, pebbles; `make assets` regenerates them)."""
-    return ImageTexture(f"asset:{name}", asset_image(name))
+    return ImageTexture(asset_image(name), label=f"asset:{name}")
 
 
-@lru_cache(maxsize=256)
+@memo(size=256)
 def label(text: str, scale: int) -> ImageTexture:
-    return ImageTexture(f"label:{scale}:{text}", label_image(text, scale))
+    """`text` in the bitmap font at `scale`; its label is the text (tests read it back)."""
+    return ImageTexture(label_image(text, scale), label=f"label:{scale}:{text}")
 
 
 def user_image(user_texture: ImageTexture | None) -> ImageTexture:
@@ -35,4 +35,4 @@ def fitted(user_texture: ImageTexture | None, largest: int, name) -> ImageTextur
     if user_texture is None or max(user_texture.size) <= largest:
         return user_texture
     pixels = fit_to_texture_size(user_texture.pixels, largest, name)
-    return ImageTexture(f"{user_texture.key}:fit{largest}", pixels)
+    return ImageTexture(pixels, label=user_texture.label)

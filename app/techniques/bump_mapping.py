@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
 
 from app import textures
 from app.core.geometry import facing_strips as _strips
-from app.core.geometry import quad, sphere
+from app.core.geometry import rectangle, sphere
+from app.core.memo import memo
 from app.core.scene import (
     BUMP_METHODS,
     Draw,
@@ -273,13 +273,13 @@ def frames_legend(size) -> Inset | None:
 DISPLACED_GRID = (160, 80)  # quads around and from pole to pole: enough for bricks' edges
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def displaced_sphere(heights: ImageTexture) -> Mesh:
     """The sphere tessellated finely, each vertex moved out along N by its height (texel
     nearest its (u, v), with the sphere's texture repeats). The displacement is the one bump
     mapping imitates at strength 1: bU = h(x-1) - h(x+1) tilts N' as a slope of that height
     over two texels does, so d = 2 h x (one texel's length on the sphere)."""
-    mesh = sphere(f"displaced:{heights.key}", *DISPLACED_GRID)
+    mesh = sphere(*DISPLACED_GRID)
     repeats = np.array(SURFACE_REPEATS["sphere"])
     grey = heights.pixels[..., 0].astype(np.float64) / 255.0
     rows, columns = grey.shape
@@ -289,7 +289,7 @@ def displaced_sphere(heights: ImageTexture) -> Mesh:
     texel = 2.0 * np.pi / (columns * repeats[0])  # one texel's length around the equator
     lift = 2.0 * texel * grey[y, x]
     positions = mesh.positions * (1.0 + lift)[:, None]
-    return Mesh.build(f"displaced:{heights.key}", positions, mesh.indices, mesh.uv)
+    return Mesh.build(positions, mesh.indices, mesh.uv, label="displaced sphere")
 
 
 def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> Frame:
@@ -315,34 +315,29 @@ def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> F
                  clear_color=BACKGROUND)
 
 
-@lru_cache(maxsize=16)
-def _heights_of(name: str) -> ImageTexture:
-    return textures.shipped(HEIGHTS[name])
-
-
 def height_map(name: str, user_texture: ImageTexture | None) -> ImageTexture:
     """The heights to bump with: a shipped height map, or an image's luminance."""
     if name != "image":
-        return _heights_of(name)
+        return textures.shipped(HEIGHTS[name])
     source = user_texture or textures.shipped("pebbles")
     return _luminance(source)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _luminance(source: ImageTexture) -> ImageTexture:
     grey = np.round(normalmap.height_from_image(source.pixels) * 255).astype(np.uint8)
     pixels = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
-    return ImageTexture(f"{source.key}:luminance", pixels)
+    return ImageTexture(pixels, label=f"{source.label}:luminance")
 
 
-@lru_cache(maxsize=32)
+@memo(size=32)
 def normal_map(heights: ImageTexture, strength: float) -> ImageTexture:
     """The normal map `texlab normalmap` makes of these heights (its default bands, wrapping):
     the fine slopes bump mapping takes, and the wider, softer ones, so the two differ."""
     height = heights.pixels[..., 0].astype(np.float32) / 255.0
     encoded = normalmap.encode(normalmap.normals(height, intensity=strength,
                                                  bands=normalmap.DEFAULT_BANDS))
-    return ImageTexture(f"{heights.key}:normals:{strength:g}", encoded)
+    return ImageTexture(encoded, label=f"{heights.label}:normals")
 
 
 # -- the tangent frames as lines -----------------------------------------------------------
@@ -355,7 +350,7 @@ def frame_lines(mesh: Mesh, model, eye) -> list[Draw]:
     return [Draw(mesh_, Material()) for mesh_ in _frame_meshes(mesh, model, tuple(eye))]
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     matrix = np.array(glm.mat4(*model), dtype=np.float64)
     normal_matrix = np.linalg.inv(matrix[:3, :3]).T
@@ -366,10 +361,10 @@ def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     b = np.cross(n, t) * mesh.tangents[:, 3:]
     step = max(1, len(positions) // 160)  # about 160 frames at most: lines, not a forest
     meshes = []
-    for name, axis, colour in zip("TBN", (t, b, n), FRAME_COLOURS, strict=True):
+    for axis, colour in zip((t, b, n), FRAME_COLOURS, strict=True):
         starts = positions[::step] + n[::step] * 0.01
-        meshes.append(_strips(f"{mesh.key}:frames:{name}", starts, starts + axis[::step] * 0.16,
-                              0.012, colour, np.asarray(eye)))
+        meshes.append(_strips(starts, starts + axis[::step] * 0.16, 0.012, colour,
+                              np.asarray(eye)))
     return meshes
 
 
@@ -391,9 +386,7 @@ def height_view(state: State, inputs: Inputs) -> Frame:
     y0 = (size[1] - side) // 2
     sampler = NEAREST if state["height"] == "nine" else LINEAR
     unit = TextureUnit(heights, sampler, TexEnvStage("REPLACE"))
-    draws = [Draw(quad(f"height-view:{x0},{y0},{side}",
-                       ((x0, y0, 0), (x0 + side, y0, 0), (x0 + side, y0 + side, 0),
-                        (x0, y0 + side, 0))), Material((unit,)))]
+    draws = [Draw(rectangle(x0, y0, x0 + side, y0 + side), Material((unit,)))]
     if state["height"] == "nine" and side >= 9 * 14:
         draws += _lecture_numbers(canvas, x0, y0, side / 9)
         if x0 >= 20 and y0 >= 20:

@@ -11,6 +11,7 @@ import numpy as np
 from pyglm import glm
 
 from app.core.geometry import quad, sphere, torus
+from app.core.memo import memo
 from app.core.scene import (
     Camera,
     Draw,
@@ -35,8 +36,12 @@ ALBEDO = (0.85, 0.78, 0.7)
 LINEAR = Sampler("LINEAR", "LINEAR", "REPEAT", "REPEAT")
 
 
-SURFACES = {"quad": lambda: quad("bump:quad", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
-            "sphere": sphere, "torus": torus}
+@memo(size=1)
+def _flat_quad() -> Mesh:
+    return quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)))
+
+
+SURFACES = {"quad": _flat_quad, "sphere": sphere, "torus": torus}
 # Texture repeats per surface, so that texels come out about square on each.
 SURFACE_REPEATS = {"quad": (1.0, 1.0), "sphere": (2.0, 1.0), "torus": (1.0, 1.3)}
 def _tilted(degrees: float, scale: float) -> tuple[float, ...]:
@@ -97,17 +102,15 @@ def preview_frame(heights: ImageTexture, normals: ImageTexture, size) -> Frame:
                  clear_color=BACKGROUND)
 
 
-def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe,
-                     key: str = "normalmap-preview"):
+def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe):
     """The tool's height and normal maps as 8-bit textures for preview_frame: 16-bit maps
-    rounded to 8 bits, DirectX's green turned back up. `key` names these contents (the
-    renderer caches textures by key)."""
+    rounded to 8 bits, DirectX's green turned back up."""
     rgb = eight_bit(maps.normal[..., :3]).copy()
     if recipe.convention == "directx":
         rgb[..., 1] = 255 - rgb[..., 1]
     opaque = np.full(rgb.shape[:2], 255, np.uint8)
-    return (ImageTexture(f"{key}:heights", grey_rgba(maps.height)),
-            ImageTexture(f"{key}:normals", np.dstack([rgb, opaque])))
+    return (ImageTexture(grey_rgba(maps.height), label="heights"),
+            ImageTexture(np.dstack([rgb, opaque]), label="normals"))
 
 
 def eight_bit(image: np.ndarray) -> np.ndarray:
