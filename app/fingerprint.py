@@ -1,7 +1,7 @@
 """`texlab fingerprint`: what the current driver does where the specification leaves it free,
 measured with small probe renders (64 x 64, float32 render target, so filtered values come
 back unrounded), and written as a driver card the conformance model narrows its intervals
-with (app.conformance: `--model profile`).
+with (app.core.conformance: `--model profile`).
 
 Each probe draws texel coordinates that are an exact function of the pixel centre
 (shaders/fingerprint.frag), so the answer it expects is known in float64:
@@ -23,17 +23,15 @@ Each probe draws texel coordinates that are an exact function of the pixel centr
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import replace
 
 import moderngl
 import numpy as np
 
-from app.conformance import SPEC_MINIMUM, Precision, card
-from app.errors import UsageError
+from app.core.conformance import SPEC_MINIMUM, Precision, card
+from app.core.scene import Sampler
 from app.gpu.shaders import ShaderLibrary
 from app.gpu.variants import Variant, constant
-from app.scene import Sampler
 
 VIEW = 64  # the probe target's side: a power of two keeps window coordinates exact
 RAMP = VIEW * VIEW  # probes in one ramp: index x + 64 y
@@ -471,7 +469,7 @@ def driver_name(gl) -> str:
 
 
 def fingerprint(gl) -> dict:
-    """The driver's card: {"driver", "precision": {...}} as app.conformance loads it, plus
+    """The driver's card: {"driver", "precision": {...}} as app.core.conformance loads it, plus
     the renderer, version and every measurement."""
     found = measure(gl)
     driver = driver_name(gl)
@@ -509,22 +507,3 @@ def readable(found_card: dict) -> str:
              "conformance parameters (docs/drivers/<driver>.json, --model profile):",
              "  " + ", ".join(f"{k}={v}" for k, v in found_card["precision"].items())]
     return "\n".join(lines)
-
-
-def command(gl, args) -> int:
-    """`texlab fingerprint`: measure, print the card (or its JSON), write it with -o."""
-    import json
-
-    from app.imaging.io import write_json
-
-    path = args.output
-    if path is not None and path.is_dir():
-        path = path / f"{driver_name(gl)}.json"
-    if path is not None and path.exists() and not args.force:
-        raise UsageError(f"{path}: already exists (use --force to overwrite)")
-    found_card = fingerprint(gl)
-    if path is not None:
-        write_json(path, found_card, args.force)
-        print(f"card: {path}", file=sys.stderr)
-    print(json.dumps(found_card, indent=2) if args.json else readable(found_card))
-    return 0

@@ -20,13 +20,13 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from app.core.memo import memo
+from app.core.scene import ImageTexture, Mesh
 from app.errors import UsageError, warn
-from app.scene import ImageTexture, Mesh
 
 SUFFIXES = (".obj", ".gltf", ".glb", ".ply")
 MAX_FILE_MB = 512
@@ -74,23 +74,6 @@ def check_reference(model: ModelFile | None, command: str) -> None:
                          f"up to {WINDOW_TRIANGLES:,})")
 
 
-def technique_with_mesh(technique, path: Path | None, command: str):
-    """`technique` drawing the model in `path` (--mesh FILE), checked for `command`: the CPU
-    reference (compare, probe) takes at most REFERENCE_TRIANGLES."""
-    if path is None:
-        return technique
-    if not technique.draws_mesh_files:
-        from app.techniques import TECHNIQUES
-
-        takers = ", ".join(t.name for t in TECHNIQUES if t.draws_mesh_files)
-        raise UsageError(f"--mesh: {technique.name} draws its own objects (meshes from files: "
-                         f"{takers})")
-    model = load(path)
-    if command in ("compare", "probe"):
-        check_reference(model, command)
-    return technique.with_model(model)
-
-
 @dataclass(frozen=True)
 class _Parts:
     """What a file holds, flattened over a scene's nodes: arrays or None where absent."""
@@ -103,7 +86,7 @@ class _Parts:
     material: object
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)  # the file's path, modification time and size: read again once it changes
 def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
     for name in _missing_textures(path):
         warn(f"{path}: the texture {name} it names is missing; drawn with the technique's "
@@ -126,9 +109,8 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
     if uv is None:
         warn(f"{path}: no texture coordinates; box-projected ones generated")
         positions, faces, uv, normals, colors = _box_uv(positions, faces, normals, colors)
-    key = f"meshfile:{path}:{mtime_ns}:{size}"
-    mesh = Mesh.build(key, positions, faces, np.where(np.isfinite(uv), uv, 0.0),
-                      normals=normals, colors=colors)
+    mesh = Mesh.build(positions, faces, np.where(np.isfinite(uv), uv, 0.0),
+                      normals=normals, colors=colors, label=path.name)
     stored = gltf_tangents(path, len(mesh.positions)) if parts.uv is not None else None
     if stored is not None:  # the file's own directions (its normal map was baked on them);
         # the handedness from the UVs as read, v up: trimesh turns glTF's v-down around
@@ -136,8 +118,8 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
         stored.setflags(write=False)
         mesh = replace(mesh, tangents=stored)
     material = parts.material
-    texture = _texture(f"{key}:base", _first(material, "baseColorTexture", "image"))
-    normal_map = _texture(f"{key}:normal", _first(material, "normalTexture"))
+    texture = _texture(f"{path.name}:base", _first(material, "baseColorTexture", "image"))
+    normal_map = _texture(f"{path.name}:normal", _first(material, "normalTexture"))
     return ModelFile(path, mesh, texture, normal_map, parts.uv is not None, colors is not None)
 
 
@@ -305,7 +287,7 @@ def _drop_degenerate(path: Path, positions: np.ndarray, faces: np.ndarray) -> np
 def _normals(stored, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """The file's vertex normals where it has them; where it has none, or one is not a
     usable direction, the area-weighted normal of the faces around."""
-    from app.geometry import face_normals
+    from app.core.meshmath import face_normals
 
     if stored is None:
         return face_normals(positions, faces)
@@ -364,9 +346,9 @@ def _first(material, *names):
     return None
 
 
-def _texture(key: str, image) -> ImageTexture | None:
+def _texture(label: str, image) -> ImageTexture | None:
     """A PIL image as an RGBA8 texture (row 0 on top, as the scene's textures)."""
     if image is None or not hasattr(image, "convert"):
         return None
     pixels = np.asarray(image.convert("RGBA"), dtype=np.uint8)
-    return ImageTexture(key, pixels)
+    return ImageTexture(pixels, label=label)

@@ -181,12 +181,12 @@ def test_a_name_with_spaces_and_non_ascii_characters_works(gl, tmp_path, capsys)
 def test_odd_sizes_upload_exactly_with_a_full_chain(renderer, size):
     """Rows of 1 or 37 RGBA texels are not 8-byte multiples: without an unpack alignment of 1
     the GPU would read each row from the wrong offset and shear the image."""
-    from app.scene import ImageTexture
+    from app.core.scene import ImageTexture
 
     width, height = size
     rng = np.random.default_rng(width * 100 + height)
     pixels = rng.integers(0, 256, (height, width, 4), dtype=np.uint8)
-    texture = ImageTexture(f"test:odd:{size}", pixels, mipmaps="hardware")
+    texture = ImageTexture(pixels, mipmaps="hardware")
     levels = renderer.texture_levels(texture)
     assert np.array_equal(levels[0], pixels)
     assert [(level.shape[1], level.shape[0]) for level in levels] == level_sizes(width, height)

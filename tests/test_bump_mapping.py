@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from app.compare import compare_case
-from app.geometry import quad, sphere, torus
-from app.imaging import normalmap
+from app.core.geometry import quad, sphere, torus
 from app.imaging.procedural import LECTURE_HEIGHTS, brick_heights
 from app.techniques.base import state_label
 from app.techniques.bump_mapping import MARKED, TECHNIQUE
+from app.tools import normalmap
 
 # The lecture's 9 x 9 differences worked out by hand at the 7 x 7 interior texels. Texture
 # space has y up: y = 0 is the *bottom* image row (row 8 of LECTURE_HEIGHTS), so each table
@@ -81,7 +81,7 @@ def test_sixteen_bit_output_keeps_the_extra_precision():
     assert np.abs(coarse - exact).max() > 100 * np.abs(fine - exact).max()
 
 
-@pytest.mark.parametrize("mesh", [quad("q", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
+@pytest.mark.parametrize("mesh", [quad(((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
                                   sphere(), torus()], ids=["quad", "sphere", "torus"])
 def test_tangent_frames_are_orthonormal_and_point_where_u_grows(mesh):
     t, w, n = mesh.tangents[:, :3], mesh.tangents[:, 3], mesh.normals

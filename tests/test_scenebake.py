@@ -1,6 +1,6 @@
 """`texlab bake --scene FILE.glb`: the scene baker against physics (a closed glowing box),
 its seams stitched, its files, and the lightmaps technique drawing the baked scene. The
-scenes are made here (app.imaging.models.lit_room, and a glowing box)."""
+scenes are made here (app.tools.models.lit_room, and a glowing box)."""
 
 import json
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from app.imaging import models, scenebake
+from app.lightmap import scenebake
+from app.tools import models
 
 
 def _glb(scene, path):
@@ -97,4 +98,4 @@ def test_scene_errors_are_one_line(tmp_path, room_scene, capsys):
     assert main(["bake", "--scene", str(tmp_path / "none.glb")]) == 2
     assert "no such file" in capsys.readouterr().err
     assert main(["bake", "--scene", str(room_scene), "--resolution", "0"]) == 2
-    assert "--resolution: 1 to 64, not 0" in capsys.readouterr().err
+    assert "--resolution must be an integer from 1 to 64, got 0" in capsys.readouterr().err

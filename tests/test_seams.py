@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.geometry import sphere
-from app.imaging import seamless
+from app.core.geometry import sphere
 from app.imaging.atlas import pack
 from app.imaging.io import asset_image, asset_photo, load_image_keeping_depth, png16_bytes
 from app.imaging.mipmap import box_chain
 from app.techniques import Inputs, get
+from app.tools import seamless
 
 from conftest import ROOT
 from test_cli import one_line_error, texlab
@@ -97,7 +97,7 @@ def test_check_reports_before_and_after(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     ([], "give -o OUT.png, or --check"),
-    (["-o", "x.png", "--overlap", "0"], "--overlap: a share from 0 (excluded) to 1"),
+    (["-o", "x.png", "--overlap", "0"], "--overlap must be a number over 0 and up to 1, got 0"),
     (["-o", "x.png", "--method", "mirror"], "invalid choice: 'mirror'"),
     (["-o", "x.jpg"], "name it .png"),
 ])
@@ -168,7 +168,7 @@ def test_a_welded_seam_runs_u_backwards_across_one_strip():
         return u.max(axis=1) - u.min(axis=1)
 
     assert spread(sphere()).max() <= 1 / 16 + 1e-6
-    welded = spread(sphere("sphere:welded", shared_seam=True))
+    welded = spread(sphere(shared_seam=True))
     assert welded.max() == pytest.approx(15 / 16) and (welded > 0.5).sum() == 14
 
 

@@ -108,9 +108,9 @@ def test_the_shipped_shaders_compile(gl):
     """Every shader whose #version the context offers (lod.frag needs GLSL 4.00, for
     textureQueryLod: the techniques do not draw it on an OpenGL 3.3 context)."""
     from app.fingerprint import PROGRAM
-    from app.gpu.normalmap import PROGRAMS
     from app.gpu.variants import generic
     from app.shading import MODELS
+    from app.tools.normalmap_gpu import PROGRAMS
 
     library = ShaderLibrary(gl.ctx)
     # the variants with their choices and defines; the other programs by their stem

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from app.bench.frames import settle
+from app.core.scene import RINGS_COUNT, RINGS_DARK
 from app.fingerprint import VIEW
 from app.gpu import renderer as gpu
 from app.gpu.shaders import SHADER_DIR
 from app.gpu.variants import ENUMERATIONS, enumeration_defines, generic
-from app.imaging.normalmap import BANDS
-from app.scene import RINGS_COUNT, RINGS_DARK
 from app.shading import BUMP, MODELS, lod, texture_environment
 from app.techniques import TECHNIQUES, Inputs, get
+from app.tools.normalmap import BANDS
 
 SIZE = (48, 48)
 
@@ -28,7 +28,7 @@ def _preludes() -> list[str]:
     """Every prelude texlab writes: each shading model's generic variant, the tools' programs
     with defines of their own, and a plain one."""
     from app.fingerprint import PROGRAM
-    from app.gpu.normalmap import PROGRAMS
+    from app.tools.normalmap_gpu import PROGRAMS
 
     variants = [generic(model) for model in MODELS] + [*PROGRAMS.values(), PROGRAM]
     return [variant.prelude() for variant in variants] + [generic("present").prelude()]

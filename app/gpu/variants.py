@@ -10,7 +10,7 @@ and serves frames that show many states at once (the blend-modes tables), where 
 is cheaper than a compile per cell. The formulas read the same names either way.
 
 The prelude also defines the enumerations the shaders branch on (ENV_MODULATE, FN_DOT3_RGB,
-WRAP_REPEAT, ...) from app.scene's tuples, and each model's own constants (METHOD_PARALLAX,
+WRAP_REPEAT, ...) from app.core.scene's tuples, and each model's own constants (METHOD_PARALLAX,
 the LOD heat map's ramp, ...) from its module's Python values, so no value is written twice.
 """
 
@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from app.scene import (
+from app.core.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
     COMBINE_SOURCES,

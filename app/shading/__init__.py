@@ -5,8 +5,8 @@
 - bump: bump, normal and parallax mapping, lit with Blinn-Phong.
 
 A module defines its parameters (a frozen dataclass a Material holds as `shading`, or
-app.scene.TextureEnvironment for the fixed-function one), and one `Model`, registered with
-app.scene once, that owns everything the renderers need of it: its programs, the defines
+app.core.scene.TextureEnvironment for the fixed-function one), and one `Model`, registered with
+app.core.scene once, that owns everything the renderers need of it: its programs, the defines
 and choices of their prelude, its uniforms (plain values, set by app.gpu.renderer), its
 varyings and its numpy fragment stages (app.cpu.renderer). The renderers dispatch through
 `material.model` and import nothing from here. The layer: above app.cpu and app.gpu.variants

@@ -10,11 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.scene import Material, Vec3, _check, register_shading
 from app.cpu import intervals, sampling, shading, trace
 from app.cpu.renderer import conformance_lod, texture_levels, varying_error
 from app.cpu.span import Span
 from app.gpu.variants import Choice, enumeration
-from app.scene import Material, Vec3, _check, register_shading
 from app.shading import texture_environment
 from app.shading.model import Model
 

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.scene import Material, register_shading
 from app.cpu import sampling, trace
 from app.cpu.renderer import conformance_lod, unit_levels
 from app.cpu.span import Span
 from app.gpu.variants import constant
-from app.scene import Material, register_shading
 from app.shading import texture_environment
 from app.shading.model import Model
 

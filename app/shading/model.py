@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True, eq=False)
 class Model:
-    """A shading model (app.scene.ShadingModel): its data and its functions. Compared by
+    """A shading model (app.core.scene.ShadingModel): its data and its functions. Compared by
     identity: there is one of each, and variants are hashed by its name."""
 
     name: str

@@ -2,17 +2,13 @@
 texel, then the primary colour through each unit's environment in turn. The GPU draws it
 with shaders/fixed_function.vert and .frag (include/texenv.glsl); the reference with
 app.cpu.texenv over app.cpu.sampling's texels. Its parameters are the units' own
-(app.scene.TextureEnvironment holds nothing more)."""
+(app.core.scene.TextureEnvironment holds nothing more)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.cpu import intervals, sampling, texenv, trace
-from app.cpu.renderer import conformance_lod, unit_levels, varying_error
-from app.cpu.span import Span
-from app.gpu.variants import Choice, constant, enumeration
-from app.scene import (
+from app.core.scene import (
     BASE_FORMATS,
     COMBINE_RGB_FUNCTIONS,
     COMBINE_SOURCES,
@@ -31,10 +27,14 @@ from app.scene import (
     TextureUnit,
     register_shading,
 )
+from app.cpu import intervals, sampling, texenv, trace
+from app.cpu.renderer import conformance_lod, unit_levels, varying_error
+from app.cpu.span import Span
+from app.gpu.variants import Choice, constant, enumeration
 from app.shading.model import Model
 
 # Where a unit's texel comes from: an image through its sampler, or a pattern computed per
-# fragment (app.scene.ProceduralTexture).
+# fragment (app.core.scene.ProceduralTexture).
 TEXTURE_SOURCES = ("image", "procedural")
 # What texlab draws where the GL tables leave the result undefined (DECAL of an ALPHA,
 # LUMINANCE, LUMINANCE_ALPHA or INTENSITY texture): magenta stripes, squares of

@@ -12,7 +12,7 @@ from app.gpu.renderer import GpuRenderer
 from app.studio.engine import MapMaker
 from app.studio.preview import View, preview_frame
 from app.studio.settings import Settings
-from app.techniques.bump_mapping import eight_bit, grey_rgba, preview_textures
+from app.tools.preview import eight_bit, grey_rgba, preview_textures
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,6 @@ class Live:
         self.renderer = renderer
         self.maker = MapMaker(height, renderer.gl, path)
         self.settings, self.view = Settings(), View()
-        self.version = 0
         self.textures = None  # the preview's (heights, normals) ImageTextures
 
     def update_maps(self) -> Pictures | None:
@@ -39,8 +38,7 @@ class Live:
             return None
         recipe = self.settings.recipe
         maps = self.maker.maps(recipe, self.settings.invert)
-        self.version += 1
-        self.textures = preview_textures(maps, recipe, f"studio:{self.version}")
+        self.textures = preview_textures(maps, recipe)
         normal = eight_bit(maps.normal[..., :3])
         opaque = np.full(normal.shape[:2], 255, np.uint8)
         return Pictures(np.dstack([normal, opaque]), grey_rgba(maps.height),
@@ -51,7 +49,7 @@ class Live:
         size = (side, side)
         heights, normals = self.textures
         frame = preview_frame(self.view, heights, normals, self.settings.recipe.intensity,
-                              self.settings.height_scale, self.version)
+                              self.settings.height_scale)
         target = self.renderer.target(size)
         self.renderer.draw(frame, target, size)
         return target

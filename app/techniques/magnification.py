@@ -11,11 +11,11 @@ the texel centres that it blends between as yellow squares.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 
 from app import textures
-from app.geometry import rectangle
-from app.scene import (
+from app.core.geometry import rectangle
+from app.core.memo import memo
+from app.core.scene import (
     Draw,
     Frame,
     ImageTexture,
@@ -27,6 +27,7 @@ from app.scene import (
 )
 from app.techniques.base import Inputs, Option, Range, State, Technique
 from app.techniques.canvas import Canvas
+from app.techniques.tolerances import Cap, Numbers, Rule, Rules, Tolerance
 
 BACKGROUND = (40 / 255, 42 / 255, 48 / 255, 1.0)
 INSET_BACKGROUND = (16 / 255, 16 / 255, 20 / 255, 1.0)
@@ -89,6 +90,23 @@ class Magnification(Technique):
         {"zoom": 32, "filter": "LINEAR"},
         {"texture": "checker8", "zoom": 16},
     )
+    tolerances = Rules(
+        Rule({"filter": "NEAREST", "zoom": Numbers(fractional=True)}, Tolerance(
+            0, 0.06, "at a fractional zoom (1.5, 2.5 pixels per texel) texel edges fall on pixel "
+                     "centres every few pixels: ties, still exact elsewhere (measured: 3.5%)")),
+        Rule({"filter": "NEAREST"}, Tolerance(
+            0, 0.02, "nearest texels are exact; pixel centres on texel edges are ties")),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly")),
+        default=Tolerance(
+            1, 0.15, "8-bit fixed-point bilinear against float64: one step; at 2 pixels per texel "
+                     "the weights are 1/4 and 3/4, and a quarter of the results fall exactly "
+                     "halfway between two steps: ties"))
+    caps = Rules(
+        default=Cap(
+            0.35, "a texel magnified 8 times: a pixel within 1/16 texel of a texel edge may show "
+                  "either texel, and the magnifier's grid lines and crosshair lie on pixel "
+                  "centres, either side of which may own them (measured: up to 28%)"))
 
     def build(self, state: State, inputs: Inputs) -> Frame:
         width, height = inputs.size
@@ -101,7 +119,7 @@ class Magnification(Technique):
         canvas = Canvas(inputs.size, width / 2, height / 2, height / 2)  # world = pixels
         sampler = Sampler(state["filter"], state["filter"], "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"))
-        quad = rectangle(f"magnified:{x0},{y0},{side!r}", x0, y0, x0 + side, y0 + side)
+        quad = rectangle(x0, y0, x0 + side, y0 + side)
         draws = [Draw(quad, Material((unit,)))]
         insets = ()
         if state["magnifier"] == "on" and min(inputs.size) // 3 >= MAGNIFIER_MIN_SIDE:
@@ -122,15 +140,15 @@ def magnified_texture(name: str, user_texture) -> ImageTexture:
     return central_texels(textures.user_image(user_texture), IMAGE_TEXELS)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def central_texels(image: ImageTexture, side: int) -> ImageTexture:
     """The central side x side texels (fewer for a smaller image): magnified, a few texels
     fill the picture, as the pixel art's 16 do."""
     width, height = image.size
     side = min(side, width, height)
     x0, y0 = (width - side) // 2, (height - side) // 2
-    return ImageTexture(f"{image.key}:centre{side}",
-                        image.pixels[y0:y0 + side, x0:x0 + side].copy())
+    return ImageTexture(image.pixels[y0:y0 + side, x0:x0 + side].copy(),
+                        label=f"{image.label}:centre")
 
 
 def magnifier_centre(name: str, size, origin, zoom: float, texels: int) -> tuple[int, int]:
@@ -185,7 +203,7 @@ def magnifier(state: State, unit: TextureUnit, size, centre, origin, zoom) -> In
     left, right, bottom, top = canvas.inset(1.0)
     blocks = TextureUnit(unit.texture, Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
                                                "CLAMP_TO_EDGE"), TexEnvStage("REPLACE"))
-    picture = rectangle(f"magnifier-texture:{texels}", 0, 0, texels, texels)
+    picture = rectangle(0, 0, texels, texels)
     draws = [Draw(picture, Material((blocks,)))]
     columns = range(max(0, math.ceil(left)), min(texels, math.floor(right)) + 1)
     rows = range(max(0, math.ceil(bottom)), min(texels, math.floor(top)) + 1)

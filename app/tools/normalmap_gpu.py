@@ -1,4 +1,4 @@
-"""The normal-map tool on the GPU: the CPU path's steps (app.imaging.normalmap) as
+"""The normal-map tool on the GPU: the CPU path's steps (app.tools.normalmap) as
 render-to-texture passes over integer height textures, one fragment per texel.
 
 Heights go up as R32I texels with the image's rows flipped, so texel row 0 is the bottom
@@ -15,12 +15,12 @@ from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
 from app.gpu.variants import Variant, constant
-from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
+from app.tools.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
 
 UNORM = {8: "nu1", 16: "nu2"}  # normalised-integer targets: the GL rounds to nearest
 PASSES = ("normalmap_box", "normalmap_prepare", "normalmap_normals", "normalmap_grey")
 # The programs of the passes; the normals' prelude sizes its sampler array (a sampler array
-# must be sized in GLSL itself) by app.imaging.normalmap's bands.
+# must be sized in GLSL itself) by app.tools.normalmap's bands.
 PROGRAMS = {stem: Variant(stem, defines=constant("BANDS", len(BANDS)) if stem ==
                           "normalmap_normals" else "") for stem in PASSES}
 
