@@ -14,7 +14,7 @@ from app.core.scene import Draw, Frame, Material, Sampler, TexEnvStage, TextureU
 from app.techniques import TECHNIQUES, Inputs, Option, Technique
 from app.techniques.base import Range
 from app.techniques.canvas import Canvas
-from app.techniques.tolerances import Rules, Tolerance
+from app.techniques.tolerances import TEXEL_EDGES, Cap, Rule, Rules, Tolerance
 
 SIZE = "96x60"
 
@@ -32,13 +32,15 @@ class Tiles(Technique):  # the example: 30 lines, as a new technique's module wo
     )
     showcase = ({}, {"filter": "LINEAR", "repeats": 3})
     tolerances = Rules(default=Tolerance(1, 0.02, "bilinear may differ by one step"))
+    caps = Rules(Rule({"filter": "LINEAR"}, Cap(0.6, "black against white, 6 pixels a texel: "
+                                                  "most pixels blend two texels")),
+                 default=TEXEL_EDGES)
 
     def build(self, state, inputs: Inputs) -> Frame:
         width, height = inputs.size
         canvas = Canvas(inputs.size, width / 2, height / 2, height / 2)  # world = pixels
         n = state["repeats"]
-        quad = rectangle("example-tiles", 0, 0, width, height,
-                         uv=((0, 0), (n, 0), (n, n), (0, n)))
+        quad = rectangle(0, 0, width, height, uv=((0, 0), (n, 0), (n, n), (0, n)))
         sampler = Sampler(state["filter"], state["filter"], "REPEAT", "REPEAT")
         unit = TextureUnit(textures.shipped("tiny-checker"), sampler, TexEnvStage("REPLACE"))
         return Frame(canvas.camera(), (Draw(quad, Material((unit,))),))
@@ -83,4 +85,4 @@ def test_the_gallery_draws_its_showcase(gl, tmp_path, tiles):
 def test_compare_checks_every_state_against_the_reference(gl, tmp_path, tiles, capsys):
     assert main(["compare", "--technique", "example-tiles", "--size", SIZE, "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    print(report if not isinstance(report, dict) else list(report))
+    assert len(report["cases"]) == 4 and all(case["passed"] for case in report["cases"])
