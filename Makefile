@@ -36,6 +36,7 @@ soak: $(STAMP)
 
 # The README's pictures: the gallery, and a few GPU | CPU | diff cases of the comparison.
 docs: $(STAMP)
+	$(BIN)/python docs/architecture.py
 	$(BIN)/texlab gallery -o docs/gallery --size 640x400 --force
 	$(BIN)/texlab shot --technique texture-mapping --size 960x600 -o docs/texture-mapping.png --force
 	$(BIN)/texlab shot --technique magnification --set filter=LINEAR --split filter=NEAREST \

@@ -94,3 +94,11 @@ def test_the_circle_check_finds_a_circle():
     """The search itself: a graph with a circle three long, and one without."""
     assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == [["a", "b", "c", "a"]]
     assert circles({"a": {"b", "c"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_the_architecture_picture_shows_the_layers_of_the_contract():
+    import runpy
+
+    drawn = runpy.run_path(str(ROOT / "docs" / "architecture.py"))["svg"]()
+    assert (ROOT / "docs" / "architecture.svg").read_text() == drawn, \
+        "docs/architecture.svg is out of date: run make docs (or python docs/architecture.py)"
