@@ -3,7 +3,7 @@
 Key rule: a call is looked up by its arguments, positional and keyword, compared with == and
 hashed. So every argument must be an immutable value: a string, a number, None, a tuple of
 those, a frozen dataclass (a Material, a Sampler), or a Mesh or ImageTexture, which compare
-and hash by their content key (app.scene.content_key): the same data is one entry whichever
+and hash by their content key (app.core.scene.content_key): the same data is one entry whichever
 object carries it, and two different meshes are two entries whatever they are called. A
 mutable argument (a numpy array, a list, a dict) is refused with TypeError (unhashable).
 Keyword and positional spellings of one call are two entries (as functools.lru_cache does).
