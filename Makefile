@@ -59,7 +59,7 @@ docs: $(STAMP)
 	$(BIN)/texlab compare --technique texture-mapping --size 240x150 --html docs/compare --force \
 	    --set texture=checker --set wrap=REPEAT --set scale=1 --set env=MODULATE --set view=scene
 	$(BIN)/texlab compare --technique minification --size 240x150 --html docs/conformance --force \
-	    --set scene=ground --set filter=LINEAR_MIPMAP_NEAREST --set anisotropy=1 --set bias=0 \
+	    --set scene=ground --set filter=LINEAR_MIPMAP_NEAREST --set anisotropy=1 --set lod_bias=0 \
 	    --set mips=hardware
 
 # The shipped textures, regenerated from app/imaging/procedural.py, and the room's

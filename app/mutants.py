@@ -119,12 +119,12 @@ MUTANTS: tuple[Mutant, ...] = (
            sampler=_wraps_swapped("CLAMP_TO_EDGE", "CLAMP_TO_BORDER")),
     Mutant("MIN and MAG filter swapped", "GL_TEXTURE_MIN_FILTER given the magnification "
            "filter and the other way round",
-           (("minification", {**TRILINEAR, "bias": 0, "mips": "hardware"}),
-            ("minification", {"filter": "NEAREST", "bias": 0})),
+           (("minification", {**TRILINEAR, "lod_bias": 0, "mips": "hardware"}),
+            ("minification", {"filter": "NEAREST", "lod_bias": 0})),
            sampler=_filters_swapped),
     Mutant("LOD bias sign", "GL_TEXTURE_LOD_BIAS set to -bias",
-           (("minification", {**TRILINEAR, "bias": 1, "mips": "hardware"}),
-            ("minification", {**TRILINEAR, "bias": -1, "mips": "hardware"})),
+           (("minification", {**TRILINEAR, "lod_bias": 1, "mips": "hardware"}),
+            ("minification", {**TRILINEAR, "lod_bias": -1, "mips": "hardware"})),
            sampler=lambda s: {GL_TEXTURE_LOD_BIAS: -s.lod_bias}),
     Mutant("a missing mip level", "level 1 of texlab's chain never uploaded",
            (("mipmap-levels", {"view": "chain", "source": "cpu"}),
@@ -133,7 +133,7 @@ MUTANTS: tuple[Mutant, ...] = (
            texture=_level_one_not_uploaded),
     Mutant("trilinear weight reversed", "the two levels blended with 1 - frac(lambda)",
            (("mipmap-levels", {**LEVEL_COLOURS, "filter": "LINEAR_MIPMAP_LINEAR"}),
-            ("minification", {**TRILINEAR, "bias": 0, "mips": "hardware"})),
+            ("minification", {**TRILINEAR, "lod_bias": 0, "mips": "hardware"})),
            FF_FRAG, UNIT_TEXEL,
            # lambda from the derivatives, then the level pair read at integer LODs and
            # blended with the weights exchanged (magnification left as it is)
@@ -212,7 +212,7 @@ MUTANTS: tuple[Mutant, ...] = (
            (("lightmaps", {"mode": "lightmap"}), ("lightmaps", {"mode": "both"})),
            FF_VERT, UV_SET, "vec2 uv = u_uv_set[unit] == 1 ? in_uv : in_uv2;"),
     Mutant("perspective correction lost", "(u, v) interpolated affinely in every state",
-           (("minification", {"filter": "NEAREST", "bias": 0}),
+           (("minification", {"filter": "NEAREST", "lod_bias": 0}),
             ("texture-mapping", {**NEAREST_SCENE, "interpolation": "perspective"})),
            FF_VERT, "v_w = u_affine ? gl_Position.w : 1.0;", "v_w = gl_Position.w;"),
 )

@@ -91,7 +91,7 @@ def test_the_c_program_carries_the_lecture_calls_and_numbers(capsys):
 
 def test_python_and_glsl_give_the_sampler_and_the_blending(capsys):
     assert main(["code", "--technique", "minification", "--set", "filter=LINEAR_MIPMAP_LINEAR",
-                 "--set", "bias=0.37", "--lang", "python"]) == 0
+                 "--set", "lod_bias=0.37", "--lang", "python"]) == 0
     text = capsys.readouterr().out
     assert "ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)" in text
     assert "lod_bias=0.37" in text and "texture.build_mipmaps()" in text

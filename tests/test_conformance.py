@@ -61,7 +61,7 @@ def _half_texel(frame):
 PHOTO_SIZE = (192, 192)
 PHOTO = dict(texture="image", filter="LINEAR", wrap="REPEAT", scale=2, env="MODULATE",
              view="texture-space")
-GROUND = dict(scene="ground", filter="LINEAR_MIPMAP_NEAREST", anisotropy=1, bias=0,
+GROUND = dict(scene="ground", filter="LINEAR_MIPMAP_NEAREST", anisotropy=1, lod_bias=0,
               mips="cpu")
 BUGS = {
     "half-texel offset": ("magnification", dict(filter="LINEAR"), _half_texel),

@@ -153,12 +153,12 @@ def test_a_combo_item_clicked_changes_state_hud_and_picture(panel_window, render
         scene_changed = before[region] != after[region]
         assert (hud_changed.any(axis=2) & ~scene_changed.any(axis=2)).any()
     # The bias slider, unused under NEAREST, now works.
-    x, y, w, h = panel_window.widget("bias")
+    x, y, w, h = panel_window.widget("lod_bias")
     panel_window.press(x + 4, y + h // 2)
     panel_window.xdotool("mousemove", "--sync", str(x + w - 4), str(y + h // 2))
     time.sleep(0.2)
     panel_window.xdotool("mouseup", "1")
-    bias = panel_window.change("bias")
+    bias = panel_window.change("lod_bias")
     assert -4.0 <= bias <= 4.0
 
 

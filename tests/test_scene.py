@@ -145,8 +145,8 @@ def test_the_texture_matrix_rotates_about_the_centre_then_translates():
 
 
 @pytest.mark.parametrize("setting, message", [
-    ("bias=9", "option bias: '9' is not -4 to 4"),
-    ("bias=nan", "option bias: 'nan' is not -4 to 4"),
+    ("lod_bias=9", "option lod_bias: '9' is not -4 to 4"),
+    ("lod_bias=nan", "option lod_bias: 'nan' is not -4 to 4"),
     ("anisotropy=0.5", "option anisotropy: '0.5' is not 1 to 16"),
 ])
 def test_out_of_range_values_name_the_range(setting, message):
@@ -165,7 +165,7 @@ def test_vectors_parse_numbers_colours_and_names():
 
 
 def test_range_keys_step_and_stop_at_the_ends():
-    bias = get("minification").option("bias")
+    bias = get("minification").option("lod_bias")
     assert bias.step(0.0) == 0.25 and bias.step(4.0) == 4.0 and bias.step(-4.0, -1) == -4.0
     scale = get("texture-mapping").option("scale")
     assert scale.step(1.0) == pytest.approx(2 ** 0.5)
@@ -205,8 +205,8 @@ def test_an_option_that_does_not_matter_changes_nothing(renderer, technique):
 def test_gallery_settings_override_the_showcase_of_techniques_that_have_them():
     from app.gallery import plan
 
-    pictures = plan(settings=[("bias", "0.37")])
-    biased = {t.name for t, state, _ in pictures if state.get("bias") == 0.37}
+    pictures = plan(settings=[("lod_bias", "0.37")])
+    biased = {t.name for t, state, _ in pictures if state.get("lod_bias") == 0.37}
     assert biased == {"minification"}
     assert len(pictures) == len(plan())
     with pytest.raises(UsageError, match="no technique has an option 'lod'"):

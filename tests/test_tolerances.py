@@ -86,7 +86,7 @@ def test_a_renamed_option_or_value_is_reported():
     bound = Tolerance(0, 0.0, "any")
     renamed.tolerances = Rules(
         Rule({"filtre": "NEAREST"}, bound), Rule({"filter": "NEAREST_ISH"}, bound),
-        Rule({"model": "llvmpip"}, bound), Rule({"texture": "image", "bias": Numbers(above=9)},
+        Rule({"model": "llvmpip"}, bound), Rule({"texture": "image", "lod_bias": Numbers(above=9)},
                                                 bound),
         Rule({"scene": Numbers(below=1)}, bound), Rule({}, bound),
         Rule({"filter": "LINEAR"}, Cap(0.1, "a cap among tolerances")), default=bound)
@@ -95,7 +95,7 @@ def test_a_renamed_option_or_value_is_reported():
     found = problems(renamed)
     assert len(found) == 9, found
     for fragment in ("'filtre' is not an option", "filter has no value ['NEAREST_ISH']",
-                     "model ['llvmpip'] is not one of", "holds for none of bias's values",
+                     "model ['llvmpip'] is not one of", "holds for none of lod_bias's values",
                      "Numbers on scene, which is not a range", "no condition",
                      "not a Tolerance", "caps {'model': 'llvmpipe'}: 'model' is not an option",
                      "caps: the default is not a Cap"):
@@ -123,8 +123,8 @@ def test_every_rule_decides_some_state(technique):
     ("blend-modes", {"rgb": "DOT3_RGB"}, "spec", 2, 0.08),
     ("magnification", {"filter": "NEAREST", "zoom": 2.5}, "spec", 0, 0.06),
     ("magnification", {"filter": "NEAREST", "zoom": 2.0}, "spec", 0, 0.02),
-    ("minification", {"filter": "LINEAR_MIPMAP_LINEAR", "bias": -2.0}, "spec", 8, 0.25),
-    ("minification", {"filter": "LINEAR_MIPMAP_LINEAR", "bias": -1.75}, "spec", 8, 0.10),
+    ("minification", {"filter": "LINEAR_MIPMAP_LINEAR", "lod_bias": -2.0}, "spec", 8, 0.25),
+    ("minification", {"filter": "LINEAR_MIPMAP_LINEAR", "lod_bias": -1.75}, "spec", 8, 0.10),
     ("mipmap-levels", {"filter": "LINEAR_MIPMAP_NEAREST", "max_lod": 2.9}, "spec", 1, 0.2),
     ("mipmap-levels", {"filter": "LINEAR_MIPMAP_NEAREST", "max_lod": 3.0}, "spec", 1, 0.08),
 ])

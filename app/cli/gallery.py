@@ -26,7 +26,7 @@ def arguments(gallery) -> None:
     gallery.add_argument("--texture", type=Path, help="your image for the 'image' textures")
     gallery.add_argument("--set", dest="settings", action="append", type=setting_type,
                          default=[], metavar="OPT=VAL", help="an option's value in every "
-                         "showcase state of the techniques that have it, e.g. bias=0.37")
+                         "showcase state of the techniques that have it, e.g. lod_bias=0.37")
     output_options(gallery)
 
 

@@ -57,7 +57,7 @@ OPTIONS = (
            f"this context filters at most {features.max_anisotropy:g}x anisotropically"),
     # Under *_MIPMAP_NEAREST a bias of 1/2 moves every level boundary onto the places where
     # the unbiased lambda is a whole number: the grid samples either side of it.
-    Option("bias", Range(-4, 4, 0.25, boundaries=(0.5,), grid=(-1.0, 0.0, 1.0)), 0.0, "b",
+    Option("lod_bias", Range(-4, 4, 0.25, boundaries=(0.5,), grid=(-1.0, 0.0, 1.0)), 0.0, "b",
            "LOD bias, -4 to 4: negative picks sharper (aliasing) levels, positive blurrier ones",
            gl=lambda v: f"GL_TEXTURE_LOD_BIAS = {v:g}", used_when=_mipmapped),
     Option("mips", ("hardware", "cpu"), "hardware", "m",
@@ -83,7 +83,7 @@ class Minification(Technique):
         {"filter": "LINEAR_MIPMAP_LINEAR", "anisotropy": 16},
         {"scene": "tunnel"},
         {"scene": "tunnel", "filter": "LINEAR_MIPMAP_LINEAR"},
-        {"filter": "NEAREST_MIPMAP_NEAREST", "bias": -1},
+        {"filter": "NEAREST_MIPMAP_NEAREST", "lod_bias": -1},
     )
     # At 128 x 128: near the horizon one pixel covers hundreds of texels, and without mipmaps
     # the last bits of float32 decide which it reads: those are ties.
@@ -101,7 +101,7 @@ class Minification(Technique):
         Rule({"filter": "LINEAR", "texture": "image"}, Tolerance(
             1, 0.30, "as LINEAR below; a photo's texels differ from their neighbours everywhere, "
                      "so more horizon pixels are ties (measured on pebbles: 22-26%)")),
-        Rule({"filter": "LINEAR_MIPMAP_LINEAR", "bias": Numbers(at_most=-2)}, Tolerance(
+        Rule({"filter": "LINEAR_MIPMAP_LINEAR", "lod_bias": Numbers(at_most=-2)}, Tolerance(
             8, 0.25, "a bias of -2 or less keeps most of the ground on level 0, as LINEAR does: "
                      "near the horizon many samples sit on steep slopes and are ties; between two "
                      "levels as below (measured at -4: max 6 LSB, 99% within 1)",
@@ -136,7 +136,7 @@ class Minification(Technique):
         else:
             texture = scene_texture(SCENES[scene], state["mips"])
         sampler = Sampler(min_filter=state["filter"], mag_filter="LINEAR",
-                          lod_bias=float(state["bias"]),
+                          lod_bias=float(state["lod_bias"]),
                           max_anisotropy=float(state["anisotropy"]))
         scroll = SPEED[scene] * inputs.time
         unit = TextureUnit(texture, sampler, TexEnvStage("REPLACE"),
