@@ -163,6 +163,33 @@ def test_keys_reach_the_window_unless_a_text_field_is_being_edited(window_layer)
     assert text[0] == "abh"
 
 
+def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
+    """On a slow driver (softpipe draws the studio at 5 to 10 frames a second) the release
+    that ends a slider's drag and the key pressed just after it come in one poll, before
+    ImGui has seen the release: the slider is still active then, and the key is the
+    window's all the same (only a text field being typed into keeps the keys)."""
+    layer, fake, seen = window_layer
+    value = [0.5]
+
+    def slider():
+        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
+
+    x, y = PANEL[0] + 20, PANEL[1] + 12
+    layer.on_cursor("window", x, y)
+    for _ in range(2):  # hovered against the windows of the frame before
+        _frame(layer, slider)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    for _ in range(2):
+        layer.on_cursor("window", x + 30, y)
+        _frame(layer, slider)
+    assert imgui.is_any_item_active()  # the slider is held
+    seen.clear()
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    layer.on_key("window", glfw.KEY_P, 0, glfw.PRESS, 0)  # no frame between the two
+    assert ("key", (glfw.KEY_P, 0, glfw.PRESS, 0)) in seen
+    assert value[0] > 0.5  # the drag did move the slider
+
+
 def test_a_click_on_a_panel_stays_in_imgui_but_its_release_reaches_the_window(window_layer):
     layer, fake, seen = window_layer
     clicked = []

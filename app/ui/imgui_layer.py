@@ -13,9 +13,9 @@ target, so a screenshot can never contain it, like the HUD.
 
 Input: create the layer after the window's own glfw callbacks are set. It puts its callbacks
 in front of them. Every event goes to ImGui. A key goes on to the window's callback unless
-ImGui wants the keyboard (a text field is being edited), a click or a wheel turn unless ImGui
-wants the mouse (the pointer is over a panel). Releases and cursor moves always go on, so a
-drag the window started ends in the window.
+a text field is being edited (a slider held by the mouse keeps no key), a click or a wheel
+turn unless ImGui wants the mouse (the pointer is over a panel). Releases and cursor moves
+always go on, so a drag the window started ends in the window.
 """
 
 from __future__ import annotations
@@ -235,7 +235,11 @@ class ImguiLayer:
 
     @property
     def wants_keyboard(self) -> bool:
-        return self.io.want_capture_keyboard
+        """A text field is being typed into: only then are the keys ImGui's. Not
+        want_capture_keyboard, which holds while any widget is active: on a slow driver the
+        release that ends a slider's drag and the key pressed after it arrive in one poll,
+        and the slider is still active as ImGui last saw it."""
+        return self.io.want_text_input
 
     @property
     def wants_mouse(self) -> bool:
