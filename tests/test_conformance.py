@@ -115,10 +115,13 @@ def test_a_card_narrows_the_minimums_and_may_not_widen_them(tmp_path):
         conformance.load_profile(tmp_path / "none.json")
 
 
-def test_the_shipped_llvmpipe_card_loads_and_is_narrower():
-    precision = conformance.load_profile("llvmpipe")
-    assert isinstance(precision, Precision) and precision.rho == "exact"
+@pytest.mark.parametrize("driver", ["llvmpipe", "softpipe"])
+def test_each_shipped_card_loads_and_is_narrower(driver):
+    precision = conformance.load_profile(driver)
+    assert isinstance(precision, Precision) and precision.name == driver
     assert precision.subtexel_bits > SPEC_MINIMUM.subtexel_bits
+    # the fingerprint's two rho answers (README, "The driver's fingerprint")
+    assert precision.rho == {"llvmpipe": "exact", "softpipe": "any"}[driver]
 
 
 def test_a_wider_rho_range_widens_the_interval(renderer):
@@ -133,9 +136,12 @@ def test_a_wider_rho_range_widens_the_interval(renderer):
 
 def test_compare_model_profile_narrows_with_this_driver_card(gl, renderer, capsys):
     from app.cli import main
+    from app.compare import driver_name
 
-    if not renderer.gl.renderer.startswith("llvmpipe"):
-        pytest.skip(f"only llvmpipe's card is shipped; the driver is {renderer.gl.renderer}")
+    card = conformance.card_path(driver_name(renderer.gl.renderer))
+    if not card.exists():  # docs/drivers/ ships llvmpipe's and softpipe's
+        pytest.skip(f"no card {card.name} in docs/drivers/ for {renderer.gl.renderer} "
+                    "(texlab fingerprint --json -o docs/drivers writes one)")
     for model in ("conformance", "profile"):
         assert main(["compare", "--technique", "magnification", "--set", "filter=LINEAR",
                      "--set", "zoom=4", "--size", "64x64", "--model", model, "--json"]) == 0
