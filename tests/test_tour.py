@@ -79,19 +79,84 @@ needs_x = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool
                              reason="the tour's window test needs Xvfb and xdotool")
 
 
+def _heat_map_stop(tour):
+    return next(stop for stop in tour.stops
+                if stop.technique.name == "mipmap-levels" and stop.state["view"] == "lod")
+
+
+def _tour_app(features, capsys):
+    """The tour's window at the heat map's stop on a stand-in for the context: its session,
+    what it clears, nothing drawn."""
+    from types import SimpleNamespace
+
+    from app.ui.tour import TourApp, TourSession
+
+    tour = load(DEFAULT_TOUR)
+    first = tour.stops[0]
+    app = TourApp.__new__(TourApp)
+    app.session = TourSession.start(first.technique, first.state, tour=tour, features=features,
+                                    size=SIZE)
+    app.session.go(_heat_map_stop(tour).number - 1)
+    capsys.readouterr()  # the stop's line
+    cleared = []
+    app.gl = SimpleNamespace(ctx=SimpleNamespace(screen=SimpleNamespace(use=lambda: None),
+                                                 clear=lambda *rgb: cleared.append(rgb)))
+    app.caption = SimpleNamespace(draw=lambda rows, size, bottom: None)
+    return app, cleared
+
+
+def test_a_stop_the_context_cannot_draw_says_what_it_lacks(monkeypatch, capsys):
+    """On OpenGL 3.3 (softpipe) the LOD heat map's stop says in one row what the context
+    lacks, and P says it at once, as `texlab shot` says it; the stop is not drawn, so no
+    shader error stops the tour's later stops from drawing."""
+    from app.techniques.base import Features
+    from app.ui.hud import Kind
+    from app.ui.window import App
+
+    drawn = []
+    monkeypatch.setattr(App, "draw_scene", lambda app, size: drawn.append("scene"))
+    monkeypatch.setattr(App, "draw_hud", lambda app, rows, size: drawn.append(rows))
+    app, cleared = _tour_app(Features(query_lod=False), capsys)
+    lacks = ("mipmap-levels view=lod: the heat map needs textureQueryLod (OpenGL 4.0), which "
+             "this context lacks")
+    app.session.press("p")  # answered at once, before any frame
+    assert capsys.readouterr().err == f"texlab: screenshot not taken: {lacks}\n"
+    app.session.pending.add("screenshot")  # asked for at the stop before, in the same poll
+    app.draw_scene(SIZE)
+    app.draw_hud([], SIZE)
+    assert cleared and not app.session.pending
+    assert capsys.readouterr().err == f"texlab: screenshot not taken: {lacks}\n"
+    (rows,) = drawn
+    assert [(row.text, row.kind) for row in rows[1:]] == [(f"not drawn here\t{lacks}",
+                                                           Kind.ERROR)]
+    drawn.clear()
+    app, cleared = _tour_app(Features(), capsys)  # OpenGL 4.0: drawn as every stop is
+    app.session.press("p")
+    app.draw_scene(SIZE)
+    app.draw_hud([], SIZE)
+    assert drawn[0] == "scene" and len(drawn[1]) == 1 and not cleared
+    assert app.session.pending == {"screenshot"}  # App.draw_scene (stood in for) takes it
+
+
 @needs_x
 def test_the_window_pages_through_every_stop_and_shows_what_shot_draws(display, tmp_path,  # noqa: F811
-                                                                       gl):
+                                                                       renderer):
     tour = load(DEFAULT_TOUR)
     window = Window(display, tmp_path / "shots", "--paused", command="tour")
+    heat_map = _heat_map_stop(tour)  # OpenGL 4.0's textureQueryLod: not drawn on softpipe
+    missing = heat_map.technique.unavailable(heat_map.state, renderer.features)
     try:
-        checked = {1: tour.stops[0], 5: tour.stops[4], 18: tour.stops[17]}  # camera, splits
+        checked = {1: tour.stops[0], 5: tour.stops[4], 18: tour.stops[17],  # camera, splits
+                   heat_map.number: heat_map}
         for stop in tour.stops:
             if stop.number > 1:
                 window.key("Next")
                 assert window.expect("stop ") == (f"stop {stop.number} of {len(tour.stops)}: "
                                                   f"{stop.title}")
-            if stop.number in checked:
+            if stop is heat_map and missing:  # P says why not (on stderr, read at the end)
+                assert main(["shot", *stop.shot_args(SIZE), "-o", str(tmp_path / "x.png")]) == 2
+                window.key("p")
+            elif stop.number in checked:
                 out = tmp_path / f"stop-{stop.number}.png"
                 assert main(["shot", *stop.shot_args(SIZE), "-o", str(out)]) == 0
                 assert np.array_equal(window.screenshot(), np.asarray(Image.open(out)))
@@ -110,3 +175,7 @@ def test_the_window_pages_through_every_stop_and_shows_what_shot_draws(display, 
         assert np.array_equal(window.screenshot(), np.asarray(Image.open(out)))
     finally:
         window.close()
+    errors = window.process.stderr.read()
+    if missing:
+        assert f"texlab: screenshot not taken: mipmap-levels {missing}\n" in errors, errors
+    assert "Traceback" not in errors, errors

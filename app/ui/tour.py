@@ -5,11 +5,14 @@ current stop as the tour set it. Every other key explores as in `texlab run`; th
 PageDown resumes the tour from where it was. While the inspector is open its keys come first
 (arrows, PgUp/PgDn, Home are its own there): F2 closes it and the tour's keys page again.
 The top-left panel says "stop 7 of 35" above the usual HUD; the caption (the slide's title,
-the point, the formula, what to look at) sits in the bottom-left corner.
+the point, the formula, what to look at) sits in the bottom-left corner. A stop this context
+cannot draw (the LOD heat map needs OpenGL 4.0's textureQueryLod) says so in one HUD row
+instead of its picture, P there says why it takes no screenshot, and the tour goes on past it.
 """
 
 from __future__ import annotations
 
+import sys
 import textwrap
 from dataclasses import dataclass
 
@@ -17,7 +20,7 @@ from app.techniques import TECHNIQUES
 from app.ui import inspector
 from app.ui.hud import Hud, Kind, Row
 from app.ui.keys import Binding, Layer
-from app.ui.session import Session
+from app.ui.session import SCREENSHOT, Session
 from app.ui.window import App
 
 CAPTION_COLUMNS = 100  # characters per caption line
@@ -61,6 +64,19 @@ class TourSession(Session):
         self.title = f"texlab: {stop.title}"
         print(f"stop {stop.number} of {len(self.tour.stops)}: {stop.title}", flush=True)
 
+    def missing(self) -> str | None:
+        """Why this context cannot draw the state shown (`technique option=value: reason`),
+        or None."""
+        reason = self.technique.unavailable(self.state, self.features)
+        return None if reason is None else f"{self.technique.name} {reason}"
+
+    def press(self, key: str, shift: bool = False) -> Binding | None:
+        taken = super().press(key, shift)
+        missing = self.missing()
+        if missing is not None and self.take(SCREENSHOT):
+            not_taken(missing)  # now: a key after it may move on before the next frame
+        return taken
+
     def page(self, delta: int) -> None:
         """The next stop (1) or the one before (-1); the first and last stay as explored."""
         if 0 <= self.index + delta < len(self.tour.stops):
@@ -80,7 +96,9 @@ class TourSession(Session):
 class TourApp(App):
     def __init__(self, glfw, window, technique, state, args, user_texture, tour=None):
         self.tour, self.first = tour, getattr(args, "start", 1)
-        super().__init__(glfw, window, technique, state, args, user_texture)
+        # the technique's defaults until the session goes to the first stop: a stop this
+        # context cannot draw is said in the window, not refused as `texlab run` refuses it
+        super().__init__(glfw, window, technique, technique.state(), args, user_texture)
         self.caption = Hud(self.gl)
 
     def start_session(self, technique, state, **settings) -> TourSession:
@@ -88,14 +106,30 @@ class TourApp(App):
         session.go(max(0, min(len(self.tour.stops), self.first) - 1))
         return session
 
+    def draw_scene(self, size) -> None:
+        missing = self.session.missing()
+        if missing is None:
+            super().draw_scene(size)
+            return
+        self.gl.ctx.screen.use()
+        self.gl.ctx.clear(0.09, 0.09, 0.11)
+        if self.session.take(SCREENSHOT):  # asked for at the stop before, in the same poll
+            not_taken(missing)
+
     def draw_hud(self, rows, size) -> None:
-        super().draw_hud([self.session.where_row(), *rows], size)
+        missing = self.session.missing()
+        lacks = [] if missing is None else [Row("not drawn here", (missing,), Kind.ERROR)]
+        super().draw_hud([self.session.where_row(), *lacks, *rows], size)
         if not self.session.show_help:
             self.caption.draw(caption_rows(self.session.stop), size, bottom=True)
 
     def release(self) -> None:
         self.caption.release()
         super().release()
+
+
+def not_taken(missing: str) -> None:
+    print(f"texlab: screenshot not taken: {missing}", file=sys.stderr, flush=True)
 
 
 def caption_rows(stop) -> list[Row]:
