@@ -88,8 +88,8 @@ class Panel:
     def _remember(self, name: str) -> None:
         """The last widget's rectangle, for the report (and only then: it costs a frame
         some 0.1 ms across a technique's widgets)."""
-        if not self.record:
-            return
+        if not self.record or imgui.is_window_appearing():
+            return  # a popup's first frame is hidden, its place provisional: report the next
         low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
         self.widgets[name] = (round(low.x), round(low.y), round(high.x - low.x),
                               round(high.y - low.y))
