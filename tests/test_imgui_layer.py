@@ -190,6 +190,30 @@ def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
     assert value[0] > 0.5  # the drag did move the slider
 
 
+def test_a_drag_ends_where_its_button_is_let_go_however_slow_the_frames(window_layer):
+    """The drag's last move and its release in one poll (a slow frame): the slider still
+    follows the move, in a frame of its own, before it is let go."""
+    layer, fake, seen = window_layer
+    value = [0.0]
+
+    def slider():
+        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
+
+    x, y = PANEL[0] + 12, PANEL[1] + 12
+    layer.on_cursor("window", x, y)
+    for _ in range(2):
+        _frame(layer, slider)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    _frame(layer, slider)
+    pressed = value[0]
+    layer.on_cursor("window", x + 50, y)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    for _ in range(3):
+        _frame(layer, slider)
+    assert not imgui.is_any_item_active() and not layer.input_pending
+    assert value[0] - pressed > 0.5, (pressed, value[0])
+
+
 def test_a_click_on_a_panel_stays_in_imgui_but_its_release_reaches_the_window(window_layer):
     layer, fake, seen = window_layer
     clicked = []

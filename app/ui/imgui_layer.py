@@ -15,7 +15,8 @@ Input: create the layer after the window's own glfw callbacks are set. It puts i
 in front of them. Every event goes to ImGui. A key goes on to the window's callback unless
 a text field is being edited (a slider held by the mouse keeps no key), a click or a wheel
 turn unless ImGui wants the mouse (the pointer is over a panel). Releases and cursor moves
-always go on, so a drag the window started ends in the window.
+always go on, so a drag the window started ends in the window. ImGui gets the events at its
+next frame, and never a button change in the frame of the moves before it (see _hand_over).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from __future__ import annotations
 import ctypes
 import os
 import string
+from collections import deque
 
 # imgui-bundle ships its own libglfw and, on import, points PYGLFW_LIBRARY at it. The window is
 # made by the glfw package's library; import that first, and leave the environment as it was,
@@ -87,6 +89,7 @@ class ImguiLayer:
         self.owned: set[int] = set()  # the ones ImGui asked for (font atlas pages)
         self.last_time = None
         self.previous = {}
+        self.waiting = deque()  # (kind, io.add_..., args): events not yet handed to ImGui
         if window is not None:
             self.keys = key_map(glfw)
             self._install_callbacks()
@@ -95,6 +98,7 @@ class ImguiLayer:
 
     def new_frame(self, now: float | None = None) -> None:
         imgui.set_current_context(self.context)
+        self._hand_over()
         if self.window is not None:
             width, height = self.glfw.get_window_size(self.window)
             fb_width, fb_height = self.glfw.get_framebuffer_size(self.window)
@@ -249,7 +253,29 @@ class ImguiLayer:
     def input_pending(self) -> bool:
         """Events ImGui has not acted on yet: it spreads a frame's events (a press and its
         release) over several frames, so that slow frames lose no click."""
-        return not self.context.input_events_queue.empty()
+        return bool(self.waiting) or not self.context.input_events_queue.empty()
+
+    def _give(self, kind: str, add, *args) -> None:
+        self.waiting.append((kind, add, args))
+
+    def _hand_over(self) -> None:
+        """Before ImGui's frame: the waiting events, up to a button change that follows a
+        move. ImGui itself would take the two in one frame (its trickling splits a move
+        after a button change, not a button change after a move), and a slider or a drag
+        follows the pointer only while the button is down: where a frame is slow (softpipe
+        draws the studio at 5 to 10 a second) a drag's last moves and its release come
+        together, and the drag would end where the frame before left it. Nothing is handed
+        over while ImGui still holds events of its own from such a split."""
+        if not self.context.input_events_queue.empty():
+            return
+        moved = False
+        while self.waiting:
+            kind, add, args = self.waiting[0]
+            if kind == "button" and moved:
+                break
+            self.waiting.popleft()
+            add(*args)
+            moved = moved or kind == "pos"
 
     def _update_modifiers(self) -> None:
         """Ctrl, Shift, Alt and Super as the keys are now: X11 gives a modifier key's own
@@ -261,44 +287,45 @@ class ImguiLayer:
                                (imgui.Key.mod_super, ("LEFT_SUPER", "RIGHT_SUPER"))):
             down = any(glfw.get_key(self.window, getattr(glfw, f"KEY_{k}")) == glfw.PRESS
                        for k in keys)
-            self.io.add_key_event(modifier, down)
+            self._give("key", self.io.add_key_event, modifier, down)
 
     def on_key(self, window, key, scancode, action, mods) -> None:
         glfw = self.glfw
         self._update_modifiers()
         if key in self.keys and action in (glfw.PRESS, glfw.RELEASE):
-            self.io.add_key_event(self.keys[key], action == glfw.PRESS)
+            self._give("key", self.io.add_key_event, self.keys[key], action == glfw.PRESS)
         if not self.wants_keyboard:
             self._forward("key", window, key, scancode, action, mods)
 
     def on_char(self, window, codepoint) -> None:
-        self.io.add_input_character(codepoint)
+        self._give("char", self.io.add_input_character, codepoint)
         if not self.wants_keyboard:
             self._forward("char", window, codepoint)
 
     def on_mouse_button(self, window, button, action, mods) -> None:
         self._update_modifiers()  # Ctrl+click makes a slider a text field
         if button < imgui.MouseButton_.count:
-            self.io.add_mouse_button_event(button, action == self.glfw.PRESS)
+            self._give("button", self.io.add_mouse_button_event, button,
+                       action == self.glfw.PRESS)
         if action != self.glfw.PRESS or not self.wants_mouse:
             self._forward("mouse_button", window, button, action, mods)
 
     def on_cursor(self, window, x, y) -> None:
-        self.io.add_mouse_pos_event(x, y)
+        self._give("pos", self.io.add_mouse_pos_event, x, y)
         self._forward("cursor", window, x, y)
 
     def on_cursor_enter(self, window, entered) -> None:
         if not entered:  # gone: nothing under the pointer stays hovered
-            self.io.add_mouse_pos_event(-imgui.FLT_MAX, -imgui.FLT_MAX)
+            self._give("pos", self.io.add_mouse_pos_event, -imgui.FLT_MAX, -imgui.FLT_MAX)
         self._forward("cursor_enter", window, entered)
 
     def on_scroll(self, window, dx, dy) -> None:
-        self.io.add_mouse_wheel_event(dx, dy)
+        self._give("wheel", self.io.add_mouse_wheel_event, dx, dy)
         if not self.wants_mouse:
             self._forward("scroll", window, dx, dy)
 
     def on_focus(self, window, focused) -> None:
-        self.io.add_focus_event(bool(focused))
+        self._give("focus", self.io.add_focus_event, bool(focused))
         self._forward("focus", window, focused)
 
     # -- the end ---------------------------------------------------------------------------
@@ -308,6 +335,7 @@ class ImguiLayer:
         for setter, callback in self.previous.values():
             setter(self.window, callback)
         self.previous.clear()
+        self.waiting.clear()
         imgui.set_current_context(self.context)
         for data in imgui.get_platform_io().textures:
             if data.get_tex_id() in self.owned:
