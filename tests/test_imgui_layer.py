@@ -186,8 +186,38 @@ def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
     seen.clear()
     layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
     layer.on_key("window", glfw.KEY_P, 0, glfw.PRESS, 0)  # no frame between the two
+    for _ in range(3):  # judged once ImGui has taken the release and the key
+        _frame(layer, slider)
     assert ("key", (glfw.KEY_P, 0, glfw.PRESS, 0)) in seen
     assert value[0] > 0.5  # the drag did move the slider
+
+
+def test_keys_typed_right_after_a_click_into_a_field_are_the_fields(window_layer):
+    """The click that opens a text field and the first key typed into it in one poll: ImGui
+    has not seen the click when the key comes, so the key waits for its verdict (here: the
+    field's), instead of going on to the window (where '2' would switch the technique)."""
+    layer, fake, seen = window_layer
+    text = [""]
+
+    def field():
+        text[0] = imgui.input_text("name", text[0])[1]
+
+    x, y = PANEL[0] + 20, PANEL[1] + 12
+    layer.on_cursor("window", x, y)
+    for _ in range(2):
+        _frame(layer, field)
+    seen.clear()
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    layer.on_key("window", glfw.KEY_2, 0, glfw.PRESS, 0)
+    layer.on_char("window", ord("2"))
+    layer.on_key("window", glfw.KEY_2, 0, glfw.RELEASE, 0)
+    for _ in range(6):
+        _frame(layer, field)
+    assert [kind for kind, _ in seen if kind in ("key", "char")] == []
+    assert text[0] == "2" and not layer.held
+    layer.idle()  # nothing left to judge: nothing more reaches the window
+    assert [kind for kind, _ in seen if kind in ("key", "char")] == []
 
 
 def test_a_drag_ends_where_its_button_is_let_go_however_slow_the_frames(window_layer):

@@ -17,6 +17,9 @@ a text field is being edited (a slider held by the mouse keeps no key), a click 
 turn unless ImGui wants the mouse (the pointer is over a panel). Releases and cursor moves
 always go on, so a drag the window started ends in the window. ImGui gets the events at its
 next frame, and never a button change in the frame of the moves before it (see _hand_over).
+A key that comes while ImGui has input still to act on (a click that may open a text
+field) is judged once ImGui has taken it, at a later frame; a frame that does not draw the
+layer calls `idle()`, which judges every waiting key at once.
 """
 
 from __future__ import annotations
@@ -90,6 +93,8 @@ class ImguiLayer:
         self.last_time = None
         self.previous = {}
         self.waiting = deque()  # (kind, io.add_..., args): events not yet handed to ImGui
+        self.given = self.handed = 0  # events given to the layer, and handed on to ImGui
+        self.held = deque()  # (events given up to it, forward): keys awaiting ImGui's verdict
         if window is not None:
             self.keys = key_map(glfw)
             self._install_callbacks()
@@ -117,6 +122,8 @@ class ImguiLayer:
         self.io.delta_time = max(elapsed, 1e-4)  # ImGui asserts on a zero step
         self.last_time = now
         imgui.new_frame()
+        if self.context.input_events_queue.empty():  # ImGui took all it was handed
+            self._judge(self.handed)
 
     def texture_ref(self, texture: moderngl.Texture) -> imgui.ImTextureRef:
         """An ImGui handle for a texture of ours, for imgui.image()."""
@@ -239,11 +246,33 @@ class ImguiLayer:
 
     @property
     def wants_keyboard(self) -> bool:
-        """A text field is being typed into: only then are the keys ImGui's. Not
-        want_capture_keyboard, which holds while any widget is active: on a slow driver the
-        release that ends a slider's drag and the key pressed after it arrive in one poll,
-        and the slider is still active as ImGui last saw it."""
-        return self.io.want_text_input
+        """A text field is being typed into, as ImGui's last frame left it: only then are the
+        keys ImGui's. Not want_capture_keyboard, which holds while any widget is active (a
+        slider whose release is still on its way), nor want_text_input, which follows a
+        frame later."""
+        g = self.context
+        return g.active_id != 0 and g.input_text_state.id_ == g.active_id
+
+    def _key(self, after_pending: bool, forward) -> None:
+        """Forward a key (or character) to the window unless ImGui takes it: now, where ImGui
+        had acted on every event before it, else once it has (see new_frame)."""
+        if self.held or after_pending:
+            self.held.append((self.given, forward))
+        elif not self.wants_keyboard:
+            forward()
+
+    def _judge(self, handed: int) -> None:
+        while self.held and self.held[0][0] <= handed:
+            forward = self.held.popleft()[1]
+            if not self.wants_keyboard:
+                forward()
+
+    def idle(self) -> None:
+        """A frame without the layer (the panel hidden): every event goes on to ImGui's queue
+        for when it is drawn again, and every waiting key is judged now."""
+        while self.waiting:
+            self._hand(self.waiting.popleft())
+        self._judge(self.given)
 
     @property
     def wants_mouse(self) -> bool:
@@ -257,6 +286,12 @@ class ImguiLayer:
 
     def _give(self, kind: str, add, *args) -> None:
         self.waiting.append((kind, add, args))
+        self.given += 1
+
+    def _hand(self, event) -> None:
+        kind, add, args = event
+        add(*args)
+        self.handed += 1
 
     def _hand_over(self) -> None:
         """Before ImGui's frame: the waiting events, up to a button change that follows a
@@ -273,8 +308,7 @@ class ImguiLayer:
             kind, add, args = self.waiting[0]
             if kind == "button" and moved:
                 break
-            self.waiting.popleft()
-            add(*args)
+            self._hand(self.waiting.popleft())
             moved = moved or kind == "pos"
 
     def _update_modifiers(self) -> None:
@@ -291,16 +325,17 @@ class ImguiLayer:
 
     def on_key(self, window, key, scancode, action, mods) -> None:
         glfw = self.glfw
+        after_pending = self.input_pending
         self._update_modifiers()
         if key in self.keys and action in (glfw.PRESS, glfw.RELEASE):
             self._give("key", self.io.add_key_event, self.keys[key], action == glfw.PRESS)
-        if not self.wants_keyboard:
-            self._forward("key", window, key, scancode, action, mods)
+        self._key(after_pending, lambda: self._forward("key", window, key, scancode, action,
+                                                       mods))
 
     def on_char(self, window, codepoint) -> None:
+        after_pending = self.input_pending
         self._give("char", self.io.add_input_character, codepoint)
-        if not self.wants_keyboard:
-            self._forward("char", window, codepoint)
+        self._key(after_pending, lambda: self._forward("char", window, codepoint))
 
     def on_mouse_button(self, window, button, action, mods) -> None:
         self._update_modifiers()  # Ctrl+click makes a slider a text field
@@ -336,6 +371,7 @@ class ImguiLayer:
             setter(self.window, callback)
         self.previous.clear()
         self.waiting.clear()
+        self.held.clear()
         imgui.set_current_context(self.context)
         for data in imgui.get_platform_io().textures:
             if data.get_tex_id() in self.owned:

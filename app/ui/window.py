@@ -175,6 +175,8 @@ class App:
         session.inspector.draw(size)
         if self.panel is not None and session.panel_visible and min(size) >= PANEL_MIN_SIDE:
             self.draw_panel(size)
+        elif self.layer is not None:
+            self.layer.idle()  # keys that waited for ImGui's verdict go on without it
         if not self.ready_said:
             self.ready_said = True
             print(f"window ready: {size[0]}x{size[1]}", flush=True)
