@@ -163,6 +163,26 @@ def test_keys_reach_the_window_unless_a_text_field_is_being_edited(window_layer)
     assert text[0] == "abh"
 
 
+def _slider_pressed(layer, value, x, y):
+    """A panel body of one slider from 0 to 1 holding value[0], pressed at (x, y) (and that
+    press taken by a frame)."""
+    def slider():
+        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
+
+    _hover(layer, slider, x, y)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    _frame(layer, slider)
+    return slider
+
+
+def _hover(layer, body, x, y):
+    """The pointer at (x, y), over `body`'s widgets as of the frame before (ImGui finds
+    hovering against the windows of the frame before)."""
+    layer.on_cursor("window", x, y)
+    for _ in range(2):
+        _frame(layer, body)
+
+
 def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
     """On a slow driver (softpipe draws the studio at 5 to 10 frames a second) the release
     that ends a slider's drag and the key pressed just after it come in one poll, before
@@ -170,15 +190,8 @@ def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
     window's all the same (only a text field being typed into keeps the keys)."""
     layer, fake, seen = window_layer
     value = [0.5]
-
-    def slider():
-        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
-
     x, y = PANEL[0] + 20, PANEL[1] + 12
-    layer.on_cursor("window", x, y)
-    for _ in range(2):  # hovered against the windows of the frame before
-        _frame(layer, slider)
-    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    slider = _slider_pressed(layer, value, x, y)
     for _ in range(2):
         layer.on_cursor("window", x + 30, y)
         _frame(layer, slider)
@@ -202,10 +215,7 @@ def test_keys_typed_right_after_a_click_into_a_field_are_the_fields(window_layer
     def field():
         text[0] = imgui.input_text("name", text[0])[1]
 
-    x, y = PANEL[0] + 20, PANEL[1] + 12
-    layer.on_cursor("window", x, y)
-    for _ in range(2):
-        _frame(layer, field)
+    _hover(layer, field, PANEL[0] + 20, PANEL[1] + 12)
     seen.clear()
     layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
     layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
@@ -225,16 +235,8 @@ def test_a_drag_ends_where_its_button_is_let_go_however_slow_the_frames(window_l
     follows the move, in a frame of its own, before it is let go."""
     layer, fake, seen = window_layer
     value = [0.0]
-
-    def slider():
-        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
-
     x, y = PANEL[0] + 12, PANEL[1] + 12
-    layer.on_cursor("window", x, y)
-    for _ in range(2):
-        _frame(layer, slider)
-    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
-    _frame(layer, slider)
+    slider = _slider_pressed(layer, value, x, y)
     pressed = value[0]
     layer.on_cursor("window", x + 50, y)
     layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
