@@ -121,7 +121,7 @@ def test_a_stop_the_context_cannot_draw_says_what_it_lacks(monkeypatch, capsys):
              "this context lacks")
     app.session.press("p")  # answered at once, before any frame
     assert capsys.readouterr().err == f"texlab: screenshot not taken: {lacks}\n"
-    app.session.pending.add("screenshot")  # asked for at the stop before, in the same poll
+    app.session.pending.add("screenshot")  # a request not made by its key
     app.draw_scene(SIZE)
     app.draw_hud([], SIZE)
     assert cleared and not app.session.pending

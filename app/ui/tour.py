@@ -113,7 +113,7 @@ class TourApp(App):
             return
         self.gl.ctx.screen.use()
         self.gl.ctx.clear(0.09, 0.09, 0.11)
-        if self.session.take(SCREENSHOT):  # asked for at the stop before, in the same poll
+        if self.session.take(SCREENSHOT):  # one made otherwise than by its key (see press)
             not_taken(missing)
 
     def draw_hud(self, rows, size) -> None:
