@@ -88,8 +88,8 @@ class Panel:
     def _remember(self, name: str) -> None:
         """The last widget's rectangle, for the report (and only then: it costs a frame
         some 0.1 ms across a technique's widgets)."""
-        if not self.record or imgui.is_window_appearing():
-            return  # a popup's first frame is hidden, its place provisional: report the next
+        if not self.record:
+            return
         low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
         self.widgets[name] = (round(low.x), round(low.y), round(high.x - low.x),
                               round(high.y - low.y))
@@ -131,7 +131,8 @@ class Panel:
                 if imgui.selectable(format_value(item), item == value)[0]:
                     chosen = item
                 imgui.end_disabled()
-                self._remember(f"{option.name}={format_value(item)}")
+                if not imgui.is_window_appearing():  # the popup's first frame is hidden, and
+                    self._remember(f"{option.name}={format_value(item)}")  # placed for now
             imgui.end_combo()
         return chosen
 
