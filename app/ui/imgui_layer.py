@@ -95,6 +95,7 @@ class ImguiLayer:
         self.waiting = deque()  # (kind, io.add_..., args): events not yet handed to ImGui
         self.given = self.handed = 0  # events given to the layer, and handed on to ImGui
         self.held = deque()  # (events given up to it, forward): keys awaiting ImGui's verdict
+        self.in_imgui = deque()  # (event number, queued): handed, maybe not yet taken by ImGui
         if window is not None:
             self.keys = key_map(glfw)
             self._install_callbacks()
@@ -122,8 +123,7 @@ class ImguiLayer:
         self.io.delta_time = max(elapsed, 1e-4)  # ImGui asserts on a zero step
         self.last_time = now
         imgui.new_frame()
-        if self.context.input_events_queue.empty():  # ImGui took all it was handed
-            self._judge(self.handed)
+        self._judge(self._taken())
 
     def texture_ref(self, texture: moderngl.Texture) -> imgui.ImTextureRef:
         """An ImGui handle for a texture of ours, for imgui.image()."""
@@ -261,8 +261,23 @@ class ImguiLayer:
         elif not self.wants_keyboard:
             forward()
 
-    def _judge(self, handed: int) -> None:
-        while self.held and self.held[0][0] <= handed:
+    def _taken(self) -> int:
+        """The number of the last event ImGui has taken from its queue: its frame takes them
+        in order, from the front (an event that repeated the state before never queued)."""
+        untaken = self.context.input_events_queue.size()
+        taken = sum(queued for _, queued in self.in_imgui) - untaken
+        last = self.handed - len(self.in_imgui)
+        while self.in_imgui and (taken > 0 or not self.in_imgui[0][1]):
+            number, queued = self.in_imgui.popleft()
+            taken -= queued
+            last = number
+        return last
+
+    def _judge(self, taken: int) -> None:
+        """The held keys up to event `taken`, by the state ImGui takes them in: a key that
+        came with a click into a field waits for the frame that takes it, and is the field's;
+        one typed after the field's Return is the window's again."""
+        while self.held and self.held[0][0] <= taken:
             forward = self.held.popleft()[1]
             if not self.wants_keyboard:
                 forward()
@@ -290,8 +305,10 @@ class ImguiLayer:
 
     def _hand(self, event) -> None:
         kind, add, args = event
+        before = self.context.input_events_queue.size()
         add(*args)
         self.handed += 1
+        self.in_imgui.append((self.handed, self.context.input_events_queue.size() > before))
 
     def _hand_over(self) -> None:
         """Before ImGui's frame: the waiting events, up to a button change that follows a
@@ -372,6 +389,7 @@ class ImguiLayer:
         self.previous.clear()
         self.waiting.clear()
         self.held.clear()
+        self.in_imgui.clear()
         imgui.set_current_context(self.context)
         for data in imgui.get_platform_io().textures:
             if data.get_tex_id() in self.owned:
