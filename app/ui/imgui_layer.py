@@ -17,9 +17,9 @@ a text field is being edited (a slider held by the mouse keeps no key), a click 
 turn unless ImGui wants the mouse (the pointer is over a panel). Releases and cursor moves
 always go on, so a drag the window started ends in the window. ImGui gets the events at its
 next frame, and never a button change in the frame of the moves before it (see _hand_over).
-A key that comes while ImGui has input still to act on (a click that may open a text
-field) is judged once ImGui has taken it, at a later frame; a frame that does not draw the
-layer calls `idle()`, which judges every waiting key at once.
+A key that comes while ImGui has a click still to take (one that may open or close a text
+field) is judged in the frame ImGui takes it; a frame that does not draw the layer calls
+`idle()`, which judges every waiting key at once.
 """
 
 from __future__ import annotations
@@ -95,7 +95,8 @@ class ImguiLayer:
         self.waiting = deque()  # (kind, io.add_..., args): events not yet handed to ImGui
         self.given = self.handed = 0  # events given to the layer, and handed on to ImGui
         self.held = deque()  # (events given up to it, forward): keys awaiting ImGui's verdict
-        self.in_imgui = deque()  # (event number, queued): handed, maybe not yet taken by ImGui
+        self.in_imgui = deque()  # (event number, queued, kind): handed, maybe not yet taken
+        self.clicks = 0  # mouse button events given and not yet taken by ImGui
         if window is not None:
             self.keys = key_map(glfw)
             self._install_callbacks()
@@ -253,10 +254,12 @@ class ImguiLayer:
         g = self.context
         return g.active_id != 0 and g.input_text_state.id_ == g.active_id
 
-    def _key(self, after_pending: bool, forward) -> None:
-        """Forward a key (or character) to the window unless ImGui takes it: now, where ImGui
-        had acted on every event before it, else once it has (see new_frame)."""
-        if self.held or after_pending:
+    def _key(self, after_click: bool, forward) -> None:
+        """Forward a key (or character) to the window unless ImGui takes it: now, unless a
+        click before it is still to be taken (it may open a text field), else in the frame
+        that takes the key (see new_frame). Keys alone never wait: a burst of them would go
+        at ImGui's pace, a few a frame."""
+        if self.held or after_click:
             self.held.append((self.given, forward))
         elif not self.wants_keyboard:
             forward()
@@ -265,11 +268,12 @@ class ImguiLayer:
         """The number of the last event ImGui has taken from its queue: its frame takes them
         in order, from the front (an event that repeated the state before never queued)."""
         untaken = self.context.input_events_queue.size()
-        taken = sum(queued for _, queued in self.in_imgui) - untaken
+        taken = sum(queued for _, queued, _ in self.in_imgui) - untaken
         last = self.handed - len(self.in_imgui)
         while self.in_imgui and (taken > 0 or not self.in_imgui[0][1]):
-            number, queued = self.in_imgui.popleft()
+            number, queued, kind = self.in_imgui.popleft()
             taken -= queued
+            self.clicks -= kind == "button"
             last = number
         return last
 
@@ -302,13 +306,15 @@ class ImguiLayer:
     def _give(self, kind: str, add, *args) -> None:
         self.waiting.append((kind, add, args))
         self.given += 1
+        self.clicks += kind == "button"
 
     def _hand(self, event) -> None:
         kind, add, args = event
         before = self.context.input_events_queue.size()
         add(*args)
         self.handed += 1
-        self.in_imgui.append((self.handed, self.context.input_events_queue.size() > before))
+        self.in_imgui.append((self.handed, self.context.input_events_queue.size() > before,
+                              kind))
 
     def _hand_over(self) -> None:
         """Before ImGui's frame: the waiting events, up to a button change that follows a
@@ -342,17 +348,17 @@ class ImguiLayer:
 
     def on_key(self, window, key, scancode, action, mods) -> None:
         glfw = self.glfw
-        after_pending = self.input_pending
+        after_click = self.clicks > 0
         self._update_modifiers()
         if key in self.keys and action in (glfw.PRESS, glfw.RELEASE):
             self._give("key", self.io.add_key_event, self.keys[key], action == glfw.PRESS)
-        self._key(after_pending, lambda: self._forward("key", window, key, scancode, action,
-                                                       mods))
+        self._key(after_click, lambda: self._forward("key", window, key, scancode, action,
+                                                     mods))
 
     def on_char(self, window, codepoint) -> None:
-        after_pending = self.input_pending
+        after_click = self.clicks > 0
         self._give("char", self.io.add_input_character, codepoint)
-        self._key(after_pending, lambda: self._forward("char", window, codepoint))
+        self._key(after_click, lambda: self._forward("char", window, codepoint))
 
     def on_mouse_button(self, window, button, action, mods) -> None:
         self._update_modifiers()  # Ctrl+click makes a slider a text field
@@ -390,6 +396,7 @@ class ImguiLayer:
         self.waiting.clear()
         self.held.clear()
         self.in_imgui.clear()
+        self.clicks = 0
         imgui.set_current_context(self.context)
         for data in imgui.get_platform_io().textures:
             if data.get_tex_id() in self.owned:
