@@ -163,6 +163,89 @@ def test_keys_reach_the_window_unless_a_text_field_is_being_edited(window_layer)
     assert text[0] == "abh"
 
 
+def _slider_pressed(layer, value, x, y):
+    """A panel body of one slider from 0 to 1 holding value[0], pressed at (x, y) (and that
+    press taken by a frame)."""
+    def slider():
+        value[0] = imgui.slider_float("v", value[0], 0.0, 1.0)[1]
+
+    _hover(layer, slider, x, y)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    _frame(layer, slider)
+    return slider
+
+
+def _hover(layer, body, x, y):
+    """The pointer at (x, y), over `body`'s widgets as of the frame before (ImGui finds
+    hovering against the windows of the frame before)."""
+    layer.on_cursor("window", x, y)
+    for _ in range(2):
+        _frame(layer, body)
+
+
+def test_a_key_pressed_as_a_slider_is_let_go_reaches_the_window(window_layer):
+    """On a slow driver (softpipe draws the studio at 5 to 10 frames a second) the release
+    that ends a slider's drag and the key pressed just after it come in one poll, before
+    ImGui has seen the release: the slider is still active then, and the key is the
+    window's all the same (only a text field being typed into keeps the keys)."""
+    layer, fake, seen = window_layer
+    value = [0.5]
+    x, y = PANEL[0] + 20, PANEL[1] + 12
+    slider = _slider_pressed(layer, value, x, y)
+    for _ in range(2):
+        layer.on_cursor("window", x + 30, y)
+        _frame(layer, slider)
+    assert imgui.is_any_item_active()  # the slider is held
+    seen.clear()
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    layer.on_key("window", glfw.KEY_P, 0, glfw.PRESS, 0)  # no frame between the two
+    for _ in range(3):  # judged once ImGui has taken the release and the key
+        _frame(layer, slider)
+    assert ("key", (glfw.KEY_P, 0, glfw.PRESS, 0)) in seen
+    assert value[0] > 0.5  # the drag did move the slider
+
+
+def test_keys_typed_right_after_a_click_into_a_field_are_the_fields(window_layer):
+    """The click that opens a text field and the first key typed into it in one poll: ImGui
+    has not seen the click when the key comes, so the key waits for its verdict (here: the
+    field's), instead of going on to the window (where '2' would switch the technique)."""
+    layer, fake, seen = window_layer
+    text = [""]
+
+    def field():
+        text[0] = imgui.input_text("name", text[0])[1]
+
+    _hover(layer, field, PANEL[0] + 20, PANEL[1] + 12)
+    seen.clear()
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    layer.on_key("window", glfw.KEY_2, 0, glfw.PRESS, 0)
+    layer.on_char("window", ord("2"))
+    layer.on_key("window", glfw.KEY_2, 0, glfw.RELEASE, 0)
+    for _ in range(6):
+        _frame(layer, field)
+    assert [kind for kind, _ in seen if kind in ("key", "char")] == []
+    assert text[0] == "2" and not layer.held
+    layer.idle()  # nothing left to judge: nothing more reaches the window
+    assert [kind for kind, _ in seen if kind in ("key", "char")] == []
+
+
+def test_a_drag_ends_where_its_button_is_let_go_however_slow_the_frames(window_layer):
+    """The drag's last move and its release in one poll (a slow frame): the slider still
+    follows the move, in a frame of its own, before it is let go."""
+    layer, fake, seen = window_layer
+    value = [0.0]
+    x, y = PANEL[0] + 12, PANEL[1] + 12
+    slider = _slider_pressed(layer, value, x, y)
+    pressed = value[0]
+    layer.on_cursor("window", x + 50, y)
+    layer.on_mouse_button("window", glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    for _ in range(3):
+        _frame(layer, slider)
+    assert not imgui.is_any_item_active() and not layer.input_pending
+    assert value[0] - pressed > 0.5, (pressed, value[0])
+
+
 def test_a_click_on_a_panel_stays_in_imgui_but_its_release_reaches_the_window(window_layer):
     layer, fake, seen = window_layer
     clicked = []

@@ -13,9 +13,13 @@ target, so a screenshot can never contain it, like the HUD.
 
 Input: create the layer after the window's own glfw callbacks are set. It puts its callbacks
 in front of them. Every event goes to ImGui. A key goes on to the window's callback unless
-ImGui wants the keyboard (a text field is being edited), a click or a wheel turn unless ImGui
-wants the mouse (the pointer is over a panel). Releases and cursor moves always go on, so a
-drag the window started ends in the window.
+a text field is being edited (a slider held by the mouse keeps no key), a click or a wheel
+turn unless ImGui wants the mouse (the pointer is over a panel). Releases and cursor moves
+always go on, so a drag the window started ends in the window. ImGui gets the events at its
+next frame, and never a button change in the frame of the moves before it (see _hand_over).
+A key that comes while ImGui has a click still to take (one that may open or close a text
+field) is judged in the frame ImGui takes it; a frame that does not draw the layer calls
+`idle()`, which judges every waiting key at once.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from __future__ import annotations
 import ctypes
 import os
 import string
+from collections import deque
 
 # imgui-bundle ships its own libglfw and, on import, points PYGLFW_LIBRARY at it. The window is
 # made by the glfw package's library; import that first, and leave the environment as it was,
@@ -87,6 +92,11 @@ class ImguiLayer:
         self.owned: set[int] = set()  # the ones ImGui asked for (font atlas pages)
         self.last_time = None
         self.previous = {}
+        self.waiting = deque()  # (kind, io.add_..., args): events not yet handed to ImGui
+        self.given = self.handed = 0  # events given to the layer, and handed on to ImGui
+        self.held = deque()  # (events given up to it, forward): keys awaiting ImGui's verdict
+        self.in_imgui = deque()  # (event number, queued, kind): handed, maybe not yet taken
+        self.clicks = 0  # mouse button events given and not yet taken by ImGui
         if window is not None:
             self.keys = key_map(glfw)
             self._install_callbacks()
@@ -95,6 +105,7 @@ class ImguiLayer:
 
     def new_frame(self, now: float | None = None) -> None:
         imgui.set_current_context(self.context)
+        self._hand_over()
         if self.window is not None:
             width, height = self.glfw.get_window_size(self.window)
             fb_width, fb_height = self.glfw.get_framebuffer_size(self.window)
@@ -113,6 +124,7 @@ class ImguiLayer:
         self.io.delta_time = max(elapsed, 1e-4)  # ImGui asserts on a zero step
         self.last_time = now
         imgui.new_frame()
+        self._judge(self._taken())
 
     def texture_ref(self, texture: moderngl.Texture) -> imgui.ImTextureRef:
         """An ImGui handle for a texture of ours, for imgui.image()."""
@@ -235,7 +247,51 @@ class ImguiLayer:
 
     @property
     def wants_keyboard(self) -> bool:
-        return self.io.want_capture_keyboard
+        """A text field is being typed into, as ImGui's last frame left it: only then are the
+        keys ImGui's. Not want_capture_keyboard, which holds while any widget is active (a
+        slider whose release is still on its way), nor want_text_input, which follows a
+        frame later."""
+        g = self.context
+        return g.active_id != 0 and g.input_text_state.id_ == g.active_id
+
+    def _key(self, after_click: bool, forward) -> None:
+        """Forward a key (or character) to the window unless ImGui takes it: now, unless a
+        click before it is still to be taken (it may open a text field), else in the frame
+        that takes the key (see new_frame). Keys alone never wait: a burst of them would go
+        at ImGui's pace, a few a frame."""
+        if self.held or after_click:
+            self.held.append((self.given, forward))
+        elif not self.wants_keyboard:
+            forward()
+
+    def _taken(self) -> int:
+        """The number of the last event ImGui has taken from its queue: its frame takes them
+        in order, from the front (an event that repeated the state before never queued)."""
+        untaken = self.context.input_events_queue.size()
+        taken = sum(queued for _, queued, _ in self.in_imgui) - untaken
+        last = self.handed - len(self.in_imgui)
+        while self.in_imgui and (taken > 0 or not self.in_imgui[0][1]):
+            number, queued, kind = self.in_imgui.popleft()
+            taken -= queued
+            self.clicks -= kind == "button"
+            last = number
+        return last
+
+    def _judge(self, taken: int) -> None:
+        """The held keys up to event `taken`, by the state ImGui takes them in: a key that
+        came with a click into a field waits for the frame that takes it, and is the field's;
+        one typed after the field's Return is the window's again."""
+        while self.held and self.held[0][0] <= taken:
+            forward = self.held.popleft()[1]
+            if not self.wants_keyboard:
+                forward()
+
+    def idle(self) -> None:
+        """A frame without the layer (the panel hidden): every event goes on to ImGui's queue
+        for when it is drawn again, and every waiting key is judged now."""
+        while self.waiting:
+            self._hand(self.waiting.popleft())
+        self._judge(self.given)
 
     @property
     def wants_mouse(self) -> bool:
@@ -245,7 +301,38 @@ class ImguiLayer:
     def input_pending(self) -> bool:
         """Events ImGui has not acted on yet: it spreads a frame's events (a press and its
         release) over several frames, so that slow frames lose no click."""
-        return not self.context.input_events_queue.empty()
+        return bool(self.waiting) or not self.context.input_events_queue.empty()
+
+    def _give(self, kind: str, add, *args) -> None:
+        self.waiting.append((kind, add, args))
+        self.given += 1
+        self.clicks += kind == "button"
+
+    def _hand(self, event) -> None:
+        kind, add, args = event
+        before = self.context.input_events_queue.size()
+        add(*args)
+        self.handed += 1
+        self.in_imgui.append((self.handed, self.context.input_events_queue.size() > before,
+                              kind))
+
+    def _hand_over(self) -> None:
+        """Before ImGui's frame: the waiting events, up to a button change that follows a
+        move. ImGui itself would take the two in one frame (its trickling splits a move
+        after a button change, not a button change after a move), and a slider or a drag
+        follows the pointer only while the button is down: where a frame is slow (softpipe
+        draws the studio at 5 to 10 a second) a drag's last moves and its release come
+        together, and the drag would end where the frame before left it. Nothing is handed
+        over while ImGui still holds events of its own from such a split."""
+        if not self.context.input_events_queue.empty():
+            return
+        moved = False
+        while self.waiting:
+            kind, add, args = self.waiting[0]
+            if kind == "button" and moved:
+                break
+            self._hand(self.waiting.popleft())
+            moved = moved or kind == "pos"
 
     def _update_modifiers(self) -> None:
         """Ctrl, Shift, Alt and Super as the keys are now: X11 gives a modifier key's own
@@ -257,44 +344,46 @@ class ImguiLayer:
                                (imgui.Key.mod_super, ("LEFT_SUPER", "RIGHT_SUPER"))):
             down = any(glfw.get_key(self.window, getattr(glfw, f"KEY_{k}")) == glfw.PRESS
                        for k in keys)
-            self.io.add_key_event(modifier, down)
+            self._give("key", self.io.add_key_event, modifier, down)
 
     def on_key(self, window, key, scancode, action, mods) -> None:
         glfw = self.glfw
+        after_click = self.clicks > 0
         self._update_modifiers()
         if key in self.keys and action in (glfw.PRESS, glfw.RELEASE):
-            self.io.add_key_event(self.keys[key], action == glfw.PRESS)
-        if not self.wants_keyboard:
-            self._forward("key", window, key, scancode, action, mods)
+            self._give("key", self.io.add_key_event, self.keys[key], action == glfw.PRESS)
+        self._key(after_click, lambda: self._forward("key", window, key, scancode, action,
+                                                     mods))
 
     def on_char(self, window, codepoint) -> None:
-        self.io.add_input_character(codepoint)
-        if not self.wants_keyboard:
-            self._forward("char", window, codepoint)
+        after_click = self.clicks > 0
+        self._give("char", self.io.add_input_character, codepoint)
+        self._key(after_click, lambda: self._forward("char", window, codepoint))
 
     def on_mouse_button(self, window, button, action, mods) -> None:
         self._update_modifiers()  # Ctrl+click makes a slider a text field
         if button < imgui.MouseButton_.count:
-            self.io.add_mouse_button_event(button, action == self.glfw.PRESS)
+            self._give("button", self.io.add_mouse_button_event, button,
+                       action == self.glfw.PRESS)
         if action != self.glfw.PRESS or not self.wants_mouse:
             self._forward("mouse_button", window, button, action, mods)
 
     def on_cursor(self, window, x, y) -> None:
-        self.io.add_mouse_pos_event(x, y)
+        self._give("pos", self.io.add_mouse_pos_event, x, y)
         self._forward("cursor", window, x, y)
 
     def on_cursor_enter(self, window, entered) -> None:
         if not entered:  # gone: nothing under the pointer stays hovered
-            self.io.add_mouse_pos_event(-imgui.FLT_MAX, -imgui.FLT_MAX)
+            self._give("pos", self.io.add_mouse_pos_event, -imgui.FLT_MAX, -imgui.FLT_MAX)
         self._forward("cursor_enter", window, entered)
 
     def on_scroll(self, window, dx, dy) -> None:
-        self.io.add_mouse_wheel_event(dx, dy)
+        self._give("wheel", self.io.add_mouse_wheel_event, dx, dy)
         if not self.wants_mouse:
             self._forward("scroll", window, dx, dy)
 
     def on_focus(self, window, focused) -> None:
-        self.io.add_focus_event(bool(focused))
+        self._give("focus", self.io.add_focus_event, bool(focused))
         self._forward("focus", window, focused)
 
     # -- the end ---------------------------------------------------------------------------
@@ -304,6 +393,10 @@ class ImguiLayer:
         for setter, callback in self.previous.values():
             setter(self.window, callback)
         self.previous.clear()
+        self.waiting.clear()
+        self.held.clear()
+        self.in_imgui.clear()
+        self.clicks = 0
         imgui.set_current_context(self.context)
         for data in imgui.get_platform_io().textures:
             if data.get_tex_id() in self.owned:

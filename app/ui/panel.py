@@ -131,7 +131,8 @@ class Panel:
                 if imgui.selectable(format_value(item), item == value)[0]:
                     chosen = item
                 imgui.end_disabled()
-                self._remember(f"{option.name}={format_value(item)}")
+                if not imgui.is_window_appearing():  # the popup's first frame is hidden, and
+                    self._remember(f"{option.name}={format_value(item)}")  # placed for now
             imgui.end_combo()
         return chosen
 
