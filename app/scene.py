@@ -8,7 +8,8 @@ Conventions, decided once for the whole project:
 - Images are numpy uint8 arrays, H x W x 4 (RGBA), row 0 = the top row as a person sees it
   (as Pillow gives them).
 - Texture space: (u, v) = (0, 0) is the bottom-left corner of the image as a person sees it
-  and v grows upwards, as in OpenGL. Each renderer flips rows in exactly one place.
+  and v grows upwards, as in OpenGL. Rows cross between the two orders in one function,
+  `gl_rows`, wherever they do (uploads, read-backs, the CPU reference's texels and picture).
 - Colours are plain RGBA8 unorm values (no sRGB decode), so the fixed-function formulas apply
   to the stored values exactly as in classic OpenGL.
 - Space is right-handed, y up, and the camera looks down -z. Both renderers take their
@@ -59,6 +60,15 @@ MAX_TEXTURE_UNITS = 2
 
 Color = tuple[float, float, float, float]
 Vec3 = tuple[float, float, float]
+
+
+
+def gl_rows(image: np.ndarray) -> np.ndarray:
+    """Image rows in OpenGL's order, or back (the flip is its own inverse): glTexImage2D's
+    first row is t = 0, the bottom of the picture, window row 0 is the bottom one, and
+    glReadPixels returns it first; a picture's first row (Pillow's, a PNG's) is the top.
+    The project's one row flip (a contiguous copy)."""
+    return np.ascontiguousarray(image[::-1])
 
 
 def _frozen_array(values, dtype, columns: int, name: str) -> np.ndarray:

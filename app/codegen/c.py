@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from app.errors import UsageError
-from app.scene import Draw, Frame, ImageTexture, Mesh, TextureUnit
+from app.scene import Draw, Frame, ImageTexture, Mesh, TextureUnit, gl_rows
 
 
 class Program:
@@ -46,9 +46,9 @@ def texture_files(frame: Frame) -> dict[str, np.ndarray]:
     for draw in _all_draws(frame):
         for unit in draw.material.units:
             if isinstance(unit.texture, ImageTexture):
-                files[texture_file(unit.texture)] = np.ascontiguousarray(unit.texture.pixels[::-1])
+                files[texture_file(unit.texture)] = gl_rows(unit.texture.pixels)
                 for level, pixels in enumerate(unit.texture.levels, start=1):
-                    files[_level_file(unit.texture, level)] = np.ascontiguousarray(pixels[::-1])
+                    files[_level_file(unit.texture, level)] = gl_rows(pixels)
     return files
 
 

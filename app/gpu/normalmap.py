@@ -1,10 +1,10 @@
 """The normal-map tool on the GPU: the CPU path's steps (app.imaging.normalmap) as
 render-to-texture passes over integer height textures, one fragment per texel.
 
-Heights go up as R32I texels with the image's rows flipped, so texel row 0 is the bottom
-(v grows up, as the lecture's bV), and come back flipped again. Box sums are integer passes
-(exact, as on the CPU); only the normal's last float operations and the GL's conversion to
-8 or 16 bits differ from numpy, by at most one step.
+Heights go up as R32I texels in GL's row order (app.scene.gl_rows), so texel row 0 is the
+bottom (v grows up, as the lecture's bV), and come back through it again. Box sums are
+integer passes (exact, as on the CPU); only the normal's last float operations and the GL's
+conversion to 8 or 16 bits differ from numpy, by at most one step.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
 from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
+from app.scene import gl_rows
 
 UNORM = {8: "nu1", 16: "nu2"}  # normalised-integer targets: the GL rounds to nearest
 PASSES = ("normalmap_box", "normalmap_prepare", "normalmap_normals", "normalmap_grey")
@@ -42,7 +43,7 @@ class GpuNormalMapper:
     def make_maps(self, heights: np.ndarray, recipe: Recipe, with_cavity: bool = True) -> Maps:
         """Quantised int32 heights (image rows, top first) in, encoded maps out."""
         try:
-            texture = self._int_texture(np.ascontiguousarray(heights[::-1]))
+            texture = self._int_texture(gl_rows(heights))
             texture = self._prepare(texture, recipe)
             normal = self._normals(texture, recipe)
             grey = self._grey(texture, None, 0.0, recipe.bits)
@@ -139,7 +140,7 @@ class GpuNormalMapper:
         dtype = np.uint8 if bits == 8 else np.uint16
         data = target.read()
         width, height = target.size
-        return np.frombuffer(data, dtype).reshape(height, width, 4)[::-1].copy()
+        return gl_rows(np.frombuffer(data, dtype).reshape(height, width, 4))
 
     def _keep(self, resource):
         self._resources.append(resource)

@@ -38,19 +38,13 @@ from app.scene import (
     Mesh,
     Sampler,
     TextureUnit,
+    gl_rows,
 )
 from app.techniques.base import Features
 
 # Vertex attributes: shader input name -> Mesh field.
 ATTRIBUTES = (("in_position", "positions"), ("in_normal", "normals"), ("in_uv", "uv"),
               ("in_uv2", "uv2"), ("in_color", "colors"), ("in_tangent", "tangents"))
-
-
-def gl_rows(image: np.ndarray) -> np.ndarray:
-    """Image rows in OpenGL's order. glTexImage2D's first row is t = 0, the bottom of the
-    picture, and glReadPixels returns the bottom row first; Pillow's first row is the top.
-    The one row flip of the GPU path, used both ways."""
-    return np.ascontiguousarray(image[::-1])
 
 
 @dataclass

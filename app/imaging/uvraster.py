@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.scene import gl_rows
+
 CANDIDATE_CHUNK = 1 << 20  # texel-triangle candidates per numpy pass
 
 
@@ -49,9 +51,9 @@ def rasterise(uv: np.ndarray, faces: np.ndarray, size: tuple[int, int]) -> Cover
         _cover(corners[first:last], low[first:last], spans[first:last], counts[first:last],
                np.arange(first, min(last, len(faces))), width, triangle, barycentric)
         first = last
-    flip = np.arange(height)[::-1]  # texture rows run up, image rows down
-    return Coverage(triangle.reshape(height, width)[flip],
-                    barycentric.reshape(height, width, 3)[flip])
+    # texture rows run up, image rows down
+    return Coverage(gl_rows(triangle.reshape(height, width)),
+                    gl_rows(barycentric.reshape(height, width, 3)))
 
 
 def _cover(corners, low, spans, counts, ids, width, triangle, barycentric) -> None:
