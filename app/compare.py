@@ -14,6 +14,7 @@ from app import conformance
 from app.cpu import renderer as cpu
 from app.cpu.renderer import Reference
 from app.cpu.sampling import MODELS as ARITHMETIC
+from app.cpu.sampling import TextureStore
 from app.imaging.io import write_bytes, write_json, write_picture, write_png
 from app.scene import ImageTexture
 from app.techniques import Inputs, Technique
@@ -460,23 +461,23 @@ def compare_case(renderer, technique: Technique, state: State, size: tuple[int, 
 
 
 def judge(renderer, technique: str, state: State, frame, size, gpu, model: str, read_back,
-          levels_cache: dict | None = None):
+          textures: TextureStore | None = None):
     """(reference, bound, metrics) of the GPU's picture of `frame`. Under "conformance" (or
     "profile": this driver's card) every pixel must lie in its interval, the bound being the
     technique's Cap; under "spec" or "llvmpipe", and where a state has no interval model, the
     reference follows that arithmetic and the difference must be within the Tolerance.
-    `levels_cache`: textures' levels kept between calls (the window's reference view)."""
+    `textures`: textures' levels kept between calls (the window's reference view)."""
     if MODELS[model].intervals and not judged_statistically(frame, renderer.max_anisotropy):
         precision = (driver_precision(renderer.gl.renderer) if model == "profile"
                      else conformance.SPEC_MINIMUM)
         device = cpu.Device(max_anisotropy=renderer.max_anisotropy, read_back=read_back,
                             precision=precision)
-        reference = cpu.render(frame, size, device, levels_cache=levels_cache)
+        reference = cpu.render(frame, size, device, textures=textures)
         cap = cap_for(technique, state)
         return reference, cap, measure_interval(gpu, reference, cap)
     arithmetic = arithmetic_of(model)
     device = cpu.Device(arithmetic, renderer.max_anisotropy, read_back)
-    reference = cpu.render(frame, size, device, levels_cache=levels_cache)
+    reference = cpu.render(frame, size, device, textures=textures)
     tolerance = tolerance_for(technique, state, arithmetic.name)
     return reference, tolerance, measure(gpu, reference, tolerance)
 

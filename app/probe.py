@@ -19,6 +19,7 @@ import numpy as np
 
 from app.cpu import renderer as cpu
 from app.cpu import trace
+from app.cpu.sampling import TextureStore
 from app.errors import UsageError
 
 # The specification sections each step follows (OpenGL 4.6 core, and 2.1 for the texture
@@ -144,14 +145,14 @@ def check_pixel(pixel: tuple[int, int], size: tuple[int, int]) -> None:
                          f"(x 0 to {size[0] - 1}, y 0 to {size[1] - 1}, origin top-left)")
 
 
-def trace_pixel(frame, size, pixel, device: cpu.Device, levels_cache: dict | None = None):
+def trace_pixel(frame, size, pixel, device: cpu.Device,
+                textures: TextureStore | None = None):
     """The reference at one pixel (picture coordinates), recorded: (recording, RGBA8, tie).
-    `levels_cache`: the textures' levels kept from earlier probes with this device."""
+    `textures`: the textures' levels kept from earlier probes."""
     check_pixel(pixel, size)
     window = (pixel[0], size[1] - 1 - pixel[1])
     with trace.recording() as recording:
-        reference = cpu.render(frame, size, device, scissor=(*window, 1, 1),
-                               levels_cache=levels_cache)
+        reference = cpu.render(frame, size, device, scissor=(*window, 1, 1), textures=textures)
     return recording, tuple(int(c) for c in reference.image[0, 0]), bool(reference.ties[0, 0])
 
 
@@ -848,10 +849,10 @@ def verdict(gpu, interval: Interval) -> str:
 
 def probe_frame(frame, size, pixel, device, technique: str, state: dict, model: str,
                 time: float = 0.0, gpu_image: np.ndarray | None = None,
-                levels_cache: dict | None = None) -> Trace:
+                textures: TextureStore | None = None) -> Trace:
     """The whole trace of a pixel of `frame`; with the GPU's picture, its value, the interval
     and the verdict too."""
-    recording, reference, tie = trace_pixel(frame, size, pixel, device, levels_cache)
+    recording, reference, tie = trace_pixel(frame, size, pixel, device, textures)
     steps, footprints, facts = explain(recording, frame, size, pixel)
     result = Trace(technique, dict(state), tuple(size), time, tuple(pixel), model, steps,
                    reference, tie, footprints=footprints, facts=facts)

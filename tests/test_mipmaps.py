@@ -3,6 +3,7 @@ and what llvmpipe's glGenerateMipmap does."""
 
 import numpy as np
 import pytest
+from reference_helpers import footprint
 
 from app.cpu import sampling
 from app.cpu.sampling import LLVMPIPE, SPEC, Levels
@@ -24,7 +25,7 @@ def _sample(min_filter, lod, model=SPEC, **sampler):
     st = np.full((len(lod), 2), 0.3)
     colour, ties = sampling.sample_image(_solid_levels(), Sampler(min_filter, "LINEAR",
                                                                   **sampler),
-                                         st, ddx, np.zeros_like(ddx), np.zeros_like(ddx), model)
+                                         footprint(st, ddx), model)
     return np.round(colour[:, 0] * 255, 6), ties
 
 
@@ -69,8 +70,7 @@ def test_lambda_at_most_zero_magnifies_with_the_mag_filter():
 def test_a_mipmap_filter_without_levels_samples_an_incomplete_texture():
     levels = Levels([np.full((4, 4, 4), 200, dtype=np.uint8)])
     colour, _ = sampling.sample_image(levels, Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR"),
-                                      np.full((1, 2), 0.5), np.array([[1.0, 0.0]]),
-                                      np.zeros((1, 2)), np.zeros((1, 2)))
+                                      footprint(np.full((1, 2), 0.5), [[1.0, 0.0]]))
     assert colour[0].tolist() == [0.0, 0.0, 0.0, 1.0]
 
 

@@ -64,7 +64,7 @@ def test_the_plan_covers_every_technique_and_2000_pixels():
 def _draw_quads(frame, draw_index, device):
     """The fragments of a draw over the whole picture, as the renderer shades them."""
     fragments, _ = cpu._draw_fragments(frame, frame.draws[draw_index], draw_index, SIZE,
-                                       device, {}, (0, 0, *SIZE))
+                                       device, sampling.TextureStore(), (0, 0, *SIZE))
     return fragments
 
 
@@ -92,8 +92,8 @@ def _check_lambda(frame, trace, device, whole_picture):
         # the heat map shows textureQueryLod's lambda', before MIN_LOD and MAX_LOD clamp it
         lod_of = sampling.unclamped_lod if material.shader == "lod" else \
             sampling.level_of_detail
-        lod = lod_of(fragments.ddx[name][index], fragments.ddy[name][index],
-                     texture_unit.texture.size, texture_unit.sampler, device.model)
+        lod = lod_of(fragments.footprint(name)[index], texture_unit.texture.size,
+                     texture_unit.sampler, device.model)
         assert unit["lambda"] == lod[0]
         checked += 1
     return checked
@@ -130,11 +130,11 @@ def test_every_traced_pixel_is_the_reference_pixel_and_its_own_computation():
     for technique, state, chosen in PLAN:
         frame = technique.frame(state, Inputs(SIZE, 0.0, None))
         reference = cpu.render(frame, SIZE, device)  # one render per state
-        whole_picture, levels = {}, {}
+        whole_picture, textures = {}, sampling.TextureStore()
         for x, y in chosen:
             x, y = int(x), int(y)
             trace = probe_frame(frame, SIZE, (x, y), device, technique.name, state, "spec",
-                                levels_cache=levels)
+                                textures=textures)
             expected = tuple(int(c) for c in reference.image[y, x])
             assert trace.reference == expected, (technique.name, state, (x, y))
             assert trace.steps[-1].data["rgba8"] == expected
@@ -272,10 +272,10 @@ def test_under_the_llvmpipe_model_too_the_trace_is_the_reference_pixel():
     for technique in TECHNIQUES:
         state = technique.showcase_states()[0]
         frame = technique.frame(state, Inputs(SIZE, 0.0, None))
-        reference, levels = cpu.render(frame, SIZE, device), {}
+        reference, textures = cpu.render(frame, SIZE, device), sampling.TextureStore()
         for x, y in zip(rng.integers(0, SIZE[0], 12), rng.integers(0, SIZE[1], 12), strict=True):
             trace = probe_frame(frame, SIZE, (int(x), int(y)), device, technique.name, state,
-                                "llvmpipe", levels_cache=levels)
+                                "llvmpipe", textures=textures)
             assert trace.reference == tuple(int(c) for c in reference.image[y, x])
     magnified = get("magnification")
     state = magnified.state({"filter": "LINEAR", "zoom": 16})

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from reference_helpers import as_texels, footprint, texel_rows
 
 from app.cpu import sampling
 from app.scene import Sampler
@@ -27,16 +28,21 @@ def test_mirrored_repeat_has_period_twice_the_size():
 
 
 def _texels(rows_top_first):
-    """A texture from grey levels given top row first, as an image is written down."""
+    """A level of grey texels given top row first, as an image is written down."""
+    return as_texels(texel_rows(_grey_image(rows_top_first)))
+
+
+def _grey_image(rows_top_first):
     grey = np.array(rows_top_first, dtype=np.uint8)
-    image = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
-    return sampling.texel_rows(image)
+    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
 
 
 def test_texel_rows_put_the_bottom_of_the_picture_at_t_0():
-    texels = _texels([[10, 20], [30, 40]])  # 30 is the bottom-left texel
+    texels = texel_rows(_grey_image([[10, 20], [30, 40]]))  # 30 is the bottom-left texel
     assert texels[0, 0, 0] * 255 == pytest.approx(30)
     assert texels[1, 1, 0] * 255 == pytest.approx(20)
+    levels = sampling.Levels([_grey_image([[10, 20], [30, 40]])])  # the sampler's rows too
+    assert levels.texels[0].gather(np.array([0, 1]), np.array([0, 1]))[0].tolist() == [30, 20]
 
 
 def test_nearest_picks_the_texel_containing_the_point():
@@ -99,19 +105,19 @@ def test_clamp_to_border_blends_towards_the_border_colour():
 def test_level_of_detail_is_log2_of_the_longer_texel_footprint():
     sampler = Sampler()
     # d(s, t)/dx = (4/64, 0) and d/dy = (0, 1/64) on a 64 x 64 texture: rho = 4 texels.
-    lod = sampling.level_of_detail(np.array([[4 / 64, 0.0]]), np.array([[0.0, 1 / 64]]),
+    lod = sampling.level_of_detail(footprint([[0.5, 0.5]], [[4 / 64, 0.0]], [[0.0, 1 / 64]]),
                                    (64, 64), sampler)
     assert lod[0] == pytest.approx(2.0)
     # diagonal footprint: rho = sqrt(3^2 + 4^2) = 5 texels
-    lod = sampling.level_of_detail(np.array([[3 / 64, 4 / 64]]), np.array([[0.0, 0.0]]),
-                                   (64, 64), sampler)
+    lod = sampling.level_of_detail(footprint([[0.5, 0.5]], [[3 / 64, 4 / 64]]), (64, 64),
+                                   sampler)
     assert lod[0] == pytest.approx(np.log2(5.0))
 
 
 def test_level_of_detail_adds_bias_then_clamps():
-    ddx, ddy = np.array([[4 / 64, 0.0]]), np.array([[0.0, 0.0]])
-    biased = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(lod_bias=-1.5))
-    clamped = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(max_lod=1.0))
+    along_x = footprint([[0.5, 0.5]], [[4 / 64, 0.0]])
+    biased = sampling.level_of_detail(along_x, (64, 64), Sampler(lod_bias=-1.5))
+    clamped = sampling.level_of_detail(along_x, (64, 64), Sampler(max_lod=1.0))
     assert biased[0] == pytest.approx(0.5) and clamped[0] == pytest.approx(1.0)
 
 
@@ -122,8 +128,7 @@ def test_magnification_filter_applies_where_lambda_is_at_most_zero():
     sampler = Sampler(min_filter="NEAREST", mag_filter="LINEAR")
     st = np.array([[0.5, 0.25], [0.5, 0.25]])  # on the edge between two texels
     ddx = np.array([[0.1, 0.0], [2.0, 0.0]])  # magnified (0.2 texel/pixel), minified (4)
-    colour, _ = sampling.sample_image(sampling.Levels([image]), sampler, st, ddx,
-                                      np.zeros((2, 2)), np.zeros((2, 2)))
+    colour, _ = sampling.sample_image(sampling.Levels([image]), sampler, footprint(st, ddx))
     assert colour[0, 0] == pytest.approx(0.5)  # LINEAR: half white
     assert colour[1, 0] in (0.0, 1.0)  # NEAREST: one texel or the other
 

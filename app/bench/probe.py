@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import sys
 import tempfile
+from functools import partial
 from pathlib import Path
 
 from app.bench.startup import _timed
 from app.bench.timing import milliseconds, summary, timings
 from app.compare import arithmetic_of, hardware_mipmapped
 from app.cpu import renderer as cpu
+from app.cpu.sampling import TextureStore
 from app.probe import probe_frame
 from app.techniques import TECHNIQUES, Inputs, get
 from app.ui.reference_view import MODEL, REFERENCE_VIEW_SIZE, reference_view
@@ -33,11 +35,11 @@ def probe(renderer, options=None) -> dict:
     gpu = renderer.render(frame, size)
     device = cpu.Device(arithmetic_of(MODEL), renderer.max_anisotropy,
                         {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)})
-    levels = {}  # as the window keeps them between probes of one state
+    textures = TextureStore()  # as the window keeps them between probes of one state
     warm = timings(lambda: probe_frame(frame, size, pixel, device, technique.name, state,
-                                       MODEL, 0.0, gpu, levels))
+                                       MODEL, 0.0, gpu, textures))
     cold = _cold(size, pixel)
-    views = {t.name: timings(lambda t=t, kept={}: _view(renderer, t, kept),
+    views = {t.name: timings(partial(_view, renderer, t, TextureStore()),  # one store each
                              repeats=3)["median_ms"] for t in TECHNIQUES}
     return {"size": list(size), "pixel": list(pixel), "warm": warm, **cold,
             "reference_view_ms": views, "reference_view_size": list(REFERENCE_VIEW_SIZE),
@@ -60,12 +62,12 @@ def _cold(size, pixel) -> dict:
             "cold_ratio": cold_probe["median_ms"] / cold_shot["median_ms"]}
 
 
-def _view(renderer, technique, levels_cache):
+def _view(renderer, technique, textures):
     """One update of the reference view, the textures' levels kept as the window keeps them."""
     state = technique.state()
     return reference_view(renderer, technique, state,
                           lambda at: technique.frame(state, Inputs(at, 0.0, None)),
-                          REFERENCE_VIEW_SIZE, levels_cache)
+                          REFERENCE_VIEW_SIZE, textures)
 
 
 def rows(figures: dict) -> list[str]:

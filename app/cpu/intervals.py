@@ -16,13 +16,16 @@ What the specification leaves free, and how each becomes part of the range:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from app.cpu.sampling import (
     MAX_TEXTURE_LOD_BIAS,
+    Footprint,
     Levels,
+    _bilinear_corners,
     _border,
-    _footprint,
     _incomplete,
     _level_filter,
     wrap,
@@ -31,16 +34,28 @@ from app.cpu.span import Span
 from app.scene import Sampler
 
 
-def lod_bounds(ddx, ddy, other_ddx, other_ddy, error, size, sampler: Sampler, precision,
-               shader_bias: float = 0.0, clamp: bool = True):
-    """(lambda_lo, lambda_hi) per sample: the least and greatest lambda an implementation
-    may compute. `ddx`, `ddy`: the reference's quad derivatives (s, t); `other_*`: the quad's
-    other row and column, which fine or other coarse derivatives use; `error`: the bound on
-    each coordinate's error, so a derivative may be off by twice it."""
+@dataclass(frozen=True)
+class LodRange:
+    """Per sample the least and greatest lambda an implementation may compute."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def __getitem__(self, where) -> LodRange:
+        return LodRange(self.lo[where], self.hi[where])
+
+
+def lod_bounds(footprint: Footprint, size, sampler: Sampler, precision,
+               shader_bias: float = 0.0, clamp: bool = True) -> LodRange:
+    """lambda's range per sample, from the footprint's quad derivatives (s, t): the
+    reference's (`ddx`, `ddy`) and, where fine derivatives are allowed, the quad's other row
+    and column; each coordinate within the footprint's `error`, so a derivative may be off
+    by twice it."""
     width, height = size
-    choices_x = [ddx] + ([other_ddx] if "fine" in precision.derivatives else [])
-    choices_y = [ddy] + ([other_ddy] if "fine" in precision.derivatives else [])
-    slack = 2.0 * np.abs(error)
+    fine = "fine" in precision.derivatives
+    choices_x = [footprint.ddx] + ([footprint.other_ddx] if fine else [])
+    choices_y = [footprint.ddy] + ([footprint.other_ddy] if fine else [])
+    slack = 2.0 * np.abs(footprint.error)
     x_lo = np.maximum(np.minimum.reduce([np.abs(d) for d in choices_x]) - slack, 0.0)
     x_hi = np.maximum.reduce([np.abs(d) for d in choices_x]) + slack
     y_lo = np.maximum(np.minimum.reduce([np.abs(d) for d in choices_y]) - slack, 0.0)
@@ -60,32 +75,33 @@ def lod_bounds(ddx, ddy, other_ddx, other_ddy, error, size, sampler: Sampler, pr
     if clamp:
         lam_lo = np.clip(lam_lo, sampler.min_lod, sampler.max_lod)
         lam_hi = np.clip(lam_hi, sampler.min_lod, sampler.max_lod)
-    return lam_lo, lam_hi
+    return LodRange(lam_lo, lam_hi)
 
 
-def sample_span(levels: Levels, sampler: Sampler, st, lam_lo, lam_hi, error, precision,
-                anisotropy: float = 1.0) -> Span:
-    """texture(sampler, st): the hull of what it may return for lambda in [lam_lo, lam_hi],
+def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: LodRange,
+                precision, anisotropy: float = 1.0) -> Span:
+    """texture(sampler, st): the hull of what it may return for lambda in the range `lod`,
     N x channels in [0, 1]. With anisotropy, finer levels by up to log2(N) are reachable
     (the probes' lambda' = log2(Pmax / N)); anisotropic results are judged statistically
     all the same (app.compare), the footprint's shape being the implementation's."""
     if not levels.base_defined or (sampler.uses_mipmaps and not levels.mipmap_complete):
-        return Span(_incomplete(len(st))[0])  # (0, 0, 0, 1): GL 4.6 8.17
-    count, channels = len(st), levels.channels
+        return Span(_incomplete(len(footprint))[0])  # (0, 0, 0, 1): GL 4.6 8.17
+    count, channels = len(footprint), levels.channels
+    coordinates = footprint.coordinates()
     lo, hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
     result = Span(lo, hi)
-    magnified = lam_lo <= 0.0
+    magnified = lod.lo <= 0.0
     if magnified.any():
-        part = _filter_span(levels, 0, sampler.mag_filter, sampler, st[magnified],
-                            error[magnified], precision)
+        part = _filter_span(levels, 0, sampler.mag_filter, sampler, coordinates[magnified],
+                            precision)
         _hull_into(result, magnified, part)
-    minified = lam_hi > 0.0
+    minified = lod.hi > 0.0
     if minified.any():
-        low = np.maximum(lam_lo[minified], 0.0)
+        low = np.maximum(lod.lo[minified], 0.0)
         if anisotropy > 1.0:
             low = np.maximum(low - np.log2(anisotropy), 0.0)
-        part = _minify_span(levels, sampler, st[minified], error[minified], low,
-                            lam_hi[minified], precision)
+        part = _minify_span(levels, sampler, coordinates[minified],
+                            LodRange(low, lod.hi[minified]), precision)
         _hull_into(result, minified, part)
     return result
 
@@ -95,11 +111,12 @@ def _hull_into(result: Span, where, part: Span) -> None:
     result.hi[where] = np.maximum(result.hi[where], part.hi)
 
 
-def _minify_span(levels, sampler, st, error, lam_lo, lam_hi, precision) -> Span:
+def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precision) -> Span:
     if not sampler.uses_mipmaps:
-        return _filter_span(levels, 0, sampler.min_filter, sampler, st, error, precision)
+        return _filter_span(levels, 0, sampler.min_filter, sampler, coordinates, precision)
     within, q = _level_filter(sampler.min_filter), levels.last
-    count = len(st)
+    lam_lo, lam_hi = lod.lo, lod.hi
+    count = len(coordinates)
     if sampler.min_filter.endswith("MIPMAP_NEAREST"):  # level ceil(lambda + 1/2) - 1
         first = np.clip(np.ceil(lam_lo + 0.5) - 1, 0, q).astype(int)
         last = np.clip(np.ceil(lam_hi + 0.5) - 1, 0, q).astype(int)
@@ -109,7 +126,7 @@ def _minify_span(levels, sampler, st, error, lam_lo, lam_hi, precision) -> Span:
             where = (first <= level) & (level <= last)
             if where.any():
                 _hull_into(result, where, _filter_span(levels, level, within, sampler,
-                                                       st[where], error[where], precision))
+                                                       coordinates[where], precision))
         return result
     # *_MIPMAP_LINEAR: the blend is continuous and linear in lambda between whole levels, so
     # its extremes over [a, b] lie at a, at b, or at a whole level between (that level alone);
@@ -125,8 +142,7 @@ def _minify_span(levels, sampler, st, error, lam_lo, lam_hi, precision) -> Span:
         where = (first <= level) & (level <= last)
         if not where.any():
             continue
-        texel = _filter_span(levels, level, within, sampler, st[where], error[where],
-                             precision)
+        texel = _filter_span(levels, level, within, sampler, coordinates[where], precision)
         for end in ends:
             end.add(level, where, texel)
         inner = (a[where] < level) & (level < b[where])
@@ -161,9 +177,11 @@ class _Blend:
         self.span.hi[where] += weight * texel.hi
 
 
-def _filter_span(levels: Levels, level: int, name: str, sampler, st, error, precision) -> Span:
+def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Footprint,
+                 precision) -> Span:
     """One level through NEAREST or LINEAR, as the hull over the coordinates' freedom, in
     [0, 1]."""
+    st, error = coordinates.st, coordinates.error
     texels = levels.texels[level]
     width, height = texels.width, texels.height
     u, v = st[:, 0] * width, st[:, 1] * height
@@ -251,7 +269,7 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
     (u, v) +- slack. Inside one cell of four texels the surface is bilinear, so its extremes
     are at the box's corners (clamped to the cell); a box that crosses a texel centre is
     evaluated afresh on the 3 x 3 points of its corners, edge midlines and that centre."""
-    corners, alpha, beta = _footprint(texels, u, v, sampler)
+    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
     t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
     values = []
     for a in (np.clip(alpha - slack_u, 0, 1), np.clip(alpha + slack_u, 0, 1)):
@@ -276,7 +294,7 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
 
 
 def _bilinear_at(texels, u, v, sampler):
-    corners, alpha, beta = _footprint(texels, u, v, sampler)
+    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
     t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
     bottom, top = t00 + (t10 - t00) * alpha, t01 + (t11 - t01) * alpha
     return bottom + (top - bottom) * beta

@@ -1,7 +1,8 @@
 """Triangle rasterisation as the OpenGL specification describes it, in numpy.
 
 Coordinates here are GL window coordinates: x right, y *up*, pixel (x, y) has its centre at
-(x + 0.5, y + 0.5). The caller flips rows into the image convention once, at the very end.
+(x + 0.5, y + 0.5). The caller turns rows into the image convention once, at the very end
+(app.scene.gl_rows).
 
 The stages, in pipeline order:
 1. clipping against the near plane (z_c >= -w_c) in clip space; a triangle that crosses it
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.cpu import trace
+from app.cpu.sampling import Footprint
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
@@ -136,6 +138,14 @@ class Fragments:
         if relative is not None:
             return relative * terms
         return self.ulps[:, None] * FLOAT32_EPSILON * terms
+
+    def footprint(self, name: str, error: np.ndarray | None = None) -> Footprint:
+        """Where a texture() call with varying `name` as its coordinates samples: its values,
+        quad derivatives (both rows and both columns) and, unless another `error` is given,
+        the interpolation error bound (`error_bound`)."""
+        return Footprint(self.values[name], self.ddx[name], self.ddy[name],
+                         self.error_bound(name) if error is None else error,
+                         self.other_ddx[name], self.other_ddy[name])
 
 
 def rasterize(clip: np.ndarray, varyings: dict[str, np.ndarray], indices: np.ndarray,

@@ -18,9 +18,9 @@ import numpy as np
 from app.conformance import Precision, unconstrained_mask
 from app.cpu import intervals, sampling, shading, texenv, trace
 from app.cpu.raster import rasterize
-from app.cpu.sampling import SPEC, Levels, PrecisionModel
+from app.cpu.sampling import SPEC, PrecisionModel, TextureStore
 from app.cpu.span import Span
-from app.scene import Draw, Frame, ImageTexture, Material
+from app.scene import Draw, Frame, ImageTexture, Material, gl_rows
 
 # A result this close to the middle between two 8-bit values may round either way on
 # float32 hardware (its arithmetic differs from float64 in about the 7th digit). Measured
@@ -60,22 +60,23 @@ class Reference:
 
 def render(frame: Frame, size: tuple[int, int], device: Device | None = None,
            scissor: tuple[int, int, int, int] | None = None,
-           levels_cache: dict | None = None) -> Reference:
+           textures: TextureStore | None = None) -> Reference:
     """The picture of `frame` on a viewport of `size`; with a `scissor` box (x, y, width,
     height in window coordinates, y up; the GL scissor test, 4.6 section 14.9.2) only the
     pixels inside it, exactly as the whole picture has them there (derivatives still come
-    from whole 2 x 2 quads). `levels_cache` keeps the textures' levels between renders with
-    the same device (a probe renders one pixel many times)."""
-    levels_cache = {} if levels_cache is None else levels_cache
+    from whole 2 x 2 quads). `textures` keeps the textures' levels between renders (a probe
+    renders one pixel many times); it takes what it lacks of the device's read-back."""
     device = device or Device()
-    colour, ties = _render_rows(frame, size, device, levels_cache, scissor or (0, 0, *size))
+    textures = TextureStore() if textures is None else textures
+    textures.receive(device.read_back)
+    colour, ties = _render_rows(frame, size, device, textures, scissor or (0, 0, *size))
     if device.precision is not None:
         return _bounds(colour)
     ties |= _rounding_ties(colour)
     image = np.floor(np.clip(colour, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
     trace.record("framebuffer", colour=colour, image=image, ties=ties)
-    # The one row flip of the reference: window row 0 is the bottom, image row 0 the top.
-    return Reference(image[::-1].copy(), ties[::-1].copy())
+    # window row 0 is the bottom, image row 0 the top
+    return Reference(gl_rows(image), gl_rows(ties))
 
 
 def _bounds(colour: Span) -> Reference:
@@ -84,13 +85,13 @@ def _bounds(colour: Span) -> Reference:
     float32 arithmetic (rows flipped to image order)."""
     lo = np.floor(np.clip(colour.lo, 0.0, 1.0) * 255.0 + 0.5 - ROUNDING_TIE_LSB)
     hi = np.floor(np.clip(colour.hi, 0.0, 1.0) * 255.0 + 0.5 + ROUNDING_TIE_LSB)
-    lo, hi = (np.clip(part, 0, 255).astype(np.uint8)[::-1].copy() for part in (lo, hi))
+    lo, hi = (gl_rows(np.clip(part, 0, 255).astype(np.uint8)) for part in (lo, hi))
     middle = ((lo.astype(np.uint16) + hi) // 2).astype(np.uint8)
     return Reference(middle, np.zeros(middle.shape[:2], dtype=bool), lo, hi,
                      unconstrained_mask(lo, hi))
 
 
-def _render_rows(frame, size, device, levels_cache, box):
+def _render_rows(frame, size, device, textures, box):
     """Colour (float) and ties in window rows (row 0 at the bottom) of the scissor `box`,
     insets included; under the conformance model the colour is a Span."""
     x0, y0, box_width, box_height = box
@@ -101,7 +102,7 @@ def _render_rows(frame, size, device, levels_cache, box):
     layers = []
     for index, draw in enumerate(frame.draws):
         with trace.within(draw=index):
-            fragments, layer = _draw_fragments(frame, draw, index, size, device, levels_cache,
+            fragments, layer = _draw_fragments(frame, draw, index, size, device, textures,
                                                box)
         tie_x, tie_y = fragments.tie_pixels
         ties[tie_y - y0, tie_x - x0] = True
@@ -120,7 +121,7 @@ def _render_rows(frame, size, device, levels_cache, box):
         with trace.within(inset=number):
             trace.record("inset", rect=inset.rect, box=inner)
             inner_colour, inner_ties = _render_rows(inset.frame, (inset_width, inset_height),
-                                                    device, levels_cache, inner)
+                                                    device, textures, inner)
         left, bottom, inner_width, inner_height = inner
         region = (slice(bottom + y - y0, bottom + y - y0 + inner_height),
                   slice(left + x - x0, left + x - x0 + inner_width))
@@ -136,7 +137,7 @@ def _overlap(a, b):
     return (left, bottom, right - left, top - bottom) if right > left and top > bottom else None
 
 
-def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, levels_cache,
+def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, textures,
                     box):
     """Rasterise and shade one draw within the scissor `box`: its fragments, and (pixel
     index in the box, depth, order, colour, ties) of those that survive the alpha test, or
@@ -154,7 +155,7 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
         return fragments, None
     if precision is not None:
         colour = CONFORMANCE_STAGES[material.shader](material, fragments, device,
-                                                      levels_cache, frame)
+                                                      textures, frame)
         certain, keep = fragments.certain.copy(), np.ones(len(fragments), dtype=bool)
         if material.alpha_test is not None:  # kept where it may pass, certain where it must
             keep = colour.hi[:, 3] >= material.alpha_test
@@ -165,10 +166,10 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
                                                         colour.lo, colour.hi, certain))
     shade = FRAGMENT_STAGES[material.shader]
     if trace.active():  # one fragment at a time, so each one's steps are its own
-        colour, ties = _shaded_one_by_one(shade, material, fragments, device, levels_cache,
+        colour, ties = _shaded_one_by_one(shade, material, fragments, device, textures,
                                           frame)
     else:
-        colour, ties = shade(material, fragments, device, levels_cache, frame)
+        colour, ties = shade(material, fragments, device, textures, frame)
     keep = np.ones(len(fragments), dtype=bool)
     if material.alpha_test is not None:
         ties |= np.abs(colour[:, 3] - material.alpha_test) < 1e-6
@@ -181,13 +182,13 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order, colour, ties))
 
 
-def _shaded_one_by_one(shade, material, fragments, device, levels_cache, frame):
+def _shaded_one_by_one(shade, material, fragments, device, textures, frame):
     """The fragment stage run on each fragment alone, under trace.within(fragment=k): every
     step of it is elementwise, so the results are those of the whole batch."""
     results = []
     for k in range(len(fragments)):
         with trace.within(fragment=k):
-            results.append(shade(material, fragments.select([k]), device, levels_cache, frame))
+            results.append(shade(material, fragments.select([k]), device, textures, frame))
     return (np.concatenate([colour for colour, _ in results]),
             np.concatenate([ties for _, ties in results]))
 
@@ -218,36 +219,25 @@ def _varyings(frame: Frame, draw: Draw) -> dict[str, np.ndarray]:
     return varyings
 
 
-def _levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
-    if texture.key not in cache:
-        cache[texture.key] = sampling.image_levels(texture, device.read_back)
-    return cache[texture.key]
-
-
-def _unit_levels(unit, device: Device, cache: dict) -> Levels:
-    """The levels a unit samples: its texture's, from its base level to its max level."""
-    return _levels(unit.texture, device, cache).between(unit.base_level, unit.max_level)
-
-
-def shade_fixed_function(material: Material, fragments, device: Device, levels_cache, frame):
+def shade_fixed_function(material: Material, fragments, device: Device,
+                         textures: TextureStore, frame):
     """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
     any unit), then the primary colour through each unit's environment in turn."""
     primary = np.clip(fragments.values["color"], 0.0, 1.0)
     ties = np.zeros(len(fragments), dtype=bool)
     texels, formats = [], []
     for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st, error = fragments.values[name], fragments.error_bound(name)
-        trace.record("unit", unit=index, st=st, ddx=fragments.ddx[name],
-                     ddy=fragments.ddy[name], error=error)
+        footprint = fragments.footprint(f"coord{index}")
+        trace.record("unit", unit=index, st=footprint.st, ddx=footprint.ddx,
+                     ddy=footprint.ddy, error=footprint.error)
         if isinstance(unit.texture, ImageTexture):
-            texel, unit_ties = sampling.sample_image(
-                _unit_levels(unit, device, levels_cache), unit.sampler, st,
-                fragments.ddx[name], fragments.ddy[name], error, device.model,
-                device.max_anisotropy)
+            texel, unit_ties = sampling.sample_image(textures.unit_levels(unit), unit.sampler,
+                                                     footprint, device.model,
+                                                     device.max_anisotropy)
             formats.append(unit.texture.base_format)
         else:
-            texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler, st, error)
+            texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler,
+                                                          footprint.st, footprint.error)
             formats.append("RGBA")
         texels.append(texel)
         ties |= unit_ties
@@ -286,34 +276,30 @@ def lod_colour(lod: np.ndarray) -> np.ndarray:
     return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
 
 
-def shade_lod(material: Material, fragments, device: Device, levels_cache, frame):
+def shade_lod(material: Material, fragments, device: Device, textures: TextureStore, frame):
     """textureQueryLod(unit 0, coords).y as a colour: the level of detail the hardware
     computes, before it is clamped to the levels the texture has."""
     unit = material.units[0]
-    levels = _unit_levels(unit, device, levels_cache)
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=None)
-    lod = sampling.unclamped_lod(fragments.ddx["coord0"], fragments.ddy["coord0"],
-                                 levels.size(0), unit.sampler, device.model)
+    levels = textures.unit_levels(unit)
+    footprint = fragments.footprint("coord0")
+    trace.record("unit", unit=0, st=footprint.st, ddx=footprint.ddx, ddy=footprint.ddy,
+                 error=None)
+    lod = sampling.unclamped_lod(footprint, levels.size(0), unit.sampler, device.model)
     colour = lod_colour(lod)
     trace.record("lod colour", lod=lod, colour=colour, range=LOD_RANGE)
     return colour, np.zeros(len(fragments), dtype=bool)
 
 
-def shade_bump(material: Material, fragments, device: Device, levels_cache, frame):
+def shade_bump(material: Material, fragments, device: Device, textures: TextureStore, frame):
     """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights (or, for a
     textured albedo, the surface texture), unit 1 the normal map."""
-    error = fragments.error_bound("coord0")
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=error)
+    footprint = fragments.footprint("coord0")
+    error = footprint.error
+    trace.record("unit", unit=0, st=footprint.st, ddx=footprint.ddx, ddy=footprint.ddy,
+                 error=error)
 
     def channels_of(index, channels):
-        unit = material.units[index]
-        key = (unit.texture.key, channels)
-        if key not in levels_cache:
-            levels = _levels(unit.texture, device, levels_cache)
-            levels_cache[key] = levels.first_channels(channels)
-        return levels_cache[key]
+        return textures.levels(material.units[index].texture, channels)
 
     def field(index, channels):
         return shading.HeightField(channels_of(index, channels), material.units[index].sampler,
@@ -323,9 +309,7 @@ def shade_bump(material: Material, fragments, device: Device, levels_cache, fram
     albedo = None
     if material.lighting.albedo_texture:  # texture() with the quad's derivatives, as GLSL
         albedo = sampling.sample_image(channels_of(0, 3), material.units[0].sampler,
-                                       fragments.values["coord0"], fragments.ddx["coord0"],
-                                       fragments.ddy["coord0"], error, device.model,
-                                       device.max_anisotropy)
+                                       footprint, device.model, device.max_anisotropy)
     values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
     return shading.shade_bump(material.lighting, values, error, field(0, 1), normal_map,
                               np.asarray(frame.light_vector()), np.asarray(frame.camera.eye),
@@ -387,14 +371,13 @@ def varying_error(fragments, name: str, precision: Precision) -> np.ndarray:
     return fragments.error_bound(name, precision.relative_error) + moved
 
 
-def _conformance_lod(fragments, name, size, sampler, precision, clamp=True):
-    return intervals.lod_bounds(fragments.ddx[name], fragments.ddy[name],
-                                fragments.other_ddx[name], fragments.other_ddy[name],
-                                varying_error(fragments, name, precision), size,
-                                sampler, precision, clamp=clamp)
+def conformance_footprint(fragments, name: str, precision: Precision):
+    """The footprint of varying `name` with another implementation's error (varying_error)."""
+    return fragments.footprint(name, varying_error(fragments, name, precision))
 
 
-def span_fixed_function(material: Material, fragments, device: Device, levels_cache, frame):
+def span_fixed_function(material: Material, fragments, device: Device,
+                        textures: TextureStore, frame):
     """shade_fixed_function as ranges: each unit's texel a Span (app.cpu.intervals), the
     primary colour within its interpolation error, the environment's formulas on Spans."""
     precision = device.precision
@@ -403,22 +386,21 @@ def span_fixed_function(material: Material, fragments, device: Device, levels_ca
     primary = Span(np.clip(colour - slack, 0.0, 1.0), np.clip(colour + slack, 0.0, 1.0))
     texels, formats = [], []
     for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st = fragments.values[name]
-        error = varying_error(fragments, name, precision)
+        footprint = conformance_footprint(fragments, f"coord{index}", precision)
         if isinstance(unit.texture, ImageTexture):
-            levels = _unit_levels(unit, device, levels_cache)
+            levels = textures.unit_levels(unit)
             # no level at the base: incomplete whatever lambda is (sample_span says so)
             base = levels.size(0) if levels.base_defined else (1, 1)
-            lam_lo, lam_hi = _conformance_lod(fragments, name, base, unit.sampler, precision)
+            lod = intervals.lod_bounds(footprint, base, unit.sampler, precision)
             anisotropy = min(unit.sampler.max_anisotropy, device.max_anisotropy)
-            texels.append(intervals.sample_span(levels, unit.sampler, st, lam_lo, lam_hi, error,
-                                                precision, anisotropy))
+            texels.append(intervals.sample_span(levels, unit.sampler, footprint, lod, precision,
+                                                anisotropy))
             formats.append(unit.texture.base_format)
         else:
             texels.append(intervals.procedural_span(
                 lambda coords, unit=unit: sampling.procedural_at(unit.texture, unit.sampler,
-                                                                 coords), st, error, precision))
+                                                                 coords), footprint.st,
+                footprint.error, precision))
             formats.append("RGBA")
     result, undefined = primary, np.zeros(len(fragments), dtype=bool)
     for index, unit in enumerate(material.units):
@@ -431,13 +413,15 @@ def span_fixed_function(material: Material, fragments, device: Device, levels_ca
     return result
 
 
-def span_lod(material: Material, fragments, device: Device, levels_cache, frame):
+def span_lod(material: Material, fragments, device: Device, textures: TextureStore, frame):
     """shade_lod as ranges: the ramp's hull over [lambda_lo, lambda_hi] (lambda before the
     MIN_LOD / MAX_LOD clamp), at both ends and at each of the ramp's knots between."""
     unit = material.units[0]
-    levels = _unit_levels(unit, device, levels_cache)
-    lam_lo, lam_hi = _conformance_lod(fragments, "coord0", levels.size(0), unit.sampler,
-                                      device.precision, clamp=False)
+    levels = textures.unit_levels(unit)
+    footprint = conformance_footprint(fragments, "coord0", device.precision)
+    lod = intervals.lod_bounds(footprint, levels.size(0), unit.sampler, device.precision,
+                               clamp=False)
+    lam_lo, lam_hi = lod.lo, lod.hi
     result = Span(lod_colour(lam_lo)).hull(lod_colour(lam_hi))
     knots = np.linspace(*LOD_RANGE, len(LOD_RAMP))
     for knot in knots:
@@ -449,7 +433,7 @@ def span_lod(material: Material, fragments, device: Device, levels_cache, frame)
     return Span(result.lo - slack, result.hi + slack)
 
 
-def span_bump(material: Material, fragments, device: Device, levels_cache, frame):
+def span_bump(material: Material, fragments, device: Device, textures: TextureStore, frame):
     """The bump shader as ranges where its normal is the interpolated one (method "off"):
     the albedo texel a Span, the lighting of a normal within its interpolation error (the
     diffuse and specular terms move by at most their weights times the normal's error,
@@ -461,12 +445,11 @@ def span_bump(material: Material, fragments, device: Device, levels_cache, frame
         return Span(np.zeros((count, 4)), np.ones((count, 4)))
     albedo = None
     if lighting.albedo_texture:
-        levels = _levels(material.units[0].texture, device, levels_cache).first_channels(3)
-        lam_lo, lam_hi = _conformance_lod(fragments, "coord0", levels.size(0),
-                                          material.units[0].sampler, precision)
-        albedo = (intervals.sample_span(levels, material.units[0].sampler,
-                                        fragments.values["coord0"], lam_lo, lam_hi,
-                                        varying_error(fragments, "coord0", precision),
+        levels = textures.levels(material.units[0].texture, 3)
+        footprint = conformance_footprint(fragments, "coord0", precision)
+        lod = intervals.lod_bounds(footprint, levels.size(0), material.units[0].sampler,
+                                   precision)
+        albedo = (intervals.sample_span(levels, material.units[0].sampler, footprint, lod,
                                         precision), None)
     values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
     colour = Span.of(shading.shade_bump(lighting, values, None, None, None,

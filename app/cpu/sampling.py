@@ -1,8 +1,14 @@
 """Texture sampling from the OpenGL 4.6 specification, section 8.14, in numpy.
 
+One texture() call (`sample_image`) reads as the specification does: the fragments'
+`Footprint` (coordinates and their derivatives) gives lambda (8.14.1, `level_of_detail`),
+lambda the level or levels (8.14.3, `_mipmapped`), each level its texels and their filter
+(8.14.2, `nearest`, `bilinear`), and an incomplete texture its fixed value (8.17). The
+levels come from a `TextureStore`, built once per texture.
+
 Texel space: u = s * width, v = t * height at the level sampled; texel (i, j) covers
-[i, i+1) x [j, j+1) and row j = 0 is the bottom row of the picture (the image's last row).
-The reference flips the image rows once, in `Levels`.
+[i, i+1) x [j, j+1) and row j = 0 is the bottom row of the picture (the image's last row):
+`Levels` takes the images through app.scene.gl_rows, the project's one row flip.
 
 Every function takes arrays of N sample positions and returns N results, so one call samples
 a whole draw. Sampling also reports *ties*: samples so close to a decision boundary (a texel
@@ -29,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.cpu import trace
-from app.scene import ImageTexture, ProceduralTexture, Sampler
+from app.scene import ImageTexture, ProceduralTexture, Sampler, TextureUnit, gl_rows
 
 # llvmpipe and the spec: GL_MAX_TEXTURE_LOD_BIAS is at least 2; Mesa reports 16.
 MAX_TEXTURE_LOD_BIAS = 16.0
@@ -107,26 +113,12 @@ class Texels:
         return planes
 
 
-def as_texels(texels) -> Texels:
-    """Texels as given to the filters: a level of `Levels`, or an array indexed [j, i] of
-    8-bit values, as uint8 or as floats k / 255 (`texel_rows`)."""
-    if isinstance(texels, Texels):
-        return texels
-    values = np.asarray(texels)
-    if values.dtype != np.uint8:
-        scaled = np.round(values * 255.0)
-        if not np.array_equal(scaled / 255.0, values):
-            raise ValueError("the reference samples 8-bit texels: values must be k / 255")
-        values = scaled.astype(np.uint8)
-    return Texels(values)
-
-
 class Levels:
     """A texture's mipmap levels as the sampler reads them: `Texels` indexed [j, i] with
-    j = 0 at the bottom (the one row flip of the reference), level 0 first."""
+    j = 0 at the bottom (gl_rows), level 0 first."""
 
     def __init__(self, images: list[np.ndarray]):
-        self.texels = [Texels(np.asarray(image)[::-1]) for image in images]
+        self.texels = [Texels(gl_rows(np.asarray(image))) for image in images]
         # Mipmap complete (8.17): every level from the base down to 1 x 1 is there (a 1 x 1
         # texture is its own whole chain); a texture uploaded without its levels is not.
         self.mipmap_complete = bool(self.texels) and self._reaches_one_by_one()
@@ -172,12 +164,54 @@ class Levels:
         return self.texels[level].width, self.texels[level].height
 
 
-def texel_rows(pixels: np.ndarray) -> np.ndarray:
-    """RGBA8 image (row 0 on top) to float texels indexed [j, i] with j = 0 at the bottom."""
-    return np.ascontiguousarray(pixels[::-1]).astype(np.float64) / 255.0
+# -- the footprint and its level of detail -------------------------------------------------
+
+@dataclass(frozen=True)
+class Footprint:
+    """Where one texture() call samples, per fragment (N samples, each N x 2 in (s, t)): the
+    coordinates `st`; their derivatives along window x and y, taken per 2 x 2 quad as GPUs
+    take them (`ddx` along the quad's first row, `ddy` along its first column, 8.14.1), and
+    the quad's other row and column (`other_ddx`, `other_ddy`), which fine or other coarse
+    derivatives would take; `error`, the bound on how far a GPU's coordinates may lie from
+    these (app.cpu.raster's interpolation error model). Once lambda is known the filters
+    need the coordinates alone (`coordinates`)."""
+
+    st: np.ndarray
+    ddx: np.ndarray | None
+    ddy: np.ndarray | None
+    error: np.ndarray
+    other_ddx: np.ndarray | None = None
+    other_ddy: np.ndarray | None = None
+
+    @staticmethod
+    def at(st: np.ndarray, error: np.ndarray | None = None) -> Footprint:
+        """Coordinates without derivatives (lambda decided otherwise), exact unless `error`."""
+        return Footprint(st, None, None, np.zeros_like(st) if error is None else error)
+
+    def __len__(self) -> int:
+        return len(self.st)
+
+    def __getitem__(self, where) -> Footprint:
+        """The footprint of the samples `where` (an index, a mask or a slice)."""
+        return Footprint(*(None if part is None else part[where] for part in (
+            self.st, self.ddx, self.ddy, self.error, self.other_ddx, self.other_ddy)))
+
+    def coordinates(self) -> Footprint:
+        """The coordinates and their error alone: what texel selection reads."""
+        return Footprint(self.st, None, None, self.error)
 
 
-# -- level of detail -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Lod:
+    """lambda per sample (8.14.1, biased and clamped to [MIN_LOD, MAX_LOD]) and its doubt:
+    how far the GPU's lambda may lie from it (`lod_doubt`)."""
+
+    value: np.ndarray
+    doubt: np.ndarray
+
+    def __getitem__(self, where) -> Lod:
+        return Lod(self.value[where], self.doubt[where])
+
 
 def fast_log2(x: np.ndarray) -> np.ndarray:
     """log2 read off the float's bits: exponent + (mantissa - 1), exact at powers of two."""
@@ -185,29 +219,30 @@ def fast_log2(x: np.ndarray) -> np.ndarray:
     return (exponent - 1) + (2.0 * mantissa - 1.0)
 
 
-def level_of_detail(ddx: np.ndarray, ddy: np.ndarray, size: tuple[int, int],
-                    sampler: Sampler, model: PrecisionModel = SPEC,
-                    shader_bias: float = 0.0) -> np.ndarray:
+def level_of_detail(footprint: Footprint, size: tuple[int, int], sampler: Sampler,
+                    model: PrecisionModel = SPEC, shader_bias: float = 0.0) -> np.ndarray:
     """lambda of equation 8.6: rho = max(|d(u,v)/dx|, |d(u,v)/dy|) in texels of the base
-    level, then the sum of sampler and shader bias (clamped to +-MAX_TEXTURE_LOD_BIAS),
-    then [MIN_LOD, MAX_LOD]."""
-    return np.clip(unclamped_lod(ddx, ddy, size, sampler, model, shader_bias),
+    level (`size`), then the sum of sampler and shader bias (clamped to
+    +-MAX_TEXTURE_LOD_BIAS), then [MIN_LOD, MAX_LOD]."""
+    return np.clip(unclamped_lod(footprint, size, sampler, model, shader_bias),
                    sampler.min_lod, sampler.max_lod)
 
 
-def lod_doubt(ddx, ddy, error, size, model=SPEC) -> np.ndarray:
+def lod_doubt(footprint: Footprint, size, model=SPEC) -> np.ndarray:
     """How far the GPU's lambda may lie from the reference's: the derivatives are differences
-    of two interpolated coordinates, each within `error`, so rho may be off by twice that,
-    and lambda by that over rho ln 2; plus the model's own allowance."""
-    rho = np.sqrt(_rho_squared(ddx, ddy, size))
+    of two interpolated coordinates, each within the footprint's error, so rho may be off by
+    twice that, and lambda by that over rho ln 2; plus the model's own allowance."""
+    rho = np.sqrt(_rho_squared(footprint, size))
     with np.errstate(divide="ignore", invalid="ignore"):
-        doubt = 2.0 * np.sqrt(_texel_length_squared(error, size)) / (rho * np.log(2.0))
+        doubt = 2.0 * np.sqrt(_texel_length_squared(footprint.error, size)) / \
+            (rho * np.log(2.0))
     return np.where(rho > 0, doubt, np.inf) + model.log2_allowance
 
 
-def unclamped_lod(ddx, ddy, size, sampler, model=SPEC, shader_bias=0.0) -> np.ndarray:
+def unclamped_lod(footprint: Footprint, size, sampler, model=SPEC,
+                  shader_bias=0.0) -> np.ndarray:
     """lambda' (before the MIN_LOD/MAX_LOD clamp): what textureQueryLod reports as y."""
-    rho2 = _rho_squared(ddx, ddy, size)
+    rho2 = _rho_squared(footprint, size)
     bias = np.clip(sampler.lod_bias + shader_bias, -MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS)
     with np.errstate(divide="ignore"):
         base = 0.5 * (fast_log2(rho2) if model.fast_log2 else np.log2(rho2))
@@ -217,9 +252,10 @@ def unclamped_lod(ddx, ddy, size, sampler, model=SPEC, shader_bias=0.0) -> np.nd
     return base + bias
 
 
-def _rho_squared(ddx, ddy, size) -> np.ndarray:
+def _rho_squared(footprint: Footprint, size) -> np.ndarray:
     """rho^2: the longer of the two derivatives (N x 2, in s and t), in base-level texels."""
-    return np.maximum(_texel_length_squared(ddx, size), _texel_length_squared(ddy, size))
+    return np.maximum(_texel_length_squared(footprint.ddx, size),
+                      _texel_length_squared(footprint.ddy, size))
 
 
 def _texel_length_squared(st: np.ndarray, size) -> np.ndarray:
@@ -253,20 +289,18 @@ def _border(sampler: Sampler):
     return sampler.border_color if "CLAMP_TO_BORDER" in (sampler.wrap_s, sampler.wrap_t) else None
 
 
-def nearest(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
+def nearest(texels: Texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     """GL_NEAREST: the texel containing (u, v). Returns colours (0..1), and ties where a
     texel edge lies within the coordinates' error bounds (in texels)."""
-    texels = as_texels(texels)
     return _in_chunks(len(u), texels.channels, lambda part: _nearest_planes(
         texels, u[part], v[part], sampler, error_u[part], error_v[part]))
 
 
-def bilinear(texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
+def bilinear(texels: Texels, u, v, sampler: Sampler, error_u, error_v, model=SPEC):
     """GL_LINEAR: the four texels around (u, v) - 1/2, weighted by the fractional parts.
     Ties where the colour's slope times the coordinates' error bound reaches half a step
     (on nearly edge-on surfaces, where one pixel spans thousands of texels), and, under the
     fixed-point model, where a weight sits on a rounding step within the error bound."""
-    texels = as_texels(texels)
     fixed_point = _fixed_point(model, sampler)
     return _in_chunks(len(u), texels.channels, lambda part: _bilinear_planes(
         texels, u[part], v[part], sampler, error_u[part], error_v[part], fixed_point))
@@ -302,7 +336,7 @@ def _chunks(count: int):
 
 def _bilinear_planes(texels: Texels, u, v, sampler, error_u, error_v, fixed_point):
     """bilinear() of some samples as channel planes of 0..255 values, and their ties."""
-    (t00, t10, t01, t11), alpha, beta = _footprint(texels, u, v, sampler)
+    (t00, t10, t01, t11), alpha, beta = _bilinear_corners(texels, u, v, sampler)
     weight_u, weight_v = alpha.astype(FILTER_FLOAT), beta.astype(FILTER_FLOAT)
     # Written as lerps, which share their differences with the slopes of the ties.
     across_bottom, across_top = t10 - t00, t11 - t01
@@ -323,7 +357,7 @@ def _bilinear_planes(texels: Texels, u, v, sampler, error_u, error_v, fixed_poin
     return result, ties
 
 
-def _footprint(texels: Texels, u, v, sampler):
+def _bilinear_corners(texels: Texels, u, v, sampler):
     """The four texels around (u, v) - 1/2 as channel planes, (i0, j0), (i1, j0), (i0, j1),
     (i1, j1), and the weights alpha = frac(u - 1/2), beta = frac(v - 1/2) (8.14.2)."""
     x, y = u - 0.5, v - 0.5
@@ -401,37 +435,54 @@ _FILTERS = {"NEAREST": _nearest_planes, "LINEAR": _bilinear_planes}
 
 # -- one texture() call --------------------------------------------------------------------
 
-def sample_image(levels: Levels, sampler: Sampler, st: np.ndarray, ddx: np.ndarray,
-                 ddy: np.ndarray, error: np.ndarray, model: PrecisionModel = SPEC,
-                 max_anisotropy: float = 16.0):
-    """texture(sampler, st) with implicit derivatives: the magnification filter where
-    lambda <= 0 (the core profile's c = 0), the minification filter elsewhere, with level
-    selection and blending for the *_MIPMAP_* filters and anisotropic probes where the
-    sampler asks for them (and the device allows `max_anisotropy`). An incomplete texture
-    samples as (0, 0, 0, 1) (8.17)."""
+@dataclass(frozen=True)
+class _Unit:
+    """A texture's levels read through a sampler with a precision model's arithmetic: what
+    every step after lambda reads (a texture unit, in GL's words)."""
+
+    levels: Levels
+    sampler: Sampler
+    model: PrecisionModel
+
+    @property
+    def channels(self) -> int:
+        return self.levels.channels
+
+    @property
+    def fixed_point(self) -> bool:
+        return _fixed_point(self.model, self.sampler)
+
+
+def sample_image(levels: Levels, sampler: Sampler, footprint: Footprint,
+                 model: PrecisionModel = SPEC, max_anisotropy: float = 16.0):
+    """texture(sampler, st) with implicit derivatives: lambda from the footprint, then the
+    magnification filter where lambda <= 0 (the core profile's c = 0), the minification
+    filter elsewhere, with level selection and blending for the *_MIPMAP_* filters and
+    anisotropic probes where the sampler asks for them (and the device allows
+    `max_anisotropy`). An incomplete texture samples as (0, 0, 0, 1) (8.17)."""
     if not levels.base_defined or (sampler.uses_mipmaps and not levels.mipmap_complete):
-        return _incomplete(len(st))
+        return _incomplete(len(footprint))
+    unit = _Unit(levels, sampler, model)
     base = levels.size(0)
-    lod = level_of_detail(ddx, ddy, base, sampler, model)
-    doubt = lod_doubt(ddx, ddy, error, base, model)
-    magnified = lod <= 0.0
-    trace.record("texture", st=st, ddx=ddx, ddy=ddy, size=base, sampler=sampler, lod=lod,
-                 doubt=doubt, magnified=magnified, levels=levels.last + 1,
-                 max_anisotropy=max_anisotropy)
-    colour = np.empty((len(st), levels.channels))
-    ties = np.zeros(len(st), dtype=bool)
+    lod = Lod(level_of_detail(footprint, base, sampler, model),
+              lod_doubt(footprint, base, model))
+    magnified = lod.value <= 0.0
+    trace.record("texture", st=footprint.st, ddx=footprint.ddx, ddy=footprint.ddy, size=base,
+                 sampler=sampler, lod=lod.value, doubt=lod.doubt, magnified=magnified,
+                 levels=levels.last + 1, max_anisotropy=max_anisotropy)
+    colour = np.empty((len(footprint), levels.channels))
+    ties = np.zeros(len(footprint), dtype=bool)
     if magnified.any():
         where = _selection(magnified)
-        colour[where], ties[where] = _filter_level(
-            levels, 0, sampler.mag_filter, sampler, st[where], error[where], model)
+        colour[where], ties[where] = _filter_level(unit, 0, sampler.mag_filter,
+                                                   footprint.coordinates()[where])
     minified = ~magnified
     if minified.any():
         where = _selection(minified)
-        colour[where], ties[where] = _minify(
-            levels, sampler, st[where], ddx[where], ddy[where], error[where], lod[where],
-            doubt[where], model, max_anisotropy)
+        colour[where], ties[where] = _minify(unit, footprint[where], lod[where],
+                                             max_anisotropy)
     if sampler.mag_filter != _level_filter(sampler.min_filter):
-        ties |= np.abs(lod) <= doubt  # magnified or minified: either filter
+        ties |= np.abs(lod.value) <= lod.doubt  # magnified or minified: either filter
     trace.record("sampled", colour=colour, ties=ties)
     return colour, ties
 
@@ -446,13 +497,14 @@ def _level_filter(min_filter: str) -> str:
     return min_filter.split("_")[0]
 
 
-def _minify(levels, sampler, st, ddx, ddy, error, lod, doubt, model, max_anisotropy):
+def _minify(unit: _Unit, footprint: Footprint, lod: Lod, max_anisotropy: float):
+    sampler = unit.sampler
     if not sampler.uses_mipmaps:
-        return _filter_level(levels, 0, sampler.min_filter, sampler, st, error, model)
+        return _filter_level(unit, 0, sampler.min_filter, footprint.coordinates())
     anisotropy = min(sampler.max_anisotropy, max_anisotropy)
     if anisotropy > 1.0:
-        return _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy)
-    return _mipmapped(levels, sampler, st, error, lod, doubt, model)
+        return _anisotropic(unit, footprint, lod, anisotropy)
+    return _mipmapped(unit, footprint.coordinates(), lod)
 
 
 def _incomplete(count: int):
@@ -460,44 +512,41 @@ def _incomplete(count: int):
     return np.tile([0.0, 0.0, 0.0, 1.0], (count, 1)), np.zeros(count, dtype=bool)
 
 
-def _mipmapped(levels, sampler, st, error, lod, doubt, model):
+def _mipmapped(unit: _Unit, coordinates: Footprint, lod: Lod):
     """Level selection: *_MIPMAP_NEAREST takes level ceil(lambda + 1/2) - 1, *_MIPMAP_LINEAR
     blends levels floor(lambda) and floor(lambda) + 1 by frac(lambda) (8.14.3)."""
-    within = _level_filter(sampler.min_filter)
-    q = levels.last
-    colour = np.empty((len(st), levels.channels))
-    ties = np.zeros(len(st), dtype=bool)
-    if sampler.min_filter.endswith("MIPMAP_NEAREST"):
-        chosen = np.clip(np.ceil(lod + 0.5) - 1, 0, q).astype(int)
-        trace.record("mipmap nearest", lod=lod, level=chosen, last=q)
-        below = lod < q + 0.5
-        ties |= below & (np.abs(lod - np.floor(lod) - 0.5) <= doubt)
+    within = _level_filter(unit.sampler.min_filter)
+    q, lam = unit.levels.last, lod.value
+    colour = np.empty((len(coordinates), unit.channels))
+    ties = np.zeros(len(coordinates), dtype=bool)
+    if unit.sampler.min_filter.endswith("MIPMAP_NEAREST"):
+        chosen = np.clip(np.ceil(lam + 0.5) - 1, 0, q).astype(int)
+        trace.record("mipmap nearest", lod=lam, level=chosen, last=q)
+        below = lam < q + 0.5
+        ties |= below & (np.abs(lam - np.floor(lam) - 0.5) <= lod.doubt)
         for level, where in _groups(chosen):
-            colour[where], ties_here = _filter_level(levels, level, within, sampler, st[where],
-                                                     error[where], model)
+            colour[where], ties_here = _filter_level(unit, level, within, coordinates[where])
             ties[where] |= ties_here
         return colour, ties
-    lower = np.clip(np.floor(lod), 0, q).astype(int)
-    fraction = np.where(lod >= q, 0.0, lod - np.floor(lod))
-    trace.record("mipmap linear", lod=lod, level=lower, fraction=fraction, last=q)
+    lower = np.clip(np.floor(lam), 0, q).astype(int)
+    fraction = np.where(lam >= q, 0.0, lam - np.floor(lam))
+    trace.record("mipmap linear", lod=lam, level=lower, fraction=fraction, last=q)
     for level, where in _groups(lower):
-        colour[where], ties[where] = _two_levels(levels, level, min(level + 1, q), within,
-                                                 sampler, st[where], error[where],
-                                                 fraction[where], doubt[where], model)
+        colour[where], ties[where] = _two_levels(unit, level, within, coordinates[where],
+                                                 fraction[where], lod.doubt[where])
     return colour, ties
 
 
-def _two_levels(levels, first, second, name, sampler, st, error, fraction, doubt, model):
-    """Levels `first` and `second` through the filter `name`, blended by `fraction`, a chunk
-    at a time (no whole-draw colours of either level), with the ties of both and, under the
-    fixed-point model, of the 8-bit mip weight."""
-    fixed_point = _fixed_point(model, sampler)
+def _two_levels(unit: _Unit, first: int, name: str, coordinates: Footprint, fraction, doubt):
+    """Levels `first` and the next (the last level: itself) through the filter `name`,
+    blended by `fraction`, a chunk at a time (no whole-draw colours of either level), with
+    the ties of both and, under the fixed-point model, of the 8-bit mip weight."""
+    second = min(first + 1, unit.levels.last)
+    fixed_point = unit.fixed_point
 
     def blended(part):
-        planes_a, ties_a = _level_planes(levels, first, name, sampler, st[part], error[part],
-                                         fixed_point)
-        planes_b, ties_b = _level_planes(levels, second, name, sampler, st[part], error[part],
-                                         fixed_point)
+        planes_a, ties_a = _level_planes(unit, first, name, coordinates[part])
+        planes_b, ties_b = _level_planes(unit, second, name, coordinates[part])
         ties = ties_a | ties_b
         if not fixed_point:
             blend = planes_a + (planes_b - planes_a) * fraction[part]
@@ -511,7 +560,7 @@ def _two_levels(levels, first, second, name, sampler, st, error, fraction, doubt
                      texels=blend, fixed_point=True)
         return blend, ties
 
-    return _in_chunks(len(st), levels.channels, blended)
+    return _in_chunks(len(coordinates), unit.channels, blended)
 
 
 def _groups(levels: np.ndarray):
@@ -552,42 +601,44 @@ def sample_base_level(levels: Levels, sampler: Sampler, st: np.ndarray, error: n
     computing lambda at all (bump mapping samples its heights so, many times a fragment)."""
     if levels.last != 0 or _level_filter(sampler.min_filter) != sampler.mag_filter:
         raise ValueError("lambda matters for this texture and sampler: use sample_image")
-    return _filter_level(levels, 0, sampler.mag_filter, sampler, st, error, model)
+    return _filter_level(_Unit(levels, sampler, model), 0, sampler.mag_filter,
+                         Footprint.at(st, error))
 
 
-def _filter_level(levels: Levels, level: int, name: str, sampler, st, error, model):
-    """One level through the filter `name` (NEAREST or LINEAR) at coordinates (s, t)."""
-    fixed_point = _fixed_point(model, sampler)
-    return _in_chunks(len(st), levels.channels, lambda part: _level_planes(
-        levels, level, name, sampler, st[part], error[part], fixed_point))
+def _filter_level(unit: _Unit, level: int, name: str, coordinates: Footprint):
+    """One level through the filter `name` (NEAREST or LINEAR) at the coordinates (s, t)."""
+    return _in_chunks(len(coordinates), unit.channels, lambda part: _level_planes(
+        unit, level, name, coordinates[part]))
 
 
-def _level_planes(levels: Levels, level: int, name: str, sampler, st, error, fixed_point):
+def _level_planes(unit: _Unit, level: int, name: str, coordinates: Footprint):
     """Channel planes (0..255) and ties of one level's filter at (s, t), in its texels."""
-    texels = levels.texels[level]
+    texels = unit.levels.texels[level]
     width, height = texels.width, texels.height
+    st, error = coordinates.st, coordinates.error
     trace.record("level", level=level, filter=name, size=(width, height), st=st)
-    return _FILTERS[name](texels, st[:, 0] * width, st[:, 1] * height, sampler,
-                          error[:, 0] * width, error[:, 1] * height, fixed_point)
+    return _FILTERS[name](texels, st[:, 0] * width, st[:, 1] * height, unit.sampler,
+                          error[:, 0] * width, error[:, 1] * height, unit.fixed_point)
 
 
-def _anisotropic(levels, sampler, st, ddx, ddy, error, doubt, model, anisotropy):
+def _anisotropic(unit: _Unit, footprint: Footprint, lod: Lod, anisotropy: float):
     """EXT_texture_filter_anisotropic's example: N = min(ceil(Pmax / Pmin), maxAniso)
     probes spread along the longer axis of the footprint, each a trilinear sample at
     lambda' = log2(Pmax / N), averaged. Hardware is free to do otherwise (llvmpipe weighs
     an elliptical footprint), so anisotropic results are compared statistically, and the
     probes' ties are not reported: they would be ties of another algorithm (so the probes
     are sampled as if their coordinates were exact, which spares finding them)."""
-    probes, lod, axis = _probe_footprint(levels, sampler, ddx, ddy, anisotropy)
-    trace.record("anisotropic", probes=probes, lod=lod, axis=axis, anisotropy=anisotropy)
+    probes, probe_lod, axis = _probe_footprint(unit, footprint, anisotropy)
+    trace.record("anisotropic", probes=probes, lod=probe_lod, axis=axis, anisotropy=anisotropy)
     # Fragments in order of lambda, so that their probes come in runs of one level, and
     # about PROBE_CHUNK probes at a time, so that the probes' arrays stay small.
-    order = np.argsort(lod, kind="stable")
-    probes, lod, axis, st, doubt = (part[order] for part in (probes, lod, axis, st, doubt))
-    colour = np.empty((len(st), levels.channels))
+    order = np.argsort(probe_lod, kind="stable")
+    probes, probe_lod, axis, st, doubt = (part[order] for part in (
+        probes, probe_lod, axis, footprint.st, lod.doubt))
+    colour = np.empty((len(st), unit.channels))
     for part in _probe_chunks(probes):
-        colour[order[part]] = _probe_average(levels, sampler, st[part], probes[part],
-                                             lod[part], axis[part], doubt[part], model)
+        colour[order[part]] = _probe_average(unit, st[part], probes[part],
+                                             Lod(probe_lod[part], doubt[part]), axis[part])
     return colour, np.zeros(len(st), dtype=bool)
 
 
@@ -600,26 +651,27 @@ def _probe_chunks(probes: np.ndarray):
             if start < stop]
 
 
-def _probe_average(levels, sampler, st, probes, lod, axis, doubt, model):
+def _probe_average(unit: _Unit, st, probes, lod: Lod, axis):
     """The mean of each fragment's probes: probe k of N (k = 1..N) sits at offset
-    k / (N + 1) - 1/2 along the axis, all probes of all these fragments in one call."""
+    k / (N + 1) - 1/2 along the axis, all probes of all these fragments in one call, at the
+    fragments' lambda' (`lod`)."""
     owner = np.repeat(np.arange(len(st)), probes)
     first_probe = np.cumsum(probes) - probes
     count = probes[owner]
     k = np.arange(len(owner)) - first_probe[owner] + 1
     offset = (k / (count + 1) - 0.5)[:, None] * axis[owner]
     positions = st[owner] + offset
-    sample, _ = _mipmapped(levels, sampler, positions, np.zeros((len(owner), 2)),
-                           lod[owner], doubt[owner], model)
+    sample, _ = _mipmapped(unit, Footprint.at(positions), lod[owner])
     average = np.add.reduceat(sample / count[:, None], first_probe, axis=0)
     trace.record("probes", st=positions, weight=1.0 / count, colour=sample, average=average)
     return average
 
 
-def _probe_footprint(levels, sampler, ddx, ddy, anisotropy):
+def _probe_footprint(unit: _Unit, footprint: Footprint, anisotropy: float):
     """Per fragment: the number of probes N, their lambda' and the axis they spread along
     (the longer of the derivatives in texels, in (s, t))."""
-    base = levels.size(0)
+    sampler, base = unit.sampler, unit.levels.size(0)
+    ddx, ddy = footprint.ddx, footprint.ddy
     length_x = np.sqrt(_texel_length_squared(ddx, base))
     length_y = np.sqrt(_texel_length_squared(ddy, base))
     longer, shorter = np.maximum(length_x, length_y), np.minimum(length_x, length_y)
@@ -707,3 +759,40 @@ def image_levels(texture: ImageTexture, read_back: dict | None = None) -> Levels
 
         return Levels([texture.pixels, *box_chain(texture.pixels)])
     return Levels([texture.pixels, *texture.levels])
+
+
+class TextureStore:
+    """The textures as the reference's samplers read them: each ImageTexture's mipmap levels
+    (`image_levels`), built the first time a draw samples it and kept while the store lives,
+    so a probe that renders one pixel many times, or the window's reference view from one
+    update to the next, builds them once. A texture's key names its pixels, and the levels a
+    GPU generates from them do not change, so a store may serve several renders and devices.
+    `read_back`: the levels the GPU generated (texture key -> images, level 0 first) for the
+    textures whose mipmaps the hardware builds; `receive` takes more."""
+
+    def __init__(self, read_back: dict | None = None):
+        self._read_back = dict(read_back or {})
+        self._levels: dict = {}
+
+    def receive(self, read_back: dict) -> None:
+        """Levels a GPU generated, for the textures this store has none of yet."""
+        for key, images in read_back.items():
+            self._read_back.setdefault(key, images)
+
+    def __contains__(self, texture: ImageTexture) -> bool:
+        """Whether the texture's levels are built (a caller need not read them back)."""
+        return (texture.key, None) in self._levels
+
+    def levels(self, texture: ImageTexture, channels: int | None = None) -> Levels:
+        """The texture's levels, level 0 first; with `channels`, only its first ones read
+        (a shader that reads only red need not filter four)."""
+        key = (texture.key, channels)
+        if key not in self._levels:
+            self._levels[key] = (image_levels(texture, self._read_back) if channels is None
+                                 else self.levels(texture).first_channels(channels))
+        return self._levels[key]
+
+    def unit_levels(self, unit: TextureUnit) -> Levels:
+        """The levels a texture unit samples: its texture's, from its base level to its max
+        level (GL 4.6 8.14.3)."""
+        return self.levels(unit.texture).between(unit.base_level, unit.max_level)

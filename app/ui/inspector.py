@@ -25,10 +25,10 @@ from PIL import Image, ImageDraw
 
 from app.compare import arithmetic_of, hardware_mipmapped
 from app.cpu import renderer as cpu
-from app.cpu.sampling import image_levels
+from app.cpu.sampling import TextureStore, image_levels
 from app.gpu.renderer import read_rgba
 from app.probe import Trace, probe_frame
-from app.scene import ImageTexture
+from app.scene import ImageTexture, gl_rows
 from app.ui.hud import GREY, MARGIN, WHITE, YELLOW, Hud, render_text
 from app.ui.reference_view import MODEL, reduced_size, reference_view
 
@@ -101,13 +101,13 @@ class Inspector:
         self.pixel: tuple[int, int] | None = None
         self.trace: Trace | None = None
         self.traced = None  # what the trace was made for
-        self.device, self.levels, self.device_for = None, {}, None  # kept for one state
+        self.device, self.textures, self.device_for = None, TextureStore(), None  # one state
         self.open_steps: set[int] = set()
         self.selected = 0
         self.reference_on = False
         self.reference = None  # (picture, caption)
         self.referenced, self.referenced_at = None, 0.0
-        self.reference_levels = {}  # the reference view's textures' levels, kept
+        self.reference_textures = TextureStore()  # the reference view's textures, kept
         self.scene_footprint = None  # texture-mapping's last scene footprint, for its (u, v) view
         self.frame = None
         self.texture_space = False
@@ -173,13 +173,13 @@ class Inspector:
                 and self.traced[1] == self.pixel  # the same but for the animation's time
             gpu = read_rgba(target, size)
             if self.device_for != _timeless(shown):  # the levels stay while the state does
-                self.device_for, self.levels = _timeless(shown), {}
+                self.device_for, self.textures = _timeless(shown), TextureStore()
                 self.device = cpu.Device(arithmetic_of(MODEL), renderer.max_anisotropy,
                                          {t.key: renderer.texture_levels(t)
                                           for t in hardware_mipmapped(traced_frame)})
             self.trace = probe_frame(traced_frame, size, self.pixel, self.device,
                                      technique.name, traced_state, MODEL, view[-1], gpu,
-                                     self.levels)
+                                     self.textures)
             self.traced = (shown, self.pixel)
             self.selected = min(self.selected, len(self.trace.steps) - 1)
             if technique.name == "texture-mapping" and traced_state.get("view") == "scene" \
@@ -190,7 +190,7 @@ class Inspector:
                     [step.title, *step.lines] for step in self.trace.steps]}), flush=True)
         if self.reference_on and self.referenced != shown and not self._reference_fresh(shown):
             self.reference = reference_view(renderer, technique, state, frame_at,
-                                            reduced_size(size), self.reference_levels)
+                                            reduced_size(size), self.reference_textures)
             self.referenced, self.referenced_at = shown, time.perf_counter()
             print(f"reference view: {self.reference[1]}", flush=True)
         renderer.ctx.screen.use()
@@ -344,7 +344,7 @@ def footprint_picture(footprint: dict, levels) -> Image.Image:
     planes = levels.texels[level].gather((i % width).ravel(), (j % height).ravel())
     block = np.full((count * count, 4), 255, dtype=np.uint8)
     block[:, :3] = (planes[:3] if len(planes) >= 3 else planes[:1].repeat(3, axis=0)).T
-    block = block.reshape(count, count, 4)[::-1]  # row 0 on top: the highest j
+    block = gl_rows(block.reshape(count, count, 4))  # row 0 on top: the highest j
     side = count * pixels_per_texel
     picture = Image.new("RGBA", (INSET, INSET), (12, 12, 16, 230))
     texels_image = Image.fromarray(block).resize((max(1, round(side)),) * 2, Image.NEAREST)

@@ -12,6 +12,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from app.compare import IntervalMetrics, hardware_mipmapped, heat_map, interval_heat_map, judge
+from app.cpu.sampling import TextureStore
 
 REFERENCE_VIEW_SIZE = (320, 200)  # at most this many pixels per picture (width x height)
 MODEL = "conformance"  # how the window judges the GPU (texlab compare's default)
@@ -28,18 +29,18 @@ def reduced_size(window: tuple[int, int], limit=REFERENCE_VIEW_SIZE) -> tuple[in
 
 
 def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
-                   levels_cache: dict | None = None):
+                   textures: TextureStore | None = None):
     """(picture RGBA, caption): the three pictures of the state at `size`, drawn by
-    `frame_at(size)`, with the verdict of texlab compare for them. `levels_cache` keeps the
+    `frame_at(size)`, with the verdict of texlab compare for them. `textures` keeps the
     textures' levels from one update to the next (a texture's key names its pixels, and the
     levels the GPU generates from them do not change), so only new textures are read back."""
-    levels_cache = {} if levels_cache is None else levels_cache
+    textures = TextureStore() if textures is None else textures
     frame = frame_at(size)
     gpu = renderer.render(frame, size)
     read_back = {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)
-                 if t.key not in levels_cache}
+                 if t not in textures}
     reference, bound, metrics = judge(renderer, technique.name, state, frame, size, gpu, MODEL,
-                                      read_back, levels_cache)
+                                      read_back, textures)
     verdict, where = ("PASS" if metrics.passed else "FAIL"), f"at {size[0]}x{size[1]}"
     if isinstance(metrics, IntervalMetrics):
         difference = interval_heat_map(gpu, reference)
