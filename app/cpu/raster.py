@@ -166,9 +166,10 @@ def rasterize(clip: np.ndarray, varyings: dict[str, np.ndarray], indices: np.nda
     layout = _Layout(varyings)
     trace.record("vertices", clip=triangles, window=window, primitive=primitive, near_cut=cut,
                  columns=layout.columns, corners=per_corner)
-    pieces = _triangles(window, triangles[..., 3], layout.stack(per_corner), size, perspective,
-                        cull_back_faces, cut, primitive, scissor or (0, 0, *size), band)
-    return _concatenate(pieces, layout)
+    facing = _Triangles.counter_clockwise(window, triangles[..., 3], layout.stack(per_corner),
+                                          cut, primitive, cull_back_faces)
+    target = _Target(size, perspective, scissor or (0, 0, *size), band)
+    return _concatenate(_rasterize_batches(facing, target), layout)
 
 
 def to_window(clip: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -239,28 +240,65 @@ def _clip_polygon(corners, distance, values, perspective):
 # quads) fit the same power-of-two size share one array with a leading triangle axis, so the
 # work is numpy's, not a Python loop per triangle.
 
-def _triangles(window, w, corners, size, perspective, cull_back_faces, cut, primitive,
-               scissor, band=0.0):
-    """The fragments of triangles (window coordinates, clip w, the varyings side by side at
-    their corners), as one _Piece per batch."""
-    fixed = np.round(window[..., :2] * SUBPIXEL).astype(np.int64)  # T x 3 x 2
-    area = _edge(fixed[:, 0], fixed[:, 1], fixed[:, 2, 0], fixed[:, 2, 1])
-    keep = (area != 0) & ~((area < 0) & cull_back_faces)
-    # Make every triangle counter-clockwise: swap vertices 1 and 2 of the clockwise ones.
-    order = np.where((area < 0)[:, None], [0, 2, 1], [0, 1, 2])[keep]
-    rows = np.flatnonzero(keep)[:, None]
-    fixed, window, w = fixed[rows, order], window[rows, order], w[rows, order]
-    corners = corners[rows, order]
-    cut, primitive = cut[keep], primitive[keep]
-    low, high = _quad_boxes(fixed, size, scissor)
+@dataclass
+class _Triangles:
+    """Triangles in window space, T of them side by side: vertices snapped to the sub-pixel
+    grid (`fixed`, T x 3 x 2 integers), window coordinates (T x 3 x 3), clip w (T x 3), the
+    varyings at the corners side by side (T x 3 x K), whether near clipping cut each, and
+    the primitive (draw order) each came from."""
+
+    fixed: np.ndarray
+    window: np.ndarray
+    w: np.ndarray
+    corners: np.ndarray
+    cut: np.ndarray
+    primitive: np.ndarray
+
+    @staticmethod
+    def counter_clockwise(window, w, corners, cut, primitive, cull_back_faces) -> _Triangles:
+        """Snapped to the sub-pixel grid, without the degenerate ones (and the back faces,
+        when culled), every one counter-clockwise (vertices 1 and 2 of the clockwise ones
+        swapped)."""
+        fixed = np.round(window[..., :2] * SUBPIXEL).astype(np.int64)  # T x 3 x 2
+        area = _edge(fixed[:, 0], fixed[:, 1], fixed[:, 2, 0], fixed[:, 2, 1])
+        keep = (area != 0) & ~((area < 0) & cull_back_faces)
+        order = np.where((area < 0)[:, None], [0, 2, 1], [0, 1, 2])[keep]
+        rows = np.flatnonzero(keep)[:, None]
+        return _Triangles(fixed[rows, order], window[rows, order], w[rows, order],
+                          corners[rows, order], cut[keep], primitive[keep])
+
+    def __getitem__(self, which) -> _Triangles:
+        return _Triangles(self.fixed[which], self.window[which], self.w[which],
+                          self.corners[which], self.cut[which], self.primitive[which])
+
+    def gpu_clips(self, size) -> np.ndarray:
+        """Per triangle: does the GPU clip it (cut by the near plane, or reaching outside
+        the viewport)?"""
+        return self.cut | _reaches_outside(self.window, size)
+
+
+@dataclass(frozen=True)
+class _Target:
+    """What the triangles are rasterised into and how: the viewport's `size`, perspective
+    or window-space interpolation, the scissor box (x, y, width, height) and the coverage
+    band (pixels; 0 without the conformance model)."""
+
+    size: tuple[int, int]
+    perspective: bool
+    scissor: tuple[int, int, int, int]
+    band: float = 0.0
+
+
+def _rasterize_batches(triangles: _Triangles, target: _Target) -> list[_Piece]:
+    """The fragments of counter-clockwise triangles, as one _Piece per batch."""
+    low, high = _quad_boxes(triangles.fixed, target.size, target.scissor)
     extent = np.maximum(high - low + 1, 2)
     bucket = (2 ** np.ceil(np.log2(extent))).astype(int)  # even, at most twice the box
     pieces = []
     for shape in {tuple(b) for b in bucket}:
         chosen = np.flatnonzero((bucket == shape).all(axis=1) & (high >= low).all(axis=1))
         if len(chosen):
-            pieces.append(_batch(chosen, shape, (low, high), fixed, window, w, corners, size,
-                                 perspective, cut, primitive, scissor, band))
+            pieces.append(_batch(triangles[chosen], shape, low[chosen], high[chosen], target))
     return [piece for piece in pieces if piece is not None]
 
 
@@ -282,30 +320,28 @@ class _Layout:
         return {name: stacked[:, columns] for name, columns in self.columns.items()}
 
 
-def _batch(chosen, shape, box, fixed, window, w, corners, size, perspective, cut, primitive,
-           scissor, band=0.0):
-    """Triangles `chosen`, each on a grid of `shape` (width, height) pixels from the low
-    corner of its `box` (low, high). The grid's pixel columns are T x 1 x w and its rows
-    T x h x 1: what is separable in x and y is computed on those and only broadcast to
+def _batch(triangles: _Triangles, shape, low, high, target: _Target):
+    """Triangles each on a grid of `shape` (width, height) pixels from the low corner of its
+    box (`low`, `high`: T x 2, inclusive). The grid's pixel columns are T x 1 x w and its
+    rows T x h x 1: what is separable in x and y is computed on those and only broadcast to
     T x h x w. A grid reaches past its box (its size is a power of two); pixels there are
     neither covered nor ties, whatever the batch, so a scissored render marks the same."""
-    low, high = box
-    fixed, window, w = fixed[chosen], window[chosen], w[chosen]
-    px = low[chosen, 0, None, None] + np.arange(shape[0])[None, None, :]
-    py = low[chosen, 1, None, None] + np.arange(shape[1])[None, :, None]
-    left, bottom, width, height = scissor  # within the viewport
+    fixed, window = triangles.fixed, triangles.window
+    px = low[:, 0, None, None] + np.arange(shape[0])[None, None, :]
+    py = low[:, 1, None, None] + np.arange(shape[1])[None, :, None]
+    left, bottom, width, height = target.scissor  # within the viewport
     in_viewport = (px >= left) & (px < left + width) & (py >= bottom) & (py < bottom + height)
-    in_viewport &= (px <= high[chosen, 0, None, None]) & (py <= high[chosen, 1, None, None])
+    in_viewport &= (px <= high[:, 0, None, None]) & (py <= high[:, 1, None, None])
     inside = _coverage(fixed, px, py)
     covered = inside & in_viewport
-    gpu_clips = cut[chosen] | _reaches_outside(window, size)
-    if band > 0.0:
-        grown, shrunk = _edge_band(fixed, px, py, band)
+    gpu_clips = triangles.gpu_clips(target.size)
+    origin = (px[:, 0, 0], py[:, 0, 0])
+    if target.band > 0.0:
+        grown, shrunk = _edge_band(fixed, px, py, target.band)
         drawn = (inside | grown) & in_viewport
         if not drawn.any():
             return None
-        return _quad_fragments(drawn, px[:, 0, 0], py[:, 0, 0], window, w, corners[chosen],
-                               perspective, gpu_clips, primitive[chosen], None,
+        return _quad_fragments(drawn, origin, triangles, target.perspective, gpu_clips, None,
                                (covered, shrunk & covered))
     ties = np.zeros(covered.shape, dtype=bool)
     if gpu_clips.any():
@@ -316,16 +352,18 @@ def _batch(chosen, shape, box, fixed, window, w, corners, size, perspective, cut
     ties &= in_viewport
     tie_pixels = (np.broadcast_to(px, ties.shape)[ties], np.broadcast_to(py, ties.shape)[ties])
     if not covered.any():
-        return _Piece.empty(corners.shape[-1], tie_pixels) if ties.any() else None
-    return _quad_fragments(covered, px[:, 0, 0], py[:, 0, 0], window, w, corners[chosen],
-                           perspective, gpu_clips, primitive[chosen], tie_pixels)
+        return _Piece.empty(triangles.corners.shape[-1], tie_pixels) if ties.any() else None
+    return _quad_fragments(covered, origin, triangles, target.perspective, gpu_clips,
+                           tie_pixels)
 
 
-def _quad_fragments(covered, left, bottom, window, w, corners, perspective, gpu_clips,
-                    primitive, tie_pixels, flags=None) -> _Piece:
+def _quad_fragments(covered, origin, triangles: _Triangles, perspective, gpu_clips, tie_pixels,
+                    flags=None) -> _Piece:
     """Attributes only in the 2 x 2 quads that hold a covered pixel, at all four of their
-    pixels (the uncovered ones are the helper pixels the derivatives need). `left` and
-    `bottom`: each triangle's grid origin."""
+    pixels (the uncovered ones are the helper pixels the derivatives need). `origin`: each
+    triangle's grid origin (left, bottom)."""
+    (left, bottom), window, w = origin, triangles.window, triangles.w
+    corners, primitive = triangles.corners, triangles.primitive
     t, h, w_ = covered.shape
     live = covered.reshape(t, h // 2, 2, w_ // 2, 2).any(axis=(2, 4))
     owner, quad_y, quad_x = np.nonzero(live)  # one row per live quad
