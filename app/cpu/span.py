@@ -49,10 +49,6 @@ class Span(NDArrayOperatorsMixin):
         other = Span.of(other)
         return Span(np.minimum(self.lo, other.lo), np.maximum(self.hi, other.hi))
 
-    @property
-    def width(self) -> np.ndarray:
-        return self.hi - self.lo
-
     def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
         if method != "__call__" or ufunc not in _UFUNCS or kwargs.get("out") is not None:
             return NotImplemented
