@@ -5,7 +5,7 @@ import pytest
 from reference_helpers import as_texels, footprint, texel_rows
 
 from app.cpu import sampling
-from app.scene import Sampler
+from app.scene import ImageTexture, Sampler, TextureUnit, gl_rows
 
 
 @pytest.mark.parametrize("mode, expected", [
@@ -137,3 +137,44 @@ def test_procedural_rings_are_continuous_across_the_repeat_seam():
     left = sampling.rings(np.array([[0.0, 0.3]]))
     right = sampling.rings(np.array([[1.0, 0.3]]))
     assert left == pytest.approx(right)
+
+
+def test_gl_rows_puts_the_bottom_row_first_and_undoes_itself():
+    picture = np.arange(2 * 3 * 4, dtype=np.uint8).reshape(2, 3, 4)  # row 0 on top
+    rows = gl_rows(picture)
+    assert rows[0].tolist() == picture[1].tolist() and rows.flags.c_contiguous
+    assert np.array_equal(gl_rows(rows), picture)
+
+
+def test_the_texture_store_builds_a_texture_s_levels_once_from_the_gpu_s_read_back():
+    image = np.zeros((4, 4, 4), dtype=np.uint8)
+    texture = ImageTexture("store", image, mipmaps="hardware")
+    generated = [image, np.full((2, 2, 4), 7, np.uint8), np.full((1, 1, 4), 9, np.uint8)]
+    store = sampling.TextureStore({"store": generated})
+    assert texture not in store
+    levels = store.levels(texture)
+    assert texture in store and store.levels(texture) is levels  # built once
+    assert levels.last == 2 and levels.texels[2].gather(np.array([0]), np.array([0]))[0] == 9
+    store.receive({"store": [image]})  # a later read-back changes nothing already built
+    assert store.levels(texture) is levels
+    red = store.levels(texture, 1)
+    assert red.channels == 1 and store.levels(texture, 1) is red and red.last == 2
+    # no read-back: the box filter the GPU follows
+    assert sampling.TextureStore().levels(texture).last == 2
+
+
+def test_a_unit_samples_its_levels_from_base_to_max_level():
+    image = np.zeros((4, 4, 4), dtype=np.uint8)
+    texture = ImageTexture("units", image, mipmaps="hardware")
+    unit = TextureUnit(texture, base_level=1, max_level=1)
+    levels = sampling.TextureStore().unit_levels(unit)
+    assert levels.size(0) == (2, 2) and levels.last == 0
+
+
+def test_a_footprint_selects_its_samples_and_drops_derivatives_for_texel_selection():
+    prints = footprint([[0.1, 0.2], [0.3, 0.4]], [[1.0, 0.0], [2.0, 0.0]])
+    second = prints[np.array([False, True])]
+    assert len(second) == 1 and second.st.tolist() == [[0.3, 0.4]]
+    assert second.ddx.tolist() == [[2.0, 0.0]] and second.other_ddx is None
+    coordinates = prints.coordinates()
+    assert coordinates.ddx is None and coordinates.error is prints.error
