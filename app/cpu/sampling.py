@@ -2,9 +2,10 @@
 
 One texture() call (`sample_image`) reads as the specification does: the fragments'
 `Footprint` (coordinates and their derivatives) gives lambda (8.14.1, `level_of_detail`),
-lambda the level or levels (8.14.3, `_mipmapped`), each level its texels and their filter
-(8.14.2, `nearest`, `bilinear`), and an incomplete texture its fixed value (8.17). The
-levels come from a `TextureStore`, built once per texture.
+lambda the magnification or minification filter (8.15, 8.14) and the level or levels
+(8.14.3, `_mipmapped`), each level its texels and their filter (8.14.2, `nearest`,
+`bilinear`), and an incomplete texture its fixed value (8.17). The levels come from a
+`TextureStore`, built once per texture.
 
 Texel space: u = s * width, v = t * height at the level sampled; texel (i, j) covers
 [i, i+1) x [j, j+1) and row j = 0 is the bottom row of the picture (the image's last row):
@@ -455,9 +456,10 @@ class _Unit:
 
 def sample_image(levels: Levels, sampler: Sampler, footprint: Footprint,
                  model: PrecisionModel = SPEC, max_anisotropy: float = 16.0):
-    """texture(sampler, st) with implicit derivatives: lambda from the footprint, then the
-    magnification filter where lambda <= 0 (the core profile's c = 0), the minification
-    filter elsewhere, with level selection and blending for the *_MIPMAP_* filters and
+    """texture(sampler, st) with implicit derivatives: lambda from the footprint (8.14.1),
+    then the magnification filter where lambda <= 0 (8.15; the core profile's c = 0), the
+    minification filter elsewhere, with level selection and blending for the *_MIPMAP_*
+    filters (8.14.3) and
     anisotropic probes where the sampler asks for them (and the device allows
     `max_anisotropy`). An incomplete texture samples as (0, 0, 0, 1) (8.17)."""
     if not levels.base_defined or (sampler.uses_mipmaps and not levels.mipmap_complete):
