@@ -23,6 +23,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check app tests
+	$(BIN)/lint-imports --no-cache
 
 # The performance figures (several minutes; README.md's table is its --markdown output).
 bench: $(STAMP)
@@ -64,7 +65,7 @@ docs: $(STAMP)
 # lightmaps, baked again.
 assets: $(STAMP)
 	$(BIN)/python -m app.imaging.assets
-	$(BIN)/python -m app.imaging.models
+	$(BIN)/python -m app.tools.models
 	$(BIN)/texlab bake -o assets/lightmaps --force
 
 # Every technique and state, GPU against the CPU reference, as a report page.

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.scene import gl_rows
 from app.cpu.sampling import Footprint, Texels
-from app.scene import gl_rows
 
 
 def texel_rows(pixels: np.ndarray) -> np.ndarray:

@@ -159,7 +159,7 @@ def test_the_shipped_models_bring_their_own_textures_uvs_and_colours():
 
 
 def test_the_shipped_models_are_their_generator_s_output(tmp_path):
-    from app.imaging import models
+    from app.tools import models
 
     models.write(tmp_path)
     for name in ("crate.obj", "crate.mtl", "crate.png"):
@@ -195,7 +195,7 @@ def test_the_uv_layout_view_draws_the_model_s_triangles():
 
     technique = get("texture-mapping").with_model(meshfile.load(MODELS / "crate.obj"))
     frame = technique.frame(technique.state({"view": "texture-space"}), Inputs((160, 100)))
-    layout = next(d for d in frame.draws if d.mesh.key.startswith("strokes:")
+    layout = next(d for d in frame.draws if d.mesh.label == "strokes"
                   and len(d.mesh.indices) > 30)
     assert len(layout.mesh.indices) == 2 * 30  # 30 distinct UV edges, one quad each
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from reference_helpers import as_texels, footprint, texel_rows
 
+from app.core.scene import ImageTexture, Sampler, TextureUnit, gl_rows
 from app.cpu import sampling
-from app.scene import ImageTexture, Sampler, TextureUnit, gl_rows
 
 
 @pytest.mark.parametrize("mode, expected", [
@@ -148,14 +148,14 @@ def test_gl_rows_puts_the_bottom_row_first_and_undoes_itself():
 
 def test_the_texture_store_builds_a_texture_s_levels_once_from_the_gpu_s_read_back():
     image = np.zeros((4, 4, 4), dtype=np.uint8)
-    texture = ImageTexture("store", image, mipmaps="hardware")
+    texture = ImageTexture(image, mipmaps="hardware")
     generated = [image, np.full((2, 2, 4), 7, np.uint8), np.full((1, 1, 4), 9, np.uint8)]
-    store = sampling.TextureStore({"store": generated})
+    store = sampling.TextureStore({texture.key: generated})
     assert texture not in store
     levels = store.levels(texture)
     assert texture in store and store.levels(texture) is levels  # built once
     assert levels.last == 2 and levels.texels[2].gather(np.array([0]), np.array([0]))[0] == 9
-    store.receive({"store": [image]})  # a later read-back changes nothing already built
+    store.receive({texture.key: [image]})  # a later read-back changes nothing already built
     assert store.levels(texture) is levels
     red = store.levels(texture, 1)
     assert red.channels == 1 and store.levels(texture, 1) is red and red.last == 2
@@ -165,7 +165,7 @@ def test_the_texture_store_builds_a_texture_s_levels_once_from_the_gpu_s_read_ba
 
 def test_a_unit_samples_its_levels_from_base_to_max_level():
     image = np.zeros((4, 4, 4), dtype=np.uint8)
-    texture = ImageTexture("units", image, mipmaps="hardware")
+    texture = ImageTexture(image, mipmaps="hardware")
     unit = TextureUnit(texture, base_level=1, max_level=1)
     levels = sampling.TextureStore().unit_levels(unit)
     assert levels.size(0) == (2, 2) and levels.last == 0

@@ -1,4 +1,4 @@
-"""Texture sampling as a range (app.conformance): every value that texture() may return on
+"""Texture sampling as a range (app.core.conformance): every value that texture() may return on
 an implementation within the precision parameters (`Precision`), as a `Span`.
 
 What the specification leaves free, and how each becomes part of the range:
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.scene import Sampler
 from app.cpu.sampling import (
     MAX_TEXTURE_LOD_BIAS,
     Footprint,
@@ -31,7 +32,6 @@ from app.cpu.sampling import (
     wrap,
 )
 from app.cpu.span import Span
-from app.scene import Sampler
 
 
 @dataclass(frozen=True)

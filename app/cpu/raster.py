@@ -2,7 +2,7 @@
 
 Coordinates here are GL window coordinates: x right, y *up*, pixel (x, y) has its centre at
 (x + 0.5, y + 0.5). The caller turns rows into the image convention once, at the very end
-(app.scene.gl_rows).
+(app.core.scene.gl_rows).
 
 The stages, in pipeline order:
 1. clipping against the near plane (z_c >= -w_c) in clip space; a triangle that crosses it

@@ -9,7 +9,7 @@ lambda the magnification or minification filter (8.15, 8.14) and the level or le
 
 Texel space: u = s * width, v = t * height at the level sampled; texel (i, j) covers
 [i, i+1) x [j, j+1) and row j = 0 is the bottom row of the picture (the image's last row):
-`Levels` takes the images through app.scene.gl_rows, the project's one row flip.
+`Levels` takes the images through app.core.scene.gl_rows, the project's one row flip.
 
 Every function takes arrays of N sample positions and returns N results, so one call samples
 a whole draw. Sampling also reports *ties*: samples so close to a decision boundary (a texel
@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.scene import ImageTexture, ProceduralTexture, Sampler, TextureUnit, gl_rows
 from app.cpu import trace
-from app.scene import ImageTexture, ProceduralTexture, Sampler, TextureUnit, gl_rows
 
 # llvmpipe and the spec: GL_MAX_TEXTURE_LOD_BIAS is at least 2; Mesa reports 16.
 MAX_TEXTURE_LOD_BIAS = 16.0

@@ -1,5 +1,5 @@
 """The studio's live maps: `texlab normalmap`'s steps at preview resolution, on numpy or on
-the GPU path (app.gpu.normalmap), whichever this machine runs faster, timed once at start.
+the GPU path (app.tools.normalmap_gpu), whichever this machine runs faster, timed once at start.
 
 Measured on the 2-core llvmpipe machine this was written on, 512 x 512 with the cavity map:
 numpy 47 ms, the GPU path 215 ms (llvmpipe runs the passes' fragments on the same CPU). A
@@ -14,9 +14,8 @@ import numpy as np
 from PIL import Image
 
 from app.errors import UsageError
-from app.imaging import normalmap
-from app.imaging.normalmap import Maps, Recipe
-from app.studio.settings import default_recipe
+from app.tools import normalmap
+from app.tools.normalmap import DEFAULT_RECIPE, Maps, Recipe
 
 PREVIEW_LONG_SIDE = 512  # live maps are made at most this large; Save makes them full size
 
@@ -33,6 +32,9 @@ def preview_height(height: np.ndarray) -> np.ndarray:
     return np.asarray(image.resize(size, Image.Resampling.BOX), dtype=np.float32)
 
 
+PATHS = ("numpy", "GPU")  # where the live maps can be made
+
+
 class MapMaker:
     """Maps of the preview heights for a recipe. `path` is "numpy" or "GPU": the faster one
     measured here, unless asked for (the bench times each); `status` says both figures."""
@@ -42,7 +44,7 @@ class MapMaker:
         self.size = (self.height.shape[1], self.height.shape[0])
         self.gpu, self.gpu_ms, self.gpu_missing = None, None, None
         self._kept = {}  # the CPU path's steps, by what they depend on
-        recipe = default_recipe()  # the command's, timed on a fresh recipe (nothing kept)
+        recipe = DEFAULT_RECIPE  # the command's, timed through make_maps (nothing kept)
         self.cpu_ms = self._time(lambda: normalmap.make_maps(self.height, recipe))
         if gl is not None and path != "numpy":
             self._try_gpu(gl, recipe)
@@ -55,7 +57,7 @@ class MapMaker:
             self.gpu = None
 
     def _try_gpu(self, gl, recipe: Recipe) -> None:
-        from app.gpu.normalmap import GpuNormalMapper
+        from app.tools.normalmap_gpu import GpuNormalMapper
 
         try:
             self.gpu = GpuNormalMapper(gl)

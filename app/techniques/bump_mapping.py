@@ -17,19 +17,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import facing_strips as _strips
-from app.geometry import quad, sphere, torus
-from app.imaging import normalmap
-from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
-from app.scene import (
+from app.core.geometry import facing_strips as _strips
+from app.core.geometry import rectangle, sphere
+from app.core.memo import memo
+from app.core.scene import (
     BUMP_METHODS,
-    Camera,
     Draw,
     Frame,
     ImageTexture,
@@ -41,19 +38,28 @@ from app.scene import (
     Sampler,
     TexEnvStage,
     TextureUnit,
-    model_tuple,
 )
+from app.imaging.procedural import LECTURE_HEIGHTS, LECTURE_STEP
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas, label_inset, legend_inset
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
+from app.tools import normalmap
+from app.tools.preview import (
+    ALBEDO,
+    BACKGROUND,
+    CAMERA,
+    LIGHTS,
+    LINEAR,
+    SURFACE_MODELS,
+    SURFACE_REPEATS,
+    SURFACES,
+    TERMS,
+    camera_for,
+    light_towards,
+    surface_draw,
+)
 
-BACKGROUND = (24 / 255, 26 / 255, 32 / 255, 1.0)
 HEIGHTS = {"nine": "lecture-heights", "bricks": "brick-heights", "pebbles": "pebble-heights"}
-# The light's (azimuth, elevation) in degrees: the azimuth turns from the upper left (and
-# with time), the elevation is above the surface's plane.
-LIGHTS = {"low": (0.0, 20.0), "high": (0.0, 55.0)}
-TERMS = {"all": (0.12, 0.88, 0.4), "diffuse": (0.12, 0.88, 0.0), "specular": (0.0, 0.0, 0.9)}
-ALBEDO = (0.85, 0.78, 0.7)
-LINEAR = Sampler("LINEAR", "LINEAR", "REPEAT", "REPEAT")
 NEAREST = Sampler("NEAREST", "NEAREST", "REPEAT", "REPEAT")  # the 9 x 9: one normal per texel
 # The lecture's slide marks four texels with their (bU, bV): (x, y) with y up.
 MARKED = {(3, 7): (0, 0), (5, 7): (4, 0), (5, 5): (2, 2), (3, 2): (-2, -4)}
@@ -161,6 +167,45 @@ class BumpMapping(Technique):
     # mistakes, over every state, on llvmpipe. Elsewhere the grid checks the conformance
     # model (statistical where the normal is perturbed); `texlab compare` runs any model.
     grid_models = ("llvmpipe", "conformance")
+    # Every rule counts every pixel (ties too), as the issue's "99.9% within 2 LSB" does.
+    # Measured at 128 x 128 over all 763 states.
+    tolerances = Rules(
+        Rule({"view": ("height", "frames")}, Tolerance(
+            1, 1.0, "flat textures and unlit lines: one step of float32 against float64 "
+                    "(measured: max 1)", statistical=True)),
+        Rule({"method": "off"}, Tolerance(
+            1, 1.0, "the interpolated normal lit in float32 and in float64 (measured: max 1)",
+            statistical=True)),
+        Rule({"model": "llvmpipe", "method": ("bump", "normal-map")}, Tolerance(
+            16, 1.0, "llvmpipe's 8-bit filtering modelled exactly: outside the rare samples "
+                     "whose 8-bit weight is a tie, equal; such a tie moves bU by 1/255, and "
+                     "strength 3 and the (N.H)^32 highlight make that up to 10 steps (measured: "
+                     "99.99% within 2 LSB, max 10)", min_within_2=0.999, min_psnr_db=65.0,
+            statistical=True)),
+        Rule({"model": "llvmpipe"}, Tolerance(
+            255, 1.0, "parallax moves (u, v) by the height, and occlusion mapping stops its march "
+                      "at the first layer below the surface: at grazing angles a float32 "
+                      "difference in the view ray moves the sample to another texel, or the "
+                      "march to another layer, a different colour altogether; bounded looser "
+                      "than the others (measured: 99.93% within 2 LSB for parallax, 99.85% for "
+                      "occlusion, PSNR 47.8 dB or more)", min_within_2=0.998, min_psnr_db=45.0,
+            statistical=True)),
+        Rule({"method": "normal-map"}, Tolerance(
+            255, 1.0, "float bilinear normals against llvmpipe's 8-bit ones: a step in a normal's "
+                      "channel, sharpened by the (N.H)^32 highlight (measured: 97.3% within 2 "
+                      "LSB, max 8, PSNR 51.4 dB)", min_within_2=0.96, min_psnr_db=48.0,
+            statistical=True)),
+        default=Tolerance(
+            255, 1.0, "the heights' float bilinear samples against llvmpipe's 8-bit ones differ "
+                      "by up to a step, and bump differences multiply that by the strength; "
+                      "parallax and occlusion move (u, v) by it too (measured: 90.4% within 2 "
+                      "LSB or more, PSNR 40.6 dB or more)", min_within_2=0.89, min_psnr_db=39.0,
+            statistical=True))
+    caps = Rules(
+        default=Cap(
+            0.75, "lit without perturbation: a vertex may move 1/16 pixel, and with it the "
+                  "interpolated normal, which the (N.H)^32 highlight multiplies by 32; the torus "
+                  "turns fast (measured: up to 68%)"))
     showcase = (
         {"method": "off"},
         {},
@@ -198,10 +243,10 @@ class BumpMapping(Technique):
             draws = [replace(draws[0], mesh=displaced_sphere(heights))]
         if state["view"] == "frames":
             draws += frame_lines(SURFACES[surface](), SURFACE_MODELS[surface], CAMERA.eye)
-        light = _light(*state["light"], inputs.time)
+        light = light_towards(*state["light"], inputs.time)
         legend = frames_legend(inputs.size) if state["view"] == "frames" else \
             units_label(state, inputs.size)
-        return Frame(_camera(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
+        return Frame(camera_for(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
                      clear_color=BACKGROUND, insets=() if legend is None else (legend,))
 
 
@@ -228,13 +273,13 @@ def frames_legend(size) -> Inset | None:
 DISPLACED_GRID = (160, 80)  # quads around and from pole to pole: enough for bricks' edges
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def displaced_sphere(heights: ImageTexture) -> Mesh:
     """The sphere tessellated finely, each vertex moved out along N by its height (texel
     nearest its (u, v), with the sphere's texture repeats). The displacement is the one bump
     mapping imitates at strength 1: bU = h(x-1) - h(x+1) tilts N' as a slope of that height
     over two texels does, so d = 2 h x (one texel's length on the sphere)."""
-    mesh = sphere(f"displaced:{heights.key}", *DISPLACED_GRID)
+    mesh = sphere(*DISPLACED_GRID)
     repeats = np.array(SURFACE_REPEATS["sphere"])
     grey = heights.pixels[..., 0].astype(np.float64) / 255.0
     rows, columns = grey.shape
@@ -244,33 +289,14 @@ def displaced_sphere(heights: ImageTexture) -> Mesh:
     texel = 2.0 * np.pi / (columns * repeats[0])  # one texel's length around the equator
     lift = 2.0 * texel * grey[y, x]
     positions = mesh.positions * (1.0 + lift)[:, None]
-    return Mesh.build(f"displaced:{heights.key}", positions, mesh.indices, mesh.uv)
-
-
-def surface_draw(surface: str, heights: ImageTexture, normals: ImageTexture, sampler: Sampler,
-                 lighting: Lighting, mesh: Mesh | None = None) -> Draw:
-    """One of the surfaces (or `mesh` in the sphere's place) with the bump shader: heights
-    on unit 0, the normal map on 1."""
-    repeats = SURFACE_REPEATS[surface] if mesh is None else (1.0, 1.0)
-    return bump_draw(SURFACES[surface]() if mesh is None else mesh, SURFACE_MODELS[surface],
-                     repeats, heights, normals, sampler, lighting, closed=surface != "quad")
-
-
-def bump_draw(mesh: Mesh, model, repeats, heights: ImageTexture, normals: ImageTexture,
-              sampler: Sampler, lighting: Lighting, closed: bool = True) -> Draw:
-    """Any mesh with the bump shader, the textures repeated `repeats` (u, v) times; a closed
-    one culls its back faces."""
-    units = (TextureUnit(heights, sampler, uv_transform=(*repeats, 0.0, 0.0)),
-             TextureUnit(normals, sampler))
-    material = Material(units, cull_back_faces=closed, shader="bump", lighting=lighting)
-    return Draw(mesh, material, model)
+    return Mesh.build(positions, mesh.indices, mesh.uv, label="displaced sphere")
 
 
 def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> Frame:
     """A model from a file in the sphere's place: its own normal map for normal-map (else
     the map of the heights), its base colour's luminance as the heights where it has a
     texture and the state asks for an image's. Its tangents are generated per vertex from
-    its UVs (app.geometry.tangents_from_uv), w = -1 where its UVs are mirrored."""
+    its UVs (app.core.meshmath.tangents_from_uv), w = -1 where its UVs are mirrored."""
     if state["height"] == "image" and model.texture is not None:
         heights = _luminance(model.texture)
     method = "off" if state["view"] == "frames" else state["method"]
@@ -284,82 +310,34 @@ def model_frame(state: State, inputs: Inputs, model, heights: ImageTexture) -> F
     draws = [surface_draw("sphere", heights, normals, LINEAR, lighting, model.mesh)]
     if state["view"] == "frames":
         draws += frame_lines(model.mesh, SURFACE_MODELS["sphere"], CAMERA.eye)
-    light = _light(*state["light"], inputs.time)
-    return Frame(_camera(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
+    light = light_towards(*state["light"], inputs.time)
+    return Frame(camera_for(inputs.size), tuple(draws), lights=(Light((*light, 0.0)),),
                  clear_color=BACKGROUND)
-
-
-def preview_frame(heights: ImageTexture, normals: ImageTexture, size) -> Frame:
-    """`texlab normalmap --preview`: a normal map (OpenGL convention) lit on the sphere, the
-    light low from the upper left so that its bumps cast the most shading."""
-    lighting = Lighting(method="normal-map", albedo=ALBEDO, ambient=TERMS["all"][0],
-                        diffuse=TERMS["all"][1], specular=TERMS["all"][2])
-    draw = surface_draw("sphere", heights, normals, LINEAR, lighting)
-    light = _light(*LIGHTS["low"], 0.0)
-    return Frame(_camera(size), (draw,), lights=(Light((*light, 0.0)),),
-                 clear_color=BACKGROUND)
-
-
-SURFACES = {"quad": lambda: quad("bump:quad", ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))),
-            "sphere": sphere, "torus": torus}
-# Texture repeats per surface, so that texels come out about square on each.
-SURFACE_REPEATS = {"quad": (1.0, 1.0), "sphere": (2.0, 1.0), "torus": (1.0, 1.3)}
-def _tilted(degrees: float, scale: float) -> tuple[float, ...]:
-    """Turned about x (towards or away from the camera) and scaled."""
-    return model_tuple(glm.rotate(glm.radians(degrees), glm.vec3(1, 0, 0))
-                       * glm.scale(glm.vec3(scale)))
-
-
-SURFACE_MODELS = {"quad": _tilted(-35.0, 1.1), "sphere": _tilted(20.0, 1.05),
-                  "torus": _tilted(-55.0, 1.45)}
-CAMERA = Camera(eye=(0.0, 0.0, 3.2), near=0.5, far=20.0)
-
-
-def _camera(size) -> Camera:
-    """Keeps the surface in view whatever the aspect ratio (the field of view widens on
-    narrow viewports)."""
-    aspect = size[0] / size[1]
-    half_tan = math.tan(math.radians(22.5)) / min(1.0, aspect)
-    return Camera(CAMERA.eye, fov_y_degrees=2 * math.degrees(math.atan(half_tan)),
-                  near=CAMERA.near, far=CAMERA.far)
-
-
-def _light(azimuth: float, elevation: float, time: float) -> tuple[float, float, float]:
-    """Towards the light: from the upper left at time 0 and azimuth 0, orbiting at 20
-    degrees a second."""
-    azimuth = math.radians(135.0 + azimuth + 20.0 * time)
-    up = math.radians(elevation)
-    return (math.cos(up) * math.cos(azimuth), math.cos(up) * math.sin(azimuth), math.sin(up))
-
-
-@lru_cache(maxsize=16)
-def _heights_of(name: str) -> ImageTexture:
-    return textures.shipped(HEIGHTS[name])
 
 
 def height_map(name: str, user_texture: ImageTexture | None) -> ImageTexture:
     """The heights to bump with: a shipped height map, or an image's luminance."""
     if name != "image":
-        return _heights_of(name)
+        return textures.shipped(HEIGHTS[name])
     source = user_texture or textures.shipped("pebbles")
     return _luminance(source)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _luminance(source: ImageTexture) -> ImageTexture:
     grey = np.round(normalmap.height_from_image(source.pixels) * 255).astype(np.uint8)
     pixels = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
-    return ImageTexture(f"{source.key}:luminance", pixels)
+    return ImageTexture(pixels, label=f"{source.label}:luminance")
 
 
-@lru_cache(maxsize=32)
+@memo(size=32)
 def normal_map(heights: ImageTexture, strength: float) -> ImageTexture:
     """The normal map `texlab normalmap` makes of these heights (its default bands, wrapping):
     the fine slopes bump mapping takes, and the wider, softer ones, so the two differ."""
     height = heights.pixels[..., 0].astype(np.float32) / 255.0
     encoded = normalmap.encode(normalmap.normals(height, intensity=strength,
                                                  bands=normalmap.DEFAULT_BANDS))
-    return ImageTexture(f"{heights.key}:normals:{strength:g}", encoded)
+    return ImageTexture(encoded, label=f"{heights.label}:normals")
 
 
 # -- the tangent frames as lines -----------------------------------------------------------
@@ -372,7 +350,7 @@ def frame_lines(mesh: Mesh, model, eye) -> list[Draw]:
     return [Draw(mesh_, Material()) for mesh_ in _frame_meshes(mesh, model, tuple(eye))]
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     matrix = np.array(glm.mat4(*model), dtype=np.float64)
     normal_matrix = np.linalg.inv(matrix[:3, :3]).T
@@ -383,10 +361,10 @@ def _frame_meshes(mesh: Mesh, model, eye) -> list[Mesh]:
     b = np.cross(n, t) * mesh.tangents[:, 3:]
     step = max(1, len(positions) // 160)  # about 160 frames at most: lines, not a forest
     meshes = []
-    for name, axis, colour in zip("TBN", (t, b, n), FRAME_COLOURS, strict=True):
+    for axis, colour in zip((t, b, n), FRAME_COLOURS, strict=True):
         starts = positions[::step] + n[::step] * 0.01
-        meshes.append(_strips(f"{mesh.key}:frames:{name}", starts, starts + axis[::step] * 0.16,
-                              0.012, colour, np.asarray(eye)))
+        meshes.append(_strips(starts, starts + axis[::step] * 0.16, 0.012, colour,
+                              np.asarray(eye)))
     return meshes
 
 
@@ -408,9 +386,7 @@ def height_view(state: State, inputs: Inputs) -> Frame:
     y0 = (size[1] - side) // 2
     sampler = NEAREST if state["height"] == "nine" else LINEAR
     unit = TextureUnit(heights, sampler, TexEnvStage("REPLACE"))
-    draws = [Draw(quad(f"height-view:{x0},{y0},{side}",
-                       ((x0, y0, 0), (x0 + side, y0, 0), (x0 + side, y0 + side, 0),
-                        (x0, y0 + side, 0))), Material((unit,)))]
+    draws = [Draw(rectangle(x0, y0, x0 + side, y0 + side), Material((unit,)))]
     if state["height"] == "nine" and side >= 9 * 14:
         draws += _lecture_numbers(canvas, x0, y0, side / 9)
         if x0 >= 20 and y0 >= 20:
@@ -531,31 +507,6 @@ def _square(left, bottom, side):
     right, top = left + side, bottom + side
     return [((left, bottom), (right, bottom)), ((right, bottom), (right, top)),
             ((right, top), (left, top)), ((left, top), (left, bottom))]
-
-
-def preview_textures(maps: normalmap.Maps, recipe: normalmap.Recipe,
-                     key: str = "normalmap-preview"):
-    """The tool's height and normal maps as 8-bit textures for preview_frame: 16-bit maps
-    rounded to 8 bits, DirectX's green turned back up. `key` names these contents (the
-    renderer caches textures by key)."""
-    rgb = eight_bit(maps.normal[..., :3]).copy()
-    if recipe.convention == "directx":
-        rgb[..., 1] = 255 - rgb[..., 1]
-    opaque = np.full(rgb.shape[:2], 255, np.uint8)
-    return (ImageTexture(f"{key}:heights", grey_rgba(maps.height)),
-            ImageTexture(f"{key}:normals", np.dstack([rgb, opaque])))
-
-
-def eight_bit(image: np.ndarray) -> np.ndarray:
-    """An 8- or 16-bit map as 8 bits, rounded to nearest."""
-    return image if image.dtype == np.uint8 else ((image.astype(np.uint32) + 128) // 257
-                                                  ).astype(np.uint8)
-
-
-def grey_rgba(image: np.ndarray) -> np.ndarray:
-    """A grey 8- or 16-bit map as opaque RGBA8."""
-    grey = eight_bit(image)
-    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
 
 
 TECHNIQUE = BumpMapping()

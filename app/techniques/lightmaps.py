@@ -16,13 +16,11 @@ places the surface in the lightmap, which every surface shares without overlap. 
 from __future__ import annotations
 
 import json
-from functools import lru_cache
 
 import numpy as np
 
-from app import room
-from app.imaging.io import ASSETS, load_image
-from app.scene import (
+from app.core.memo import memo
+from app.core.scene import (
     Camera,
     Combine,
     CombineArg,
@@ -36,7 +34,10 @@ from app.scene import (
     TexEnvStage,
     TextureUnit,
 )
+from app.imaging.io import ASSETS, load_image
+from app.lightmap import room
 from app.techniques.base import Inputs, Option, State, Technique
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 LIGHTMAPS = ASSETS / "lightmaps"
 SURFACE_SAMPLER = Sampler("LINEAR_MIPMAP_LINEAR", "LINEAR")
@@ -86,6 +87,30 @@ class Lightmaps(Technique):
     options = OPTIONS
     showcase = ({"mode": "lightmap"}, {"mode": "texture"}, {}, {"mode": "overbright"},
                 {"mode": "dynamic"}, {"mode": "density"}, {"mode": "lightmap", "filter": "NEAREST"})
+    tolerances = Rules(
+        Rule({"model": "llvmpipe"}, Tolerance(
+            0, 0.25, "llvmpipe's filtering modelled exactly (measured: 0 LSB outside ties in all 9 "
+                     "states); the surface textures' trilinear weight steps are ties (up to 19%)")),
+        Rule({"mode": "density"}, Tolerance(
+            0, 0.02, "one texel per lightmap texel, NEAREST: exact")),
+        Rule({"mode": "lightmap", "filter": "NEAREST"}, Tolerance(
+            0, 0.02, "the lightmap's texels, NEAREST: exact")),
+        Rule({"mode": "lightmap"}, Tolerance(
+            1, 0.02, "the lightmap filtered bilinearly: 8-bit fixed point against float64, one "
+                     "step (measured: max 1)")),
+        Rule({"mode": "overbright", "exposure": 2}, Tolerance(
+            8, 0.05, "as below, with GL_RGB_SCALE 2 doubling the trilinear weight's error where "
+                     "the exposed light passes one half (measured: max 6 LSB, 88% within 1, 98.3% "
+                     "within 2)", min_within_1=0.85, min_within_2=0.97)),
+        default=Tolerance(
+            5, 0.05, "the surface textures are trilinear: the weight frac(lambda) follows "
+                     "llvmpipe's approximated lambda (measured: max 4 LSB, 95.7% within 1, 99.8% "
+                     "within 2)", min_within_1=0.94, min_within_2=0.99))
+    caps = Rules(
+        default=Cap(
+            0.50, "the density view is a checker of lightmap texels, magnified: a pixel within "
+                  "1/16 texel (sub-texel bits) of a texel edge, or as far as a vertex may move, "
+                  "may show either colour (measured: up to 43%)"))
 
     baked_scene = None  # a scene from a file and its bake (--scene FILE.glb)
 
@@ -107,7 +132,7 @@ class Lightmaps(Technique):
         return configured
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def room_frame(state_items: tuple) -> Frame:
     """The room is still (the window's orbit moves the camera on top): its frame depends on
     the state alone, so each state's is built once, not every frame."""
@@ -148,39 +173,39 @@ def material_for(material: str, state: State) -> Material:
     return Material((surface, light), cull_back_faces=True)
 
 
-@lru_cache(maxsize=16)
+@memo(size=16)
 def surface_texture(material: str) -> ImageTexture:
-    return ImageTexture(f"room:{material}", room.material_pixels(material), mipmaps="hardware")
+    return ImageTexture(room.material_pixels(material), mipmaps="hardware", label=material)
 
 
-@lru_cache(maxsize=4)
+@memo(size=4)
 def plain_texture(material: str) -> ImageTexture:
     """One texel of the material's mean colour: the albedo the bake gave the surface."""
     rgb = np.round(np.array(room.albedos()[material]) * 255).astype(np.uint8)
-    return ImageTexture(f"room:{material}:plain", np.array([[[*rgb, 255]]], dtype=np.uint8))
+    return ImageTexture(np.array([[[*rgb, 255]]], dtype=np.uint8), label=f"{material}:plain")
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def lightmap(name: str, exposure: int = 1) -> ImageTexture:
     """A shipped lightmap (assets/lightmaps/, `make assets` bakes them again); at another
     exposure, made from the baked irradiance as the baker makes them: H x exposure (halved
     for the overbright recipe), clipped to [0, 1], in 8 bits."""
     if exposure == 1:
-        return ImageTexture(f"lightmap:{name}", load_image(LIGHTMAPS / f"{name}.png"))
-    from app.imaging.lightmap import Bake
+        return ImageTexture(load_image(LIGHTMAPS / f"{name}.png"), label=name)
+    from app.lightmap.baker import Bake
 
     exposed = Bake(np.load(LIGHTMAPS / "room-irradiance.npy") * float(exposure), exposure)
     pixels = exposed.overbright() if name.endswith("overbright") else exposed.lightmap()
-    return ImageTexture(f"lightmap:{name}:x{exposure}", pixels)
+    return ImageTexture(pixels, label=f"{name}:x{exposure}")
 
 
-@lru_cache(maxsize=1)
+@memo(size=1)
 def baked_resolution() -> int:
     """The texels per metre the shipped lightmaps were baked at: their layout follows."""
     return int(json.loads((LIGHTMAPS / "room-lightmap.json").read_text())["resolution"])
 
 
-@lru_cache(maxsize=1)
+@memo(size=1)
 def density_checker() -> ImageTexture:
     """One square per lightmap texel, over the whole lightmap: gutters and unused texels
     dark blue."""
@@ -193,7 +218,7 @@ def density_checker() -> ImageTexture:
         block = (slice(top, top + count_v), slice(left, left + count_u))
         pixels[block] = np.where(light[block][..., None], (235, 235, 225, 255),
                                  (120, 120, 115, 255))
-    return ImageTexture(f"lightmap:density:{width}x{height}", pixels)
+    return ImageTexture(pixels, label="density")
 
 
 TECHNIQUE = Lightmaps()

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.geometry import cube, quad, rectangle
-from app.scene import (
+from app.core.geometry import cube, quad, rectangle
+from app.core.memo import memo
+from app.core.scene import (
     IDENTITY,
     WRAP_MODES,
     Camera,
@@ -31,8 +31,10 @@ from app.scene import (
     TextureUnit,
     model_tuple,
 )
+from app.cpu.sampling import FIXED_POINT_WRAPS
 from app.techniques.base import Inputs, Option, Range, State, Technique, Vector
 from app.techniques.canvas import Canvas
+from app.techniques.tolerances import Cap, Rule, Rules, Tolerance
 
 BACKGROUND = (26 / 255, 28 / 255, 34 / 255, 1.0)  # whole 8-bit steps: no rounding ties
 BORDER_COLOR = (242 / 255, 217 / 255, 51 / 255, 1.0)  # whole steps too (see app.cpu.sampling)
@@ -134,6 +136,33 @@ class TextureMapping(Technique):
         {"view": "texture-space", "scale": 3, "wrap": "CLAMP_TO_EDGE"},
         {"texture": "image", "filter": "NEAREST", "env": "REPLACE"},
     )
+    tolerances = Rules(
+        Rule({"texture": "procedural"}, Tolerance(
+            1, 0.02, "the pattern is evaluated in float32 GLSL and in float64 numpy; it is smooth, "
+                     "so they differ by less than one step")),
+        Rule({"filter": "NEAREST"}, Tolerance(
+            0, 0.02, "nearest sampling and the texture environment are exact; samples on a texel "
+                     "edge and results halfway between two steps are ties")),
+        Rule({"model": "llvmpipe", "wrap": FIXED_POINT_WRAPS}, Tolerance(
+            0, 0.15, "llvmpipe's 8-bit bilinear weights and lerps, modelled exactly; a weight "
+                     "within the coordinates' error of a rounding step is a tie, which is common "
+                     "where texels and pixels line up at small ratios (texture-space views)")),
+        default=Tolerance(
+            1, 0.02, "llvmpipe weighs bilinear samples in 8-bit fixed point (REPEAT, "
+                     "CLAMP_TO_EDGE) or float32, the reference in float64: at most one step "
+                     "apart; minified without mipmaps, more samples sit on steep slopes and are "
+                     "ties"))
+    caps = Rules(
+        Rule({"view": "texture-space"}, Cap(
+            0.45, "the texture flat and repeated up to 3 times across the view, without mipmaps: "
+                  "several texels a pixel, and a vertex 1/16 pixel away (4 sub-pixel bits) moves "
+                  "a sample by a texel's fraction, so high-contrast texels may be either "
+                  "(measured: up to 40% at scale 3)")),
+        default=Cap(
+            0.30, "a NEAREST sample within 1/16 texel of a texel edge may take either texel; the "
+                  "floor is minified without mipmaps towards the back (measured: up to 16% with "
+                  "the shipped textures, 26% with a user's texture of random noise at 64 x 40, "
+                  "where every texel edge has high contrast)"))
 
     draws_mesh_files = True
 
@@ -198,7 +227,7 @@ def scene(state: State, unit: TextureUnit, inputs: Inputs, model=None,
     the unit sphere, so drawn a little larger than the cube's -1..1)."""
     material = Material((unit,), interpolation=state["interpolation"])
     uv = tuple(zip(state["uv"][0::2], state["uv"][1::2], strict=True))
-    floor = Draw(_floor_quad(uv), material, _floor_model())
+    floor = Draw(_floor_quad(uv), material, FLOOR_MODEL)
     mesh, scale = (cube(), 1.0) if model is None else (model.mesh, MODEL_SCALE)
     box = Draw(mesh, Material((model_unit or unit,), interpolation=state["interpolation"],
                               cull_back_faces=True), _cube_model(inputs.time, scale))
@@ -208,19 +237,17 @@ def scene(state: State, unit: TextureUnit, inputs: Inputs, model=None,
 MODEL_SCALE = 1.35  # the unit sphere against the cube's corners at sqrt(3)
 
 
-@lru_cache(maxsize=8)
+@memo(size=8)
 def _floor_quad(uv):
     corners = ((-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0))
-    return quad(f"texture-mapping:floor:{uv!r}", corners, uv=uv, colors=QUAD_COLORS)
+    return quad(corners, uv=uv, colors=QUAD_COLORS, label="floor")
 
 
-@lru_cache(maxsize=1)
-def _floor_model():
-    # Tilted back 70 degrees with its near edge brought towards the camera: w changes by
-    # half across it, so affine interpolation visibly bends the texture along the diagonal.
-    return model_tuple(glm.translate(glm.vec3(-1.0, -0.38, 0.9))
-                       * glm.rotate(glm.radians(-70.0), glm.vec3(1, 0, 0))
-                       * glm.scale(glm.vec3(0.92)))
+# Tilted back 70 degrees with its near edge brought towards the camera: w changes by half
+# across it, so affine interpolation visibly bends the texture along the diagonal.
+FLOOR_MODEL = model_tuple(glm.translate(glm.vec3(-1.0, -0.38, 0.9))
+                          * glm.rotate(glm.radians(-70.0), glm.vec3(1, 0, 0))
+                          * glm.scale(glm.vec3(0.92)))
 
 
 def _cube_model(time: float, scale: float = 1.0):
@@ -254,8 +281,7 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
     corners = quad_coordinates(state)
     canvas = uv_canvas(state, size)
     left, right, bottom, top = canvas.bounds
-    plane = rectangle(f"texture-space:{left!r},{right!r},{bottom!r},{top!r}",
-                      left, bottom, right, top, uv=((left, bottom), (right, bottom),
+    plane = rectangle(left, bottom, right, top, uv=((left, bottom), (right, bottom),
                                                     (right, top), (left, top)))
     flat = TextureUnit(unit.texture, unit.sampler, TexEnvStage("REPLACE"))
     label_scale = max(1, size[1] // 240)
@@ -283,29 +309,16 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
 LAYOUT_TRIANGLES = 20_000  # drawn in the UV layout view; more would be a solid blot
 
 
-@lru_cache(maxsize=8)
-def _layout_edges(mesh_key: str, matrix: tuple, mesh_holder) -> tuple:
-    return tuple(_uv_edges(mesh_holder[0], np.array(matrix)))
+@memo(size=8)
+def _layout_edges(mesh, matrix: tuple) -> tuple:
+    return tuple(_uv_edges(mesh, np.array(matrix)))
 
 
 def uv_layout(mesh, matrix: np.ndarray) -> tuple:
     """The edges of a mesh's triangles at their (u, v) after the texture matrix (each edge
     once), at most LAYOUT_TRIANGLES triangles' worth (an even sample of a larger mesh);
     built once per mesh and matrix."""
-    return _layout_edges(mesh.key, tuple(map(tuple, matrix)), _Holder(mesh))
-
-
-class _Holder(tuple):
-    """A mesh carried through lru_cache without being part of its key."""
-
-    def __new__(cls, mesh):
-        return super().__new__(cls, (mesh,))
-
-    def __hash__(self):
-        return 0
-
-    def __eq__(self, other):
-        return isinstance(other, _Holder)
+    return _layout_edges(mesh, tuple(map(tuple, matrix)))
 
 
 def _uv_edges(mesh, matrix: np.ndarray):

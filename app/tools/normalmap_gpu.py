@@ -1,7 +1,7 @@
-"""The normal-map tool on the GPU: the CPU path's steps (app.imaging.normalmap) as
+"""The normal-map tool on the GPU: the CPU path's steps (app.tools.normalmap) as
 render-to-texture passes over integer height textures, one fragment per texel.
 
-Heights go up as R32I texels in GL's row order (app.scene.gl_rows), so texel row 0 is the
+Heights go up as R32I texels in GL's row order (app.core.scene.gl_rows), so texel row 0 is the
 bottom (v grows up, as the lecture's bV), and come back through it again. Box sums are
 integer passes (exact, as on the CPU); only the normal's last float operations and the GL's
 conversion to 8 or 16 bits differ from numpy, by at most one step.
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.scene import gl_rows
 from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.shaders import ShaderLibrary
-from app.imaging.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
-from app.scene import gl_rows
+from app.tools.normalmap import BANDS, CAVITY_GAIN, CAVITY_RADIUS, TOP, Maps, Recipe
 
 UNORM = {8: "nu1", 16: "nu2"}  # normalised-integer targets: the GL rounds to nearest
 PASSES = ("normalmap_box", "normalmap_prepare", "normalmap_normals", "normalmap_grey")
@@ -37,7 +37,7 @@ class GpuNormalMapper:
         declared = self.shaders.program("normalmap_normals")["u_band"].array_length
         if declared != len(BANDS):  # a sampler array must be sized in GLSL itself
             raise RuntimeError(f"shaders/normalmap_normals.frag: BANDS = {declared}, but "
-                               f"app.imaging.normalmap has {len(BANDS)} bands")
+                               f"app.tools.normalmap has {len(BANDS)} bands")
         self._resources: list = []
 
     def make_maps(self, heights: np.ndarray, recipe: Recipe, with_cavity: bool = True) -> Maps:
