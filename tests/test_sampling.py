@@ -2,8 +2,9 @@
 
 import numpy as np
 import pytest
+from reference_helpers import as_texels, footprint, texel_rows
 
-from app.core.scene import Sampler
+from app.core.scene import ImageTexture, Sampler, TextureUnit, gl_rows
 from app.cpu import sampling
 
 
@@ -27,16 +28,21 @@ def test_mirrored_repeat_has_period_twice_the_size():
 
 
 def _texels(rows_top_first):
-    """A texture from grey levels given top row first, as an image is written down."""
+    """A level of grey texels given top row first, as an image is written down."""
+    return as_texels(texel_rows(_grey_image(rows_top_first)))
+
+
+def _grey_image(rows_top_first):
     grey = np.array(rows_top_first, dtype=np.uint8)
-    image = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
-    return sampling.texel_rows(image)
+    return np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=-1)
 
 
 def test_texel_rows_put_the_bottom_of_the_picture_at_t_0():
-    texels = _texels([[10, 20], [30, 40]])  # 30 is the bottom-left texel
+    texels = texel_rows(_grey_image([[10, 20], [30, 40]]))  # 30 is the bottom-left texel
     assert texels[0, 0, 0] * 255 == pytest.approx(30)
     assert texels[1, 1, 0] * 255 == pytest.approx(20)
+    levels = sampling.Levels([_grey_image([[10, 20], [30, 40]])])  # the sampler's rows too
+    assert levels.texels[0].gather(np.array([0, 1]), np.array([0, 1]))[0].tolist() == [30, 20]
 
 
 def test_nearest_picks_the_texel_containing_the_point():
@@ -99,19 +105,19 @@ def test_clamp_to_border_blends_towards_the_border_colour():
 def test_level_of_detail_is_log2_of_the_longer_texel_footprint():
     sampler = Sampler()
     # d(s, t)/dx = (4/64, 0) and d/dy = (0, 1/64) on a 64 x 64 texture: rho = 4 texels.
-    lod = sampling.level_of_detail(np.array([[4 / 64, 0.0]]), np.array([[0.0, 1 / 64]]),
+    lod = sampling.level_of_detail(footprint([[0.5, 0.5]], [[4 / 64, 0.0]], [[0.0, 1 / 64]]),
                                    (64, 64), sampler)
     assert lod[0] == pytest.approx(2.0)
     # diagonal footprint: rho = sqrt(3^2 + 4^2) = 5 texels
-    lod = sampling.level_of_detail(np.array([[3 / 64, 4 / 64]]), np.array([[0.0, 0.0]]),
-                                   (64, 64), sampler)
+    lod = sampling.level_of_detail(footprint([[0.5, 0.5]], [[3 / 64, 4 / 64]]), (64, 64),
+                                   sampler)
     assert lod[0] == pytest.approx(np.log2(5.0))
 
 
 def test_level_of_detail_adds_bias_then_clamps():
-    ddx, ddy = np.array([[4 / 64, 0.0]]), np.array([[0.0, 0.0]])
-    biased = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(lod_bias=-1.5))
-    clamped = sampling.level_of_detail(ddx, ddy, (64, 64), Sampler(max_lod=1.0))
+    along_x = footprint([[0.5, 0.5]], [[4 / 64, 0.0]])
+    biased = sampling.level_of_detail(along_x, (64, 64), Sampler(lod_bias=-1.5))
+    clamped = sampling.level_of_detail(along_x, (64, 64), Sampler(max_lod=1.0))
     assert biased[0] == pytest.approx(0.5) and clamped[0] == pytest.approx(1.0)
 
 
@@ -122,8 +128,7 @@ def test_magnification_filter_applies_where_lambda_is_at_most_zero():
     sampler = Sampler(min_filter="NEAREST", mag_filter="LINEAR")
     st = np.array([[0.5, 0.25], [0.5, 0.25]])  # on the edge between two texels
     ddx = np.array([[0.1, 0.0], [2.0, 0.0]])  # magnified (0.2 texel/pixel), minified (4)
-    colour, _ = sampling.sample_image(sampling.Levels([image]), sampler, st, ddx,
-                                      np.zeros((2, 2)), np.zeros((2, 2)))
+    colour, _ = sampling.sample_image(sampling.Levels([image]), sampler, footprint(st, ddx))
     assert colour[0, 0] == pytest.approx(0.5)  # LINEAR: half white
     assert colour[1, 0] in (0.0, 1.0)  # NEAREST: one texel or the other
 
@@ -132,3 +137,44 @@ def test_procedural_rings_are_continuous_across_the_repeat_seam():
     left = sampling.rings(np.array([[0.0, 0.3]]))
     right = sampling.rings(np.array([[1.0, 0.3]]))
     assert left == pytest.approx(right)
+
+
+def test_gl_rows_puts_the_bottom_row_first_and_undoes_itself():
+    picture = np.arange(2 * 3 * 4, dtype=np.uint8).reshape(2, 3, 4)  # row 0 on top
+    rows = gl_rows(picture)
+    assert rows[0].tolist() == picture[1].tolist() and rows.flags.c_contiguous
+    assert np.array_equal(gl_rows(rows), picture)
+
+
+def test_the_texture_store_builds_a_texture_s_levels_once_from_the_gpu_s_read_back():
+    image = np.zeros((4, 4, 4), dtype=np.uint8)
+    texture = ImageTexture(image, mipmaps="hardware")
+    generated = [image, np.full((2, 2, 4), 7, np.uint8), np.full((1, 1, 4), 9, np.uint8)]
+    store = sampling.TextureStore({texture.key: generated})
+    assert texture not in store
+    levels = store.levels(texture)
+    assert texture in store and store.levels(texture) is levels  # built once
+    assert levels.last == 2 and levels.texels[2].gather(np.array([0]), np.array([0]))[0] == 9
+    store.receive({texture.key: [image]})  # a later read-back changes nothing already built
+    assert store.levels(texture) is levels
+    red = store.levels(texture, 1)
+    assert red.channels == 1 and store.levels(texture, 1) is red and red.last == 2
+    # no read-back: the box filter the GPU follows
+    assert sampling.TextureStore().levels(texture).last == 2
+
+
+def test_a_unit_samples_its_levels_from_base_to_max_level():
+    image = np.zeros((4, 4, 4), dtype=np.uint8)
+    texture = ImageTexture(image, mipmaps="hardware")
+    unit = TextureUnit(texture, base_level=1, max_level=1)
+    levels = sampling.TextureStore().unit_levels(unit)
+    assert levels.size(0) == (2, 2) and levels.last == 0
+
+
+def test_a_footprint_selects_its_samples_and_drops_derivatives_for_texel_selection():
+    prints = footprint([[0.1, 0.2], [0.3, 0.4]], [[1.0, 0.0], [2.0, 0.0]])
+    second = prints[np.array([False, True])]
+    assert len(second) == 1 and second.st.tolist() == [[0.3, 0.4]]
+    assert second.ddx.tolist() == [[2.0, 0.0]] and second.other_ddx is None
+    coordinates = prints.coordinates()
+    assert coordinates.ddx is None and coordinates.error is prints.error

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from app.core.scene import Draw, Frame, ImageTexture, Mesh, TextureEnvironment, TextureUnit
+from app.core.scene import Draw, Frame, ImageTexture, Mesh, TextureEnvironment, TextureUnit, gl_rows
 from app.errors import UsageError
 
 
@@ -47,9 +47,9 @@ def texture_files(frame: Frame) -> dict[str, np.ndarray]:
     for draw in _all_draws(frame):
         for unit in draw.material.units:
             if isinstance(unit.texture, ImageTexture):
-                files[texture_file(unit.texture)] = np.ascontiguousarray(unit.texture.pixels[::-1])
+                files[texture_file(unit.texture)] = gl_rows(unit.texture.pixels)
                 for level, pixels in enumerate(unit.texture.levels, start=1):
-                    files[_level_file(unit.texture, level)] = np.ascontiguousarray(pixels[::-1])
+                    files[_level_file(unit.texture, level)] = gl_rows(pixels)
     return files
 
 

@@ -17,10 +17,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.core.conformance import Precision, unconstrained_mask
-from app.core.scene import Draw, Frame, ImageTexture
-from app.cpu import intervals, sampling, trace
+from app.core.scene import Draw, Frame, gl_rows
+from app.cpu import trace
 from app.cpu.raster import rasterize
-from app.cpu.sampling import SPEC, Levels, PrecisionModel
+from app.cpu.sampling import SPEC, PrecisionModel, TextureStore
 from app.cpu.span import Span
 
 # A result this close to the middle between two 8-bit values may round either way on
@@ -61,22 +61,23 @@ class Reference:
 
 def render(frame: Frame, size: tuple[int, int], device: Device | None = None,
            scissor: tuple[int, int, int, int] | None = None,
-           levels_cache: dict | None = None) -> Reference:
+           textures: TextureStore | None = None) -> Reference:
     """The picture of `frame` on a viewport of `size`; with a `scissor` box (x, y, width,
     height in window coordinates, y up; the GL scissor test, 4.6 section 14.9.2) only the
     pixels inside it, exactly as the whole picture has them there (derivatives still come
-    from whole 2 x 2 quads). `levels_cache` keeps the textures' levels between renders with
-    the same device (a probe renders one pixel many times)."""
-    levels_cache = {} if levels_cache is None else levels_cache
+    from whole 2 x 2 quads). `textures` keeps the textures' levels between renders (a probe
+    renders one pixel many times); it takes what it lacks of the device's read-back."""
     device = device or Device()
-    colour, ties = _render_rows(frame, size, device, levels_cache, scissor or (0, 0, *size))
+    textures = TextureStore() if textures is None else textures
+    textures.receive(device.read_back)
+    colour, ties = _render_rows(frame, size, device, textures, scissor or (0, 0, *size))
     if device.precision is not None:
         return _bounds(colour)
     ties |= _rounding_ties(colour)
     image = np.floor(np.clip(colour, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
     trace.record("framebuffer", colour=colour, image=image, ties=ties)
-    # The one row flip of the reference: window row 0 is the bottom, image row 0 the top.
-    return Reference(image[::-1].copy(), ties[::-1].copy())
+    # window row 0 is the bottom, image row 0 the top
+    return Reference(gl_rows(image), gl_rows(ties))
 
 
 def _bounds(colour: Span) -> Reference:
@@ -85,13 +86,13 @@ def _bounds(colour: Span) -> Reference:
     float32 arithmetic (rows flipped to image order)."""
     lo = np.floor(np.clip(colour.lo, 0.0, 1.0) * 255.0 + 0.5 - ROUNDING_TIE_LSB)
     hi = np.floor(np.clip(colour.hi, 0.0, 1.0) * 255.0 + 0.5 + ROUNDING_TIE_LSB)
-    lo, hi = (np.clip(part, 0, 255).astype(np.uint8)[::-1].copy() for part in (lo, hi))
+    lo, hi = (gl_rows(np.clip(part, 0, 255).astype(np.uint8)) for part in (lo, hi))
     middle = ((lo.astype(np.uint16) + hi) // 2).astype(np.uint8)
     return Reference(middle, np.zeros(middle.shape[:2], dtype=bool), lo, hi,
                      unconstrained_mask(lo, hi))
 
 
-def _render_rows(frame, size, device, levels_cache, box):
+def _render_rows(frame, size, device, textures, box):
     """Colour (float) and ties in window rows (row 0 at the bottom) of the scissor `box`,
     insets included; under the conformance model the colour is a Span."""
     x0, y0, box_width, box_height = box
@@ -102,7 +103,7 @@ def _render_rows(frame, size, device, levels_cache, box):
     layers = []
     for index, draw in enumerate(frame.draws):
         with trace.within(draw=index):
-            fragments, layer = _draw_fragments(frame, draw, index, size, device, levels_cache,
+            fragments, layer = _draw_fragments(frame, draw, index, size, device, textures,
                                                box)
         tie_x, tie_y = fragments.tie_pixels
         ties[tie_y - y0, tie_x - x0] = True
@@ -121,7 +122,7 @@ def _render_rows(frame, size, device, levels_cache, box):
         with trace.within(inset=number):
             trace.record("inset", rect=inset.rect, box=inner)
             inner_colour, inner_ties = _render_rows(inset.frame, (inset_width, inset_height),
-                                                    device, levels_cache, inner)
+                                                    device, textures, inner)
         left, bottom, inner_width, inner_height = inner
         region = (slice(bottom + y - y0, bottom + y - y0 + inner_height),
                   slice(left + x - x0, left + x - x0 + inner_width))
@@ -137,7 +138,7 @@ def _overlap(a, b):
     return (left, bottom, right - left, top - bottom) if right > left and top > bottom else None
 
 
-def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, levels_cache,
+def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, textures,
                     box):
     """Rasterise and shade one draw within the scissor `box`: its fragments, and (pixel
     index in the box, depth, order, colour, ties) of those that survive the alpha test, or
@@ -155,7 +156,7 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     if not len(fragments):
         return fragments, None
     if precision is not None:
-        colour = model.span(material, fragments, device, levels_cache, frame)
+        colour = model.span(material, fragments, device, textures, frame)
         certain, keep = fragments.certain.copy(), np.ones(len(fragments), dtype=bool)
         if material.alpha_test is not None:  # kept where it may pass, certain where it must
             keep = colour.hi[:, 3] >= material.alpha_test
@@ -166,10 +167,10 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
                                                         colour.lo, colour.hi, certain))
     shade = model.shade
     if trace.active():  # one fragment at a time, so each one's steps are its own
-        colour, ties = _shaded_one_by_one(shade, material, fragments, device, levels_cache,
+        colour, ties = _shaded_one_by_one(shade, material, fragments, device, textures,
                                           frame)
     else:
-        colour, ties = shade(material, fragments, device, levels_cache, frame)
+        colour, ties = shade(material, fragments, device, textures, frame)
     keep = np.ones(len(fragments), dtype=bool)
     if material.alpha_test is not None:
         ties |= np.abs(colour[:, 3] - material.alpha_test) < 1e-6
@@ -182,13 +183,13 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, lev
     return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order, colour, ties))
 
 
-def _shaded_one_by_one(shade, material, fragments, device, levels_cache, frame):
+def _shaded_one_by_one(shade, material, fragments, device, textures, frame):
     """The fragment stage run on each fragment alone, under trace.within(fragment=k): every
     step of it is elementwise, so the results are those of the whole batch."""
     results = []
     for k in range(len(fragments)):
         with trace.within(fragment=k):
-            results.append(shade(material, fragments.select([k]), device, levels_cache, frame))
+            results.append(shade(material, fragments.select([k]), device, textures, frame))
     return (np.concatenate([colour for colour, _ in results]),
             np.concatenate([ties for _, ties in results]))
 
@@ -206,18 +207,6 @@ def _varyings(frame: Frame, draw: Draw, model) -> dict[str, np.ndarray]:
         coord = uv * (scale_u, scale_v) + uv[:, ::-1] * unit.uv_skew
         varyings[f"coord{index}"] = coord + (offset_u, offset_v)
     return varyings
-
-
-def texture_levels(texture: ImageTexture, device: Device, cache: dict) -> Levels:
-    """A texture's levels as the reference samples them, kept in `cache` by its key."""
-    if texture.key not in cache:
-        cache[texture.key] = sampling.image_levels(texture, device.read_back)
-    return cache[texture.key]
-
-
-def unit_levels(unit, device: Device, cache: dict) -> Levels:
-    """The levels a unit samples: its texture's, from its base level to its max level."""
-    return texture_levels(unit.texture, device, cache).between(unit.base_level, unit.max_level)
 
 
 def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:
@@ -272,12 +261,9 @@ def varying_error(fragments, name: str, precision: Precision) -> np.ndarray:
     return fragments.error_bound(name, precision.relative_error) + moved
 
 
-def conformance_lod(fragments, name, size, sampler, precision, clamp=True):
-    """The interval of lambda another implementation may compute for varying `name`."""
-    return intervals.lod_bounds(fragments.ddx[name], fragments.ddy[name],
-                                fragments.other_ddx[name], fragments.other_ddy[name],
-                                varying_error(fragments, name, precision), size,
-                                sampler, precision, clamp=clamp)
+def conformance_footprint(fragments, name: str, precision: Precision):
+    """The footprint of varying `name` with another implementation's error (varying_error)."""
+    return fragments.footprint(name, varying_error(fragments, name, precision))
 
 
 def _resolve_depth_spans(layers, colour: Span) -> None:

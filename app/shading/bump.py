@@ -12,7 +12,7 @@ import numpy as np
 
 from app.core.scene import Material, Vec3, _check, register_shading
 from app.cpu import intervals, sampling, shading, trace
-from app.cpu.renderer import conformance_lod, texture_levels, varying_error
+from app.cpu.renderer import conformance_footprint, varying_error
 from app.cpu.span import Span
 from app.gpu.variants import Choice, enumeration
 from app.shading import texture_environment
@@ -87,21 +87,17 @@ def varyings(frame, draw) -> dict[str, np.ndarray]:
             "handedness": mesh.tangents[:, 3:].astype(np.float64)}
 
 
-def shade(material: Material, fragments, device, levels_cache, frame):
+def shade(material: Material, fragments, device, textures, frame):
     """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights (or, for a
     textured albedo, the surface texture), unit 1 the normal map."""
     lighting = material.shading
-    error = fragments.error_bound("coord0")
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=error)
+    footprint = fragments.footprint("coord0")
+    error = footprint.error
+    trace.record("unit", unit=0, st=footprint.st, ddx=footprint.ddx, ddy=footprint.ddy,
+                 error=error)
 
     def channels_of(index, channels):
-        unit = material.units[index]
-        key = (unit.texture.key, channels)
-        if key not in levels_cache:
-            levels = texture_levels(unit.texture, device, levels_cache)
-            levels_cache[key] = levels.first_channels(channels)
-        return levels_cache[key]
+        return textures.levels(material.units[index].texture, channels)
 
     def field(index, channels):
         return shading.HeightField(channels_of(index, channels), material.units[index].sampler,
@@ -111,16 +107,14 @@ def shade(material: Material, fragments, device, levels_cache, frame):
     albedo = None
     if lighting.albedo_texture:  # texture() with the quad's derivatives, as GLSL
         albedo = sampling.sample_image(channels_of(0, 3), material.units[0].sampler,
-                                       fragments.values["coord0"], fragments.ddx["coord0"],
-                                       fragments.ddy["coord0"], error, device.model,
-                                       device.max_anisotropy)
+                                       footprint, device.model, device.max_anisotropy)
     values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
     return shading.shade_bump(lighting, values, error, field(0, 1), normal_map,
                               np.asarray(frame.light_vector()), np.asarray(frame.camera.eye),
                               albedo)
 
 
-def span(material: Material, fragments, device, levels_cache, frame):
+def span(material: Material, fragments, device, textures, frame):
     """shade as ranges where the normal is the interpolated one (method "off"): the albedo
     texel a Span, the lighting of a normal within its interpolation error (the diffuse and
     specular terms move by at most their weights times the normal's error, specular times
@@ -133,13 +127,11 @@ def span(material: Material, fragments, device, levels_cache, frame):
         return Span(np.zeros((count, 4)), np.ones((count, 4)))
     albedo = None
     if lighting.albedo_texture:
-        levels = texture_levels(material.units[0].texture, device,
-                                levels_cache).first_channels(3)
-        lam_lo, lam_hi = conformance_lod(fragments, "coord0", levels.size(0),
-                                         material.units[0].sampler, precision)
-        albedo = (intervals.sample_span(levels, material.units[0].sampler,
-                                        fragments.values["coord0"], lam_lo, lam_hi,
-                                        varying_error(fragments, "coord0", precision),
+        levels = textures.levels(material.units[0].texture, 3)
+        footprint = conformance_footprint(fragments, "coord0", precision)
+        lod = intervals.lod_bounds(footprint, levels.size(0), material.units[0].sampler,
+                                   precision)
+        albedo = (intervals.sample_span(levels, material.units[0].sampler, footprint, lod,
                                         precision), None)
     values = {**fragments.values, "handedness": fragments.values["handedness"][:, 0]}
     colour = Span.of(shading.shade_bump(lighting, values, None, None, None,

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.scene import Material, register_shading
-from app.cpu import sampling, trace
-from app.cpu.renderer import conformance_lod, unit_levels
+from app.cpu import intervals, sampling, trace
+from app.cpu.renderer import conformance_footprint
 from app.cpu.span import Span
 from app.gpu.variants import constant
 from app.shading import texture_environment
@@ -43,26 +43,28 @@ def lod_colour(lod: np.ndarray) -> np.ndarray:
     return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
 
 
-def shade(material: Material, fragments, device, levels_cache, frame):
+def shade(material: Material, fragments, device, textures, frame):
     """textureQueryLod(unit 0, coords).y as a colour."""
     unit = material.units[0]
-    levels = unit_levels(unit, device, levels_cache)
-    trace.record("unit", unit=0, st=fragments.values["coord0"], ddx=fragments.ddx["coord0"],
-                 ddy=fragments.ddy["coord0"], error=None)
-    lod = sampling.unclamped_lod(fragments.ddx["coord0"], fragments.ddy["coord0"],
-                                 levels.size(0), unit.sampler, device.model)
+    levels = textures.unit_levels(unit)
+    footprint = fragments.footprint("coord0")
+    trace.record("unit", unit=0, st=footprint.st, ddx=footprint.ddx, ddy=footprint.ddy,
+                 error=None)
+    lod = sampling.unclamped_lod(footprint, levels.size(0), unit.sampler, device.model)
     colour = lod_colour(lod)
     trace.record("lod colour", lod=lod, colour=colour, range=LOD_RANGE)
     return colour, np.zeros(len(fragments), dtype=bool)
 
 
-def span(material: Material, fragments, device, levels_cache, frame):
+def span(material: Material, fragments, device, textures, frame):
     """shade as ranges: the ramp's hull over [lambda_lo, lambda_hi] (lambda before the
     MIN_LOD / MAX_LOD clamp), at both ends and at each of the ramp's knots between."""
     unit = material.units[0]
-    levels = unit_levels(unit, device, levels_cache)
-    lam_lo, lam_hi = conformance_lod(fragments, "coord0", levels.size(0), unit.sampler,
-                                     device.precision, clamp=False)
+    levels = textures.unit_levels(unit)
+    footprint = conformance_footprint(fragments, "coord0", device.precision)
+    lod = intervals.lod_bounds(footprint, levels.size(0), unit.sampler, device.precision,
+                               clamp=False)
+    lam_lo, lam_hi = lod.lo, lod.hi
     result = Span(lod_colour(lam_lo)).hull(lod_colour(lam_hi))
     knots = np.linspace(*LOD_RANGE, len(LOD_RAMP))
     for knot in knots:

@@ -19,6 +19,6 @@ class Model:
     unit_columns: Callable  # (units) -> ((name, per-unit values), ...) uniform arrays
     uniforms: Callable  # (frame, draw) -> {name: value}: the draw's other uniforms
     varyings: Callable  # (frame, draw) -> {name: per-vertex array}: the vertex stage
-    shade: Callable  # (material, fragments, device, levels_cache, frame) -> colour, ties
+    shade: Callable  # (material, fragments, device, textures, frame) -> colour, ties
     span: Callable  # the same as a Span (the conformance model)
     bounded: Callable = lambda material: True  # whether span's intervals say anything

@@ -28,7 +28,7 @@ from app.core.scene import (
     register_shading,
 )
 from app.cpu import intervals, sampling, texenv, trace
-from app.cpu.renderer import conformance_lod, unit_levels, varying_error
+from app.cpu.renderer import conformance_footprint, varying_error
 from app.cpu.span import Span
 from app.gpu.variants import Choice, constant, enumeration
 from app.shading.model import Model
@@ -135,25 +135,24 @@ def varyings(frame, draw) -> dict[str, np.ndarray]:
 
 # -- the fragment stage in numpy ---------------------------------------------------------------
 
-def shade(material: Material, fragments, device, levels_cache, frame):
+def shade(material: Material, fragments, device, textures, frame):
     """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
     any unit), then the primary colour through each unit's environment in turn."""
     primary = np.clip(fragments.values["color"], 0.0, 1.0)
     ties = np.zeros(len(fragments), dtype=bool)
     texels, formats = [], []
     for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st, error = fragments.values[name], fragments.error_bound(name)
-        trace.record("unit", unit=index, st=st, ddx=fragments.ddx[name],
-                     ddy=fragments.ddy[name], error=error)
+        footprint = fragments.footprint(f"coord{index}")
+        trace.record("unit", unit=index, st=footprint.st, ddx=footprint.ddx,
+                     ddy=footprint.ddy, error=footprint.error)
         if isinstance(unit.texture, ImageTexture):
-            texel, unit_ties = sampling.sample_image(
-                unit_levels(unit, device, levels_cache), unit.sampler, st,
-                fragments.ddx[name], fragments.ddy[name], error, device.model,
-                device.max_anisotropy)
+            texel, unit_ties = sampling.sample_image(textures.unit_levels(unit), unit.sampler,
+                                                     footprint, device.model,
+                                                     device.max_anisotropy)
             formats.append(unit.texture.base_format)
         else:
-            texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler, st, error)
+            texel, unit_ties = sampling.sample_procedural(unit.texture, unit.sampler,
+                                                          footprint.st, footprint.error)
             formats.append("RGBA")
         texels.append(texel)
         ties |= unit_ties
@@ -182,7 +181,7 @@ def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.where(light, UNDEFINED_LIGHT, UNDEFINED_DARK)
 
 
-def span(material: Material, fragments, device, levels_cache, frame):
+def span(material: Material, fragments, device, textures, frame):
     """shade as ranges: each unit's texel a Span (app.cpu.intervals), the primary colour
     within its interpolation error, the environment's formulas on Spans."""
     precision = device.precision
@@ -191,22 +190,21 @@ def span(material: Material, fragments, device, levels_cache, frame):
     primary = Span(np.clip(colour - slack, 0.0, 1.0), np.clip(colour + slack, 0.0, 1.0))
     texels, formats = [], []
     for index, unit in enumerate(material.units):
-        name = f"coord{index}"
-        st = fragments.values[name]
-        error = varying_error(fragments, name, precision)
+        footprint = conformance_footprint(fragments, f"coord{index}", precision)
         if isinstance(unit.texture, ImageTexture):
-            levels = unit_levels(unit, device, levels_cache)
+            levels = textures.unit_levels(unit)
             # no level at the base: incomplete whatever lambda is (sample_span says so)
             base = levels.size(0) if levels.base_defined else (1, 1)
-            lam_lo, lam_hi = conformance_lod(fragments, name, base, unit.sampler, precision)
+            lod = intervals.lod_bounds(footprint, base, unit.sampler, precision)
             anisotropy = min(unit.sampler.max_anisotropy, device.max_anisotropy)
-            texels.append(intervals.sample_span(levels, unit.sampler, st, lam_lo, lam_hi, error,
-                                                precision, anisotropy))
+            texels.append(intervals.sample_span(levels, unit.sampler, footprint, lod, precision,
+                                                anisotropy))
             formats.append(unit.texture.base_format)
         else:
             texels.append(intervals.procedural_span(
                 lambda coords, unit=unit: sampling.procedural_at(unit.texture, unit.sampler,
-                                                                 coords), st, error, precision))
+                                                                 coords), footprint.st,
+                footprint.error, precision))
             formats.append("RGBA")
     result, undefined = _environments(material, primary, texels, formats, len(fragments))
     result = np.clip(Span.of(result), 0.0, 1.0)
