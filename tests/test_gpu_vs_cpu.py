@@ -39,6 +39,13 @@ FULL_GRID = os.environ.get("TEXLAB_GRID") == "full"
 # 763 states get the spec model's loose statistical check, which on llvmpipe the exact
 # llvmpipe model (far tighter) supersedes; elsewhere the conformance model runs.
 LLVMPIPE_MODEL_SUPERSEDES = {"bump-mapping"}
+# States a driver draws outside the specification, which the conformance model rightly fails:
+# expected failures (strict, so a fixed driver shows), each pinned with its evidence elsewhere.
+DRIVER_BUGS = {
+    ("softpipe", "minification", "tunnel_linear_1_0_hardware_image"):
+        "softpipe's texel cache reads one texel of a LINEAR footprint from a colliding tile "
+        "(tests/test_softpipe_texel_cache.py)",
+}
 
 
 STATES = {technique.name: [state for t, state, model in GRID
@@ -67,7 +74,7 @@ ONE_FACTOR = {technique.name: {state_label(s) for s in one_factor_states(techniq
 
 @pytest.mark.parametrize("technique, state, model", GRID,
                          ids=[f"{t.name}-{state_label(s)}-{m}" for t, s, m in GRID])
-def test_every_state_is_within_its_tolerance(renderer, technique, state, model):
+def test_every_state_is_within_its_tolerance(request, renderer, technique, state, model):
     reason = technique.unavailable(state, renderer.features)
     if reason:
         pytest.skip(f"this driver cannot draw it: {reason}")
@@ -79,6 +86,9 @@ def test_every_state_is_within_its_tolerance(renderer, technique, state, model):
     if (renderer.gl.renderer.startswith("softpipe") and not FULL_GRID
             and state_label(state) not in ONE_FACTOR[technique.name]):
         pytest.skip("softpipe checks the one-factor states (TEXLAB_GRID=full: all)")
+    bug = DRIVER_BUGS.get((renderer.gl.renderer.split()[0], technique.name, state_label(state)))
+    if bug and model == "conformance":
+        request.applymarker(pytest.mark.xfail(reason=bug, strict=True))
     case = compare_case(renderer, technique, state, SIZE, model=model)
     if not case.metrics.passed:
         folder = ARTIFACTS / "gpu_vs_cpu" / technique.name / model / case.label
