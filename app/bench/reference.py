@@ -137,7 +137,7 @@ def sampling_rows(figures: dict) -> list[str]:
 
 # -- the conformance model against the spec model ------------------------------------------
 
-CONFORMANCE_STRIDE = 10  # every 10th state of each technique: about 200 of the 2014
+CONFORMANCE_STRIDE = 10  # every 10th state of each technique: about 230 of the 2307
 CONFORMANCE_SIZE = (128, 128)  # the test grid's size
 CONFORMANCE_TARGET = 1.5  # at most this many times the spec model's cost per state
 
