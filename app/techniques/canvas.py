@@ -87,6 +87,7 @@ class Canvas:
         return Draw(rectangle(x0, y0, x1, y1, z=LABEL_DEPTH), Material((unit,), alpha_test=0.5))
 
 
+@memo(size=64)
 def label_inset(text: str, x: int, top: int, background, scale: int = 1) -> Inset:
     """A label in a small inset of its own, its top 6 pixels below `top` (for labels over a
     picture whose camera is not a Canvas: a perspective view, a split screen's half)."""
@@ -104,7 +105,14 @@ SWATCH = 8  # pixels
 def legend_inset(entries, x: int, top: int, background, title: str = "") -> Inset:
     """A legend in a row: `title`, then for each (colour, name) a swatch of that solid colour
     and its name, in an inset whose top edge is 4 pixels below `top`;
-    its width is the inset's rect[2], for the caller to check against the picture."""
+    its width is the inset's rect[2], for the caller to check against the picture. The same
+    legend every frame: built once (its labels and swatches are most of a diagram's frame)."""
+    entries = tuple((tuple(colour), name) for colour, name in entries)
+    return _legend_inset(entries, x, top, tuple(background), title)
+
+
+@memo(size=64)
+def _legend_inset(entries, x: int, top: int, background, title: str) -> Inset:
     names = [name for _, name in entries]
     widths = [textures.label(name, 1).size[0] for name in names]
     title_width = textures.label(title, 1).size[0] + 8 if title else 0

@@ -239,12 +239,14 @@ def resized(pixels: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     return np.asarray(Image.fromarray(pixels).resize(size, Image.Resampling.LANCZOS))
 
 
+@memo(size=8)
 def chain_view(texture: ImageTexture, size: tuple[int, int]) -> Frame:
     """The chain laid out as the classic mipmap figure: t0, and beside it t1, t2, ... stacked
     from the top (their heights sum to less than t0's). Where the picture is big enough the
     scale is a power of two, t0 at 1:1 or larger, so each texel covers whole pixels (at 0.8x
     a one-texel checker moires). Each labelled level carries its name, and its value where
-    every texel holds the same one (the one-texel checker's 128 against 188)."""
+    every texel holds the same one (the one-texel checker's 128 against 188). The same
+    figure every frame of a state: built once."""
     levels = level_sizes(*texture.size)
     margin, gap, label_room = 12, 6, 20
     column = levels[1][0] if len(levels) > 1 else 0
