@@ -335,14 +335,19 @@ class TextureEnvironment:
 class Material:
     """How a draw is shaded. With no units the fragment colour is the primary colour.
     `alpha_test` discards fragments whose alpha is below it (GL_ALPHA_TEST, GL_GEQUAL).
-    `shading` holds the parameters of the shading model that draws it (`model`): the
-    fixed-function texture environment unless told otherwise (app.shading)."""
+    `blend` draws it over what the framebuffer holds, glBlendFunc(GL_SRC_ALPHA,
+    GL_ONE_MINUS_SRC_ALPHA): after the fragment stage, outside glTexEnv (GL 4.6 core
+    section 17.3.6, GL 2.1 section 4.1.8); a frame's blended draws come after its opaque
+    ones (`Frame.drawing_order`). `shading` holds the parameters of the shading model that
+    draws it (`model`): the fixed-function texture environment unless told otherwise
+    (app.shading)."""
 
     units: tuple[TextureUnit, ...] = ()
     interpolation: str = "perspective"
     alpha_test: float | None = None
     cull_back_faces: bool = False
     shading: object = TextureEnvironment()
+    blend: bool = False
 
     def __post_init__(self):
         _check(self.interpolation, INTERPOLATIONS, "interpolation")
@@ -460,6 +465,16 @@ class Frame:
     lights: tuple[Light, ...] = ()
     clear_color: Color = (0.0, 0.0, 0.0, 1.0)
     insets: tuple[Inset, ...] = ()
+
+    def drawing_order(self) -> tuple[tuple[int, Draw], ...]:
+        """(index, draw) in the order both renderers draw them: the opaque draws, then the
+        blended ones, each in the order given. Blending is the last step of a fragment
+        (over what lies beneath), so what is beneath must be drawn first; the depth test stays
+        on (GL_LESS, depth written) for both, so a blended surface hides what is behind it
+        that comes later, as it would on any GL drawing in this order."""
+        numbered = tuple(enumerate(self.draws))
+        return (tuple(item for item in numbered if not item[1].material.blend) +
+                tuple(item for item in numbered if item[1].material.blend))
 
     def light_vector(self) -> tuple[float, float, float, float]:
         """The first light: (direction towards it, unit length, 0) or (position, 1)."""

@@ -100,19 +100,27 @@ def _render_rows(frame, size, device, textures, box):
     if device.precision is not None:
         colour = Span(colour)
     ties = np.zeros((box_height, box_width), dtype=bool)
-    layers = []
-    for index, draw in enumerate(frame.draws):
+    layers, blended = [], []
+    for index, draw in frame.drawing_order():
         with trace.within(draw=index):
             fragments, layer = _draw_fragments(frame, draw, index, size, device, textures,
                                                box)
         tie_x, tie_y = fragments.tie_pixels
         ties[tie_y - y0, tie_x - x0] = True
         if layer is not None:
-            layers.append(layer)
-    if layers and device.precision is not None:
-        _resolve_depth_spans(layers, colour)
-    elif layers:
-        _resolve_depth(layers, colour, ties)
+            (blended if draw.material.blend else layers).append(layer)
+    depth = np.ones(box_height * box_width)
+    if device.precision is not None:
+        depth = (depth, depth.copy())
+        if layers:
+            depth = _resolve_depth_spans(layers, colour)
+        for layer in blended:  # draw by draw, in the order given
+            _blend_spans(layer, colour, depth)
+    else:
+        if layers:
+            depth = _resolve_depth(layers, colour, ties)
+        for layer in blended:
+            _blend(layer, colour, depth, ties)
     for number, inset in enumerate(frame.insets):
         x, y, inset_width, inset_height = inset.rect
         visible = (0, 0, min(inset_width, size[0] - x), min(inset_height, size[1] - y))
@@ -234,6 +242,85 @@ def _resolve_depth(layers, colour: np.ndarray, ties: np.ndarray) -> None:
     close = (depth[runner_up] - depth[runner_up - 1] < DEPTH_TIE) & \
         np.any(shaded[runner_up] != shaded[runner_up - 1], axis=1)
     flat_ties[pixel[runner_up[close]]] = True
+    depth_buffer = np.ones(len(flat_ties))
+    depth_buffer[pixel[first]] = depth[first]
+    return depth_buffer
+
+
+# -- blending: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA), after the fragment stage -------
+#
+# GL 4.6 section 17.3.6.1: on a fixed-point buffer the source colour is clamped to [0, 1],
+# the destination is the stored RGBA8 value, and result = src * As + dst * (1 - As), stored
+# rounded to 8 bits like any colour (section 2.3.5.1). The spec leaves the blend's own
+# arithmetic free ("the implementation's own precision"): the reference evaluates it in
+# float64 and rounds once; the conformance model allows one 8-bit step either way.
+
+def _over(source, destination):
+    """The blending equation on 8-bit stored destination values (float or Span)."""
+    source = np.clip(source, 0.0, 1.0)
+    alpha = np.repeat(source[:, 3:], 4, axis=1)
+    return source * alpha + destination * (1.0 - alpha)
+
+
+def _stored(colour: np.ndarray, slack: float = 0.0) -> np.ndarray:
+    """What an RGBA8 framebuffer holds for `colour`, back as a float; `slack` (in steps)
+    moves the rounding point, so -/+ ROUNDING_TIE_LSB give the least and greatest value a
+    float32 implementation may store."""
+    return np.floor(np.clip(colour, 0.0, 1.0) * 255.0 + 0.5 + slack) / 255.0
+
+
+def _fragment_rounds(pixel, order):
+    """Indices of a draw's fragments in rounds: each round holds at most one fragment per
+    pixel, and a pixel's fragments come in primitive order, round after round."""
+    ranked = np.lexsort((order, pixel))
+    starts = np.r_[True, pixel[ranked][1:] != pixel[ranked][:-1]]
+    rank = np.arange(len(ranked)) - np.maximum.accumulate(np.where(starts,
+                                                                   np.arange(len(ranked)), 0))
+    return [ranked[rank == k] for k in range(int(rank.max()) + 1)] if len(ranked) else []
+
+
+def _blend(layer, colour: np.ndarray, depth: np.ndarray, ties: np.ndarray) -> None:
+    """One blended draw over the picture so far: each fragment that passes GL_LESS blends
+    onto the stored value and writes its depth, a pixel's fragments one after another."""
+    pixel, fragment_depth, order, shaded, fragment_ties = layer
+    flat_colour, flat_ties = colour.reshape(-1, 4), ties.reshape(-1)
+    for round_ in _fragment_rounds(pixel, order):
+        at, z = pixel[round_], fragment_depth[round_]
+        near = np.abs(z - depth[at]) < DEPTH_TIE
+        passes = z < depth[at]
+        flat_ties[at[near]] = True
+        at, z, source = at[passes], z[passes], shaded[round_][passes]
+        result = _over(source, _stored(flat_colour[at]))
+        flat_ties[at] |= fragment_ties[round_][passes] | _rounding_ties(result)
+        flat_colour[at] = _stored(result)
+        depth[at] = z
+    if trace.active():
+        trace.record("blend", pixel=pixel, source=shaded, colour=flat_colour[pixel])
+
+
+def _blend_spans(layer, colour: Span, depth) -> None:
+    """A blended draw on intervals. A fragment certain to be drawn and certain to pass the
+    depth test gives its pixel the blend's interval; one that may be drawn or may pass, the
+    hull of that and what was there."""
+    pixel, fragment_depth, order, lo, hi, certain = layer
+    depth_lo, depth_hi = depth
+    flat = Span(colour.lo.reshape(-1, 4), colour.hi.reshape(-1, 4))
+    for round_ in _fragment_rounds(pixel, order):
+        at, z = pixel[round_], fragment_depth[round_]
+        may = z < depth_hi[at] + DEPTH_TIE
+        must = certain[round_] & (z < depth_lo[at] - DEPTH_TIE) & may
+        at, z, must = at[may], z[may], must[may]
+        beneath = Span(_stored(flat.lo[at], -ROUNDING_TIE_LSB),
+                       _stored(flat.hi[at], ROUNDING_TIE_LSB))
+        blended = _over(Span(lo[round_][may], hi[round_][may]), beneath)
+        step = 1.0 / 255.0  # the blend's own arithmetic: one 8-bit step either way
+        blended = Span(blended.lo - step, blended.hi + step)
+        result = Span(np.where(must[:, None], blended.lo, np.minimum(blended.lo, flat.lo[at])),
+                      np.where(must[:, None], blended.hi, np.maximum(blended.hi, flat.hi[at])))
+        flat[at] = result
+        depth_lo[at] = np.minimum(depth_lo[at], z)
+        depth_hi[at] = np.where(must, z, depth_hi[at])
+    colour.lo, colour.hi = flat.lo.reshape(colour.lo.shape), flat.hi.reshape(colour.hi.shape)
 
 
 def _rounding_ties(colour: np.ndarray) -> np.ndarray:
@@ -295,3 +382,9 @@ def _resolve_depth_spans(layers, colour: Span) -> None:
     flat_hi[pixels] = np.where(keeps_beneath[:, None], np.maximum(greatest, beneath_hi),
                                greatest)
     colour.lo, colour.hi = flat_lo.reshape(colour.lo.shape), flat_hi.reshape(colour.hi.shape)
+    # The depth each pixel may hold: from its nearest candidate to its nearest certain
+    # fragment (the cleared 1.0 where none is certain).
+    depth_lo, depth_hi = np.ones(len(flat_lo)), np.ones(len(flat_lo))
+    depth_lo[pixels] = np.minimum.reduceat(np.where(candidate, depth, 1.0), starts)
+    depth_hi[pixels] = np.minimum(nearest_certain, 1.0)
+    return depth_lo, depth_hi

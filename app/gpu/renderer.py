@@ -108,7 +108,7 @@ class GpuRenderer:
         self.ctx.scissor = scissor
         target.clear(*frame.clear_color, depth=1.0, viewport=scissor)
         size = viewport[2:]
-        for draw in frame.draws:
+        for _, draw in frame.drawing_order():
             self._draw(frame, draw, size)
         for inset in frame.insets:
             x, y, width, height = inset.rect
@@ -156,7 +156,12 @@ class GpuRenderer:
         if material.alpha_test is not None:
             uniform(program, "u_alpha_test", material.alpha_test)
         self._bind_units(program, material)
+        if material.blend:  # for this draw only (GL 4.6 section 17.3.6)
+            self.ctx.enable(moderngl.BLEND)
+            self.ctx.blend_func = BLEND_FUNC
         self._vertex_array(variant, program, draw.mesh).render(moderngl.TRIANGLES)
+        if material.blend:
+            self.ctx.disable(moderngl.BLEND)
 
     def _bind_units(self, program: moderngl.Program, material: Material) -> None:
         uniform = self.uniforms.set
@@ -356,6 +361,9 @@ def unit_columns(material: Material) -> tuple[tuple[str, list], ...]:
     return material.model.unit_columns(material.units)
 
 
+# A blended material's glBlendFunc (source and destination factors, the same for colour and
+# alpha): "over", result = src * As + dst * (1 - As).
+BLEND_FUNC = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA)
 CACHE_LIMIT = 64
 # The pictures whose meshes and textures are never evicted: the one just drawn, both halves
 # of a split screen included. Frames the GPU has still queued need no more: GL defers
