@@ -1,13 +1,23 @@
 """blend-modes: the formulas the HUD shows are the ones computed, undefined cells are drawn
-as undefined, and the recipes chain two units."""
+as undefined, the recipes chain two units, and the scene's alpha is blended over a
+checkerboard by the framebuffer, which the reference models (a wrong blend function fails)."""
 
 import numpy as np
 import pytest
+from moderngl import ONE, ONE_MINUS_SRC_ALPHA, SRC_ALPHA, ZERO
 
+from app.compare import compare_case
 from app.core.scene import BASE_FORMATS
 from app.cpu import texenv
+from app.gpu import renderer as gpu_renderer
 from app.techniques import Inputs, get
-from app.techniques.blend_modes import FORMULAS, _scene_stages, combine_formula
+from app.techniques.blend_modes import (
+    BLEND_NOTES,
+    CHECKER_COLOURS,
+    FORMULAS,
+    _scene_stages,
+    combine_formula,
+)
 
 RNG = np.random.default_rng(8)
 N = 64
@@ -88,11 +98,13 @@ def test_the_shown_combine_formula_is_the_one_computed(state):
 def test_the_hud_names_the_formula_and_the_undefined_cells():
     technique = get("blend-modes")
     notes = technique.notes(technique.state({"mode": "BLEND", "format": "INTENSITY"}))
-    assert notes == ["unit 0: C = Cp * (1 - Cs) + Cc * Cs,  A = Ap * (1 - As) + Ac * As"]
+    assert notes == ["unit 0: C = Cp * (1 - Cs) + Cc * Cs,  A = Ap * (1 - As) + Ac * As",
+                     *BLEND_NOTES]
     undefined = technique.notes(technique.state({"mode": "DECAL", "format": "ALPHA"}))
     assert "undefined" in undefined[0]
     recipe = technique.notes(technique.state({"mode": "COMBINE", "recipe": "lightmap-x2"}))
-    assert recipe == ["unit 0: C = Cs,  A = As", "unit 1: C = (Cp * Cs) * 2,  A = Ap"]
+    assert recipe == ["unit 0: C = Cs,  A = As", "unit 1: C = (Cp * Cs) * 2,  A = Ap",
+                      *BLEND_NOTES]
 
 
 def _render(renderer, size=(240, 150), **overrides):
@@ -118,4 +130,36 @@ def test_recipes_chain_two_units(renderer):
     technique = get("blend-modes")
     frame = technique.frame(technique.state({"mode": "COMBINE", "recipe": "dot3"}),
                             Inputs((64, 40)))
-    assert all(len(draw.material.units) == 2 for draw in frame.draws)
+    assert all(len(draw.material.units) == 2 for draw in frame.draws if draw.material.blend)
+
+
+def test_the_checkerboard_shows_where_the_result_alpha_is_below_one(renderer):
+    """MODULATE of the decal: A = Ap * As, 0 in its cut-outs, so the opaque checkerboard
+    drawn first shows through there; REPLACE of an RGB texture has A = Ap = 1 and hides it."""
+    technique = get("blend-modes")
+    frame = technique.frame(technique.state({}), Inputs((96, 60)))
+    assert [draw.material.blend for draw in frame.draws] == [False, True, True]
+    see_through = _render(renderer, (96, 60))
+    opaque = _render(renderer, (96, 60), mode="REPLACE", format="RGB")
+    middle_of_the_quad = (30, 26)  # the decal's central cut-out
+    assert tuple(see_through[middle_of_the_quad][:3]) in {
+        tuple(round(c * 255) for c in colour[:3]) for colour in CHECKER_COLOURS}
+    assert tuple(opaque[middle_of_the_quad][:3]) not in {
+        tuple(round(c * 255) for c in colour[:3]) for colour in CHECKER_COLOURS}
+
+
+WRONG_BLEND_FUNCS = {"premultiplied (ONE, ONE_MINUS_SRC_ALPHA)": (ONE, ONE_MINUS_SRC_ALPHA),
+                     "no blending (ONE, ZERO)": (ONE, ZERO),
+                     "additive (SRC_ALPHA, ONE)": (SRC_ALPHA, ONE)}
+
+
+@pytest.mark.parametrize("model", ["conformance", "spec"])
+def test_the_comparison_passes_the_blend_and_fails_every_wrong_blend_function(
+        renderer, monkeypatch, model):
+    technique = get("blend-modes")
+    state = technique.canonical(technique.state({}))
+    assert compare_case(renderer, technique, state, (96, 60), model=model).metrics.passed
+    for name, wrong in WRONG_BLEND_FUNCS.items():
+        monkeypatch.setattr(gpu_renderer, "BLEND_FUNC", wrong)
+        case = compare_case(renderer, technique, state, (96, 60), model=model)
+        assert not case.metrics.passed, name

@@ -4,7 +4,8 @@ operands and scales; two texture units chained (PREVIOUS is the stage before's r
 
 Views:
 - scene: a quad whose corners have a colour each and a lit sphere (its vertex colours are the
-  diffuse light), both with a decal whose alpha has cut-outs and a soft rim;
+  diffuse light), both with a decal whose alpha has cut-outs and a soft rim, blended by the
+  framebuffer over a checkerboard, so the result's alpha shows (a step after glTexEnv);
 - table: every mode (rows) for every base format (columns), the colour and beside it the alpha
   (as grey), the way GL 2.1 tables 3.21 and 3.22 are laid out;
 - combine: every COMBINE function (rows) with every operand of Arg0 (columns).
@@ -53,6 +54,11 @@ NEAREST = Sampler("NEAREST", "NEAREST", "REPEAT", "REPEAT")  # texel values, unf
 LIGHT = glm.normalize(glm.vec3(-0.5, 0.6, 0.65))  # from the upper left, towards the viewer
 QUAD_COLOURS = ((1.0, 0.3, 0.3, 1.0), (0.3, 1.0, 0.3, 1.0), (0.35, 0.45, 1.0, 1.0),
                 (1.0, 1.0, 1.0, 1.0))
+
+# The scene's last step, after the texture environment: the HUD says it is not glTexEnv's.
+BLEND_NOTES = ("then the framebuffer, outside glTexEnv: glBlendFunc(GL_SRC_ALPHA, "
+               "GL_ONE_MINUS_SRC_ALPHA)",
+               "over the checkerboard Cd: C * A + Cd * (1 - A), where A < 1 it shows")
 
 # The formula of each table cell as text, with Cs and As read through the base format
 # (GL 2.1 table 3.20: L and I fill all three colours, I also alpha; a missing alpha is 1). None is
@@ -221,7 +227,7 @@ class BlendModes(Technique):
                     continue
                 colour, alpha = formula
             lines.append(f"unit {index}: C = {colour},  A = {alpha}")
-        return lines
+        return [*lines, *BLEND_NOTES]
 
 
 # -- the scene -----------------------------------------------------------------------------
@@ -303,16 +309,44 @@ def scene(state: State, size, model=None) -> Frame:
     stages = _scene_stages(state)
     units = tuple(unit for unit, _ in stages)
     light_as_colour = state["mode"] == "COMBINE" and state["recipe"] == "dot3"
-    draws = [Draw(_gradient_quad(light_as_colour), Material(units), _QUAD_MODEL)]
+    # The result's alpha made visible: the quad and sphere are blended over a checkerboard
+    # by the framebuffer (glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)), a step after
+    # the texture environment, not one of its modes; where A < 1 the squares show through.
+    draws = [Draw(_checkerboard(), Material()),
+             Draw(_gradient_quad(light_as_colour), Material(units, blend=True), _QUAD_MODEL)]
     if all(with_sphere for _, with_sphere in stages):
         mesh = _sphere(light_as_colour) if model is None else \
             _model_colours(model, light_as_colour)
-        draws.append(Draw(mesh, Material(units, cull_back_faces=True), _SPHERE_MODEL))
+        draws.append(Draw(mesh, Material(units, cull_back_faces=True, blend=True),
+                          _SPHERE_MODEL))
     aspect = size[0] / size[1]
     half_tan = np.tan(np.radians(22.5)) * max(1.0, 1.6 / aspect)
     camera = Camera(eye=(0.0, 0.0, 4.2), fov_y_degrees=float(np.degrees(2 * np.arctan(half_tan))),
                     near=0.5, far=20.0)
     return Frame(camera, tuple(draws), clear_color=BACKGROUND)
+
+
+CHECKER_COLOURS = ((0.42, 0.42, 0.45, 1.0), (0.62, 0.62, 0.66, 1.0))  # greys, as paint tools
+CHECKER_SQUARE = 0.25  # world units; the board lies 1.5 behind the quad and sphere
+
+
+@memo(size=1)
+def _checkerboard() -> Mesh:
+    """The squares behind the scene, vertex-coloured (no texture, so it is the same in
+    every mode), wide enough to fill the view at any aspect."""
+    positions, colours, indices = [], [], []
+    columns, rows = 48, 24
+    for row in range(rows):
+        for column in range(columns):
+            x, y = (column - columns / 2) * CHECKER_SQUARE, (row - rows / 2) * CHECKER_SQUARE
+            first = len(positions)
+            positions += [(x, y, -1.5), (x + CHECKER_SQUARE, y, -1.5),
+                          (x + CHECKER_SQUARE, y + CHECKER_SQUARE, -1.5),
+                          (x, y + CHECKER_SQUARE, -1.5)]
+            colours += [CHECKER_COLOURS[(row + column) % 2]] * 4
+            indices += [(first, first + 1, first + 2), (first, first + 2, first + 3)]
+    return Mesh.build(np.array(positions), np.array(indices), np.zeros((len(positions), 2)),
+                      colors=np.array(colours), label="checkerboard")
 
 
 _QUAD_MODEL = model_tuple(glm.translate(glm.vec3(-1.05, 0.0, 0.0)) *
