@@ -13,7 +13,7 @@ from app.gpu import renderer as gpu_renderer
 from app.techniques import Inputs, get
 from app.techniques.blend_modes import (
     BLEND_NOTES,
-    CHECKER_COLOURS,
+    CHECKER_GREYS,
     FORMULAS,
     _scene_stages,
     combine_formula,
@@ -138,14 +138,13 @@ def test_the_checkerboard_shows_where_the_result_alpha_is_below_one(renderer):
     drawn first shows through there; REPLACE of an RGB texture has A = Ap = 1 and hides it."""
     technique = get("blend-modes")
     frame = technique.frame(technique.state({}), Inputs((96, 60)))
-    assert [draw.material.blend for draw in frame.draws] == [False, True, True]
+    assert [draw.material.blend for _, draw in frame.drawing_order()] == [False, True, True]
     see_through = _render(renderer, (96, 60))
     opaque = _render(renderer, (96, 60), mode="REPLACE", format="RGB")
     middle_of_the_quad = (30, 26)  # the decal's central cut-out
-    assert tuple(see_through[middle_of_the_quad][:3]) in {
-        tuple(round(c * 255) for c in colour[:3]) for colour in CHECKER_COLOURS}
-    assert tuple(opaque[middle_of_the_quad][:3]) not in {
-        tuple(round(c * 255) for c in colour[:3]) for colour in CHECKER_COLOURS}
+    squares = {(grey,) * 3 for grey in CHECKER_GREYS}
+    assert tuple(see_through[middle_of_the_quad][:3]) in squares
+    assert tuple(opaque[middle_of_the_quad][:3]) not in squares
 
 
 WRONG_BLEND_FUNCS = {"premultiplied (ONE, ONE_MINUS_SRC_ALPHA)": (ONE, ONE_MINUS_SRC_ALPHA),

@@ -270,7 +270,8 @@ def test_blend_modes_takes_the_model_s_vertex_colours_as_the_primary_colour():
     model = meshfile.load(MODELS / "pebble.glb")
     technique = get("blend-modes").with_model(model)
     frame = technique.frame(technique.state({"view": "scene"}), Inputs((64, 40)))
-    assert np.array_equal(frame.draws[-1].mesh.colors, model.mesh.colors)
+    drawn = [draw.mesh for draw in frame.draws if draw.mesh.label == model.mesh.label]
+    assert np.array_equal(drawn[0].colors, model.mesh.colors)
     assert model.mesh.colors[:, 2].max() > model.mesh.colors[:, 0].min()  # cool to warm
 
 

@@ -170,10 +170,20 @@ def _only_ties_differ(renderer, technique, state, specialised, generic):
     assert error.max() <= 1 and not (error[~reference.ties]).any(), state
 
 
+def _the_scene_s_own(renderer) -> dict:
+    """The programs a blend-modes scene drew with, less the checkerboard's behind it (the
+    same in every state)."""
+    from app.techniques.blend_modes import _checkerboard
+
+    checkerboard = gpu.variant_of(_checkerboard().material)
+    return {variant: program for variant, program in renderer.shaders.programs.items()
+            if variant != checkerboard}
+
+
 def test_a_specialised_program_holds_its_choices_as_constants(renderer):
     technique = get("blend-modes")
     _render(renderer, technique, {"mode": "DECAL"})
-    programs = list(renderer.shaders.programs.items())
+    programs = list(_the_scene_s_own(renderer).items())
     assert len(programs) == 1
     variant, program = programs[0]
     assert not variant.generic
@@ -185,13 +195,13 @@ def test_variants_compile_on_demand_one_per_new_state(renderer):
     technique = get("blend-modes")
     assert renderer.shaders.programs == {}
     _render(renderer, technique, {"mode": "MODULATE"})
-    assert len(renderer.shaders.programs) == 1
+    assert len(_the_scene_s_own(renderer)) == 1
     _render(renderer, technique, {"mode": "REPLACE"})  # a new mode: one new program
-    assert len(renderer.shaders.programs) == 2
+    assert len(_the_scene_s_own(renderer)) == 2
     _render(renderer, technique, {"mode": "MODULATE"}, time=1.0)  # seen before: none
     _render(renderer, technique, {"mode": "MODULATE", "color": "teal"})  # a value, not a choice
-    assert len(renderer.shaders.programs) == 2
-    assert len(renderer.shaders.compile_ms) == 2
+    assert len(_the_scene_s_own(renderer)) == 2
+    assert len(renderer.shaders.compile_ms) == 3  # and the checkerboard's, once
 
 
 def test_a_frame_of_many_states_compiles_a_few_programs_per_frame_until_specialised(renderer):

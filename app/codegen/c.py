@@ -87,7 +87,7 @@ def check_fixed_function(frame: Frame, technique: str) -> None:
 def emit(frame: Frame, size: tuple[int, int], title: str, command: str) -> str:
     """The whole C program for `frame` drawn at `size`."""
     program = Program()
-    draws = [_draw(program, frame, draw) for draw in frame.draws]
+    draws = [_draw(program, frame, draw) for _, draw in frame.drawing_order()]
     width, height = size
     return "\n".join([
         _header(title, command),
@@ -265,6 +265,10 @@ def _draw(program: Program, frame: Frame, draw: Draw) -> list[str]:
                   f"glAlphaFunc(GL_GEQUAL, {_f(material.alpha_test)});"]
     else:
         lines.append("glDisable(GL_ALPHA_TEST);")
+    if material.blend:  # after the texture environment, over what is drawn (GL 2.1 4.1.8)
+        lines += ["glEnable(GL_BLEND);", "glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);"]
+    else:
+        lines.append("glDisable(GL_BLEND);")
     for index in range(2):
         lines.append(f"glActiveTexture(GL_TEXTURE{index});")
         if index >= len(material.units):

@@ -312,13 +312,13 @@ def scene(state: State, size, model=None) -> Frame:
     # The result's alpha made visible: the quad and sphere are blended over a checkerboard
     # by the framebuffer (glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)), a step after
     # the texture environment, not one of its modes; where A < 1 the squares show through.
-    draws = [Draw(_checkerboard(), Material()),
-             Draw(_gradient_quad(light_as_colour), Material(units, blend=True), _QUAD_MODEL)]
+    draws = [Draw(_gradient_quad(light_as_colour), Material(units, blend=True), _QUAD_MODEL)]
     if all(with_sphere for _, with_sphere in stages):
         mesh = _sphere(light_as_colour) if model is None else \
             _model_colours(model, light_as_colour)
         draws.append(Draw(mesh, Material(units, cull_back_faces=True, blend=True),
                           _SPHERE_MODEL))
+    draws.append(_checkerboard())  # drawn first all the same: it is opaque
     aspect = size[0] / size[1]
     half_tan = np.tan(np.radians(22.5)) * max(1.0, 1.6 / aspect)
     camera = Camera(eye=(0.0, 0.0, 4.2), fov_y_degrees=float(np.degrees(2 * np.arctan(half_tan))),
@@ -326,27 +326,30 @@ def scene(state: State, size, model=None) -> Frame:
     return Frame(camera, tuple(draws), clear_color=BACKGROUND)
 
 
-CHECKER_COLOURS = ((0.42, 0.42, 0.45, 1.0), (0.62, 0.62, 0.66, 1.0))  # greys, as paint tools
-CHECKER_SQUARE = 0.25  # world units; the board lies 1.5 behind the quad and sphere
+CHECKER_GREYS = (107, 158)  # the two squares' 8-bit greys, as paint programs draw them
+CHECKER_SQUARES = (64, 64)  # across and up: 1/4 unit each, filling the view from 1:2 to 3:1
+# Texels per square side. NEAREST may read either texel within 1/16 texel of an edge
+# (conformance's subtexel_bits); with squares of one texel that is a quarter of the board's
+# pixels, with 8 only the squares' own edges: about 3%.
+CHECKER_TEXELS = 8
 
 
 @memo(size=1)
-def _checkerboard() -> Mesh:
-    """The squares behind the scene, vertex-coloured (no texture, so it is the same in
-    every mode), wide enough to fill the view at any aspect."""
-    positions, colours, indices = [], [], []
-    columns, rows = 48, 24
-    for row in range(rows):
-        for column in range(columns):
-            x, y = (column - columns / 2) * CHECKER_SQUARE, (row - rows / 2) * CHECKER_SQUARE
-            first = len(positions)
-            positions += [(x, y, -1.5), (x + CHECKER_SQUARE, y, -1.5),
-                          (x + CHECKER_SQUARE, y + CHECKER_SQUARE, -1.5),
-                          (x, y + CHECKER_SQUARE, -1.5)]
-            colours += [CHECKER_COLOURS[(row + column) % 2]] * 4
-            indices += [(first, first + 1, first + 2), (first, first + 2, first + 3)]
-    return Mesh.build(np.array(positions), np.array(indices), np.zeros((len(positions), 2)),
-                      colors=np.array(colours), label="checkerboard")
+def _checkerboard() -> Draw:
+    """The squares behind the scene, 1.5 units behind the quad and the sphere: one quad with
+    a two-by-two-squares texture repeated, read NEAREST with REPLACE of an RGB texture
+    (A = Ap = 1), so it is the same in every mode and opaque."""
+    dark, light = ((grey, grey, grey, 255) for grey in CHECKER_GREYS)
+    squares = np.array([[dark, light], [light, dark]], dtype=np.uint8)
+    texels = np.repeat(np.repeat(squares, CHECKER_TEXELS, axis=0), CHECKER_TEXELS, axis=1)
+    texture = ImageTexture(texels, base_format="RGB", label="checkerboard")
+    columns, rows = CHECKER_SQUARES
+    half_width, half_height = columns / 8, rows / 8
+    corners = ((-half_width, -half_height, -1.5), (half_width, -half_height, -1.5),
+               (half_width, half_height, -1.5), (-half_width, half_height, -1.5))
+    uv = ((0, 0), (columns / 2, 0), (columns / 2, rows / 2), (0, rows / 2))
+    unit = TextureUnit(texture, NEAREST, _stage("REPLACE", (0.0, 0.0, 0.0, 1.0)))
+    return Draw(quad(corners, uv=uv, label="checkerboard"), Material((unit,)))
 
 
 _QUAD_MODEL = model_tuple(glm.translate(glm.vec3(-1.05, 0.0, 0.0)) *
