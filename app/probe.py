@@ -43,6 +43,8 @@ SPEC = {
     "bump": "the lecture's bump mapping: bU = h(x-1, y) - h(x+1, y), bV = h(x, y-1) - h(x, y+1)",
     "lighting": "Blinn-Phong: ka + kd (N.L) + ks (N.H)^s",
     "alpha": "GL 2.1 sec. 4.1.4 alpha test",
+    "blend": "GL 4.6 sec. 17.3.6 blending (GL 2.1 sec. 4.1.8): glBlendFunc(GL_SRC_ALPHA, "
+             "GL_ONE_MINUS_SRC_ALPHA), after the fragment stage, not glTexEnv",
     "framebuffer": "GL 4.6 sec. 2.3.5.2 float to normalized fixed point: floor(c x 255 + 1/2)",
 }
 
@@ -188,6 +190,7 @@ class _Story:
             self._no_fragment()
         else:
             self._fragment(*winner)
+        self._blends()
         self._framebuffer()
         return self.steps, self.footprints, self.facts
 
@@ -311,6 +314,24 @@ class _Story:
                                {"perspective": perspective, "weights": weights,
                                 "values": {name: q["values"][cy, cx, c]
                                            for name, c in self.columns.items()}}))
+
+    def _blends(self):
+        """Each blended draw that reached the pixel, in the order drawn: its source colour
+        over what the framebuffer held (the blended fragment's own shading is not retold)."""
+        for event in self.recording.find("blend", insets=self.insets):
+            for source, destination, result in zip(event.values["source"],
+                                                   event.values["destination"],
+                                                   event.values["result"], strict=True):
+                alpha = float(np.clip(source[3], 0.0, 1.0))
+                self.steps.append(Step(
+                    f"draw {event.where[1]} blended over it: {v(result, 4)}", SPEC["blend"],
+                    [f"source (Rs, Gs, Bs, As) = {v(source, 4)} (its fragment stage's "
+                     f"result, clamped: As = {alpha:.4f})",
+                     f"destination (Rd, Gd, Bd, Ad) = {v(destination, 4)} (the stored RGBA8 "
+                     "value)",
+                     f"source x As + destination x (1 - As) = {v(result, 4)}"],
+                    {"draw": event.where[1], "source": source, "destination": destination,
+                     "result": result}))
 
     # -- the framebuffer ----------------------------------------------------------------------
 

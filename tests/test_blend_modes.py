@@ -162,3 +162,21 @@ def test_the_comparison_passes_the_blend_and_fails_every_wrong_blend_function(
         monkeypatch.setattr(gpu_renderer, "BLEND_FUNC", wrong)
         case = compare_case(renderer, technique, state, (96, 60), model=model)
         assert not case.metrics.passed, name
+
+
+def test_the_probe_tells_the_blend_over_the_checkerboard():
+    """A pixel of the decal's cut-out under MODULATE: the story has the checkerboard's
+    fragment, then the quad blended over it with A = 0, whose result (the checkerboard's
+    grey) is the framebuffer's value."""
+    from app.cpu.renderer import Device
+    from app.probe import explain, trace_pixel
+
+    technique = get("blend-modes")
+    size, pixel = (96, 60), (30, 26)  # the decal's central cut-out: A = 0
+    frame = technique.frame(technique.state({}), Inputs(size))
+    recording, rgba8, _ = trace_pixel(frame, size, pixel, Device())
+    steps, _, _ = explain(recording, frame, size, pixel)
+    blends = [step for step in steps if "blended over" in step.title]
+    assert len(blends) == 1 and blends[0].data["draw"] == 0
+    result = np.floor(blends[0].data["result"] * 255 + 0.5)
+    assert tuple(result) == rgba8 == tuple(np.floor(blends[0].data["destination"] * 255 + 0.5))

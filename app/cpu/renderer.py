@@ -107,20 +107,23 @@ def _render_rows(frame, size, device, textures, box):
                                                box)
         tie_x, tie_y = fragments.tie_pixels
         ties[tie_y - y0, tie_x - x0] = True
-        if layer is not None:
-            (blended if draw.material.blend else layers).append(layer)
+        if layer is not None and draw.material.blend:
+            blended.append((index, layer))
+        elif layer is not None:
+            layers.append(layer)
     depth = np.ones(box_height * box_width)
     if device.precision is not None:
         depth = (depth, depth.copy())
         if layers:
             depth = _resolve_depth_spans(layers, colour)
-        for layer in blended:  # draw by draw, in the order given
+        for _, layer in blended:  # draw by draw, in the order given
             _blend_spans(layer, colour, depth)
     else:
         if layers:
             depth = _resolve_depth(layers, colour, ties)
-        for layer in blended:
-            _blend(layer, colour, depth, ties)
+        for index, layer in blended:
+            with trace.within(draw=index):
+                _blend(layer, colour, depth, ties)
     for number, inset in enumerate(frame.insets):
         x, y, inset_width, inset_height = inset.rect
         visible = (0, 0, min(inset_width, size[0] - x), min(inset_height, size[1] - y))
@@ -290,12 +293,13 @@ def _blend(layer, colour: np.ndarray, depth: np.ndarray, ties: np.ndarray) -> No
         passes = z < depth[at]
         flat_ties[at[near]] = True
         at, z, source = at[passes], z[passes], shaded[round_][passes]
-        result = _over(source, _stored(flat_colour[at]))
+        destination = _stored(flat_colour[at])
+        result = _over(source, destination)
         flat_ties[at] |= fragment_ties[round_][passes] | _rounding_ties(result)
         flat_colour[at] = _stored(result)
         depth[at] = z
-    if trace.active():
-        trace.record("blend", pixel=pixel, source=shaded, colour=flat_colour[pixel])
+        trace.record("blend", fragment=round_[passes], source=source,
+                     destination=destination, result=result, depth=z)
 
 
 def _blend_spans(layer, colour: Span, depth) -> None:
