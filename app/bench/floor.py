@@ -25,7 +25,7 @@ import numpy as np
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
 from app.core.scene import Combine, Draw, Frame, ImageTexture, Material, TextureEnvironment
-from app.gpu.renderer import _intersection, read_rgba, variant_of
+from app.gpu.renderer import _intersection, blending, read_rgba, variant_of
 
 # Interleaved pairs per state: as many as fit in PAIR_BUDGET_MS, within these bounds. The
 # ratio is the median of the pairs' ratios, which follows the shared machine's load.
@@ -147,7 +147,7 @@ class Floor:
         """The floor of `frame`, its textures uploaded (texlab's too: its first frame is
         then timed without them)."""
         draws = []
-        for draw in frame.draws:
+        for _, draw in frame.drawing_order():  # as GpuRenderer draws them
             for unit in draw.material.units:
                 if isinstance(unit.texture, ImageTexture):
                     self.renderer.texture(unit.texture)
@@ -226,7 +226,8 @@ class Floor:
             for index, (texture, sampler) in enumerate(floor_draw.textures):
                 texture.use(location=index)
                 self.renderer.gl.gl.glBindSampler(index, sampler)
-            floor_draw.vertex_array.render(moderngl.TRIANGLES)
+            with blending(ctx, draw.material):
+                floor_draw.vertex_array.render(moderngl.TRIANGLES)
         for (x, y, width, height), inset in view.insets:
             rect = (viewport[0] + x, viewport[1] + y, width, height)
             self._view(inset, target, rect, _intersection(rect, scissor))

@@ -7,6 +7,7 @@ objects, framebuffers), caches them by the key of what they hold, and releases t
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import moderngl
@@ -156,12 +157,8 @@ class GpuRenderer:
         if material.alpha_test is not None:
             uniform(program, "u_alpha_test", material.alpha_test)
         self._bind_units(program, material)
-        if material.blend:  # for this draw only (GL 4.6 section 17.3.6)
-            self.ctx.enable(moderngl.BLEND)
-            self.ctx.blend_func = BLEND_FUNC
-        self._vertex_array(variant, program, draw.mesh).render(moderngl.TRIANGLES)
-        if material.blend:
-            self.ctx.disable(moderngl.BLEND)
+        with blending(self.ctx, material):
+            self._vertex_array(variant, program, draw.mesh).render(moderngl.TRIANGLES)
 
     def _bind_units(self, program: moderngl.Program, material: Material) -> None:
         uniform = self.uniforms.set
@@ -364,6 +361,23 @@ def unit_columns(material: Material) -> tuple[tuple[str, list], ...]:
 # A blended material's glBlendFunc (source and destination factors, the same for colour and
 # alpha): "over", result = src * As + dst * (1 - As).
 BLEND_FUNC = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA)
+
+
+@contextmanager
+def blending(ctx: moderngl.Context, material: Material):
+    """GL_BLEND on for a blended material's draw only, off again after it (GL 4.6 section
+    17.3.6: blending follows the fragment stage)."""
+    if not material.blend:
+        yield
+        return
+    ctx.enable(moderngl.BLEND)
+    ctx.blend_func = BLEND_FUNC
+    try:
+        yield
+    finally:
+        ctx.disable(moderngl.BLEND)
+
+
 CACHE_LIMIT = 64
 # The pictures whose meshes and textures are never evicted: the one just drawn, both halves
 # of a split screen included. Frames the GPU has still queued need no more: GL defers
