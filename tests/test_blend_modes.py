@@ -138,7 +138,7 @@ def test_the_checkerboard_shows_where_the_result_alpha_is_below_one(renderer):
     drawn first shows through there; REPLACE of an RGB texture has A = Ap = 1 and hides it."""
     technique = get("blend-modes")
     frame = technique.frame(technique.state({}), Inputs((96, 60)))
-    assert [draw.material.blend for _, draw in frame.drawing_order()] == [False, True, True]
+    assert [draw.material.blend for _, draw in frame.drawing_order] == [False, True, True]
     see_through = _render(renderer, (96, 60))
     opaque = _render(renderer, (96, 60), mode="REPLACE", format="RGB")
     middle_of_the_quad = (30, 26)  # the decal's central cut-out

@@ -147,7 +147,7 @@ class Floor:
         """The floor of `frame`, its textures uploaded (texlab's too: its first frame is
         then timed without them)."""
         draws = []
-        for _, draw in frame.drawing_order():  # as GpuRenderer draws them
+        for _, draw in frame.drawing_order:  # as GpuRenderer draws them
             for unit in draw.material.units:
                 if isinstance(unit.texture, ImageTexture):
                     self.renderer.texture(unit.texture)

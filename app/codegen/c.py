@@ -87,7 +87,7 @@ def check_fixed_function(frame: Frame, technique: str) -> None:
 def emit(frame: Frame, size: tuple[int, int], title: str, command: str) -> str:
     """The whole C program for `frame` drawn at `size`."""
     program = Program()
-    draws = [_draw(program, frame, draw) for _, draw in frame.drawing_order()]
+    draws = [_draw(program, frame, draw) for _, draw in frame.drawing_order]
     width, height = size
     return "\n".join([
         _header(title, command),

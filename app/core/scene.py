@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
@@ -466,6 +467,7 @@ class Frame:
     clear_color: Color = (0.0, 0.0, 0.0, 1.0)
     insets: tuple[Inset, ...] = ()
 
+    @cached_property  # read at every frame by the GPU renderer: computed once per Frame
     def drawing_order(self) -> tuple[tuple[int, Draw], ...]:
         """(index, draw) in the order both renderers draw them: the opaque draws, then the
         blended ones, each in the order given. Blending is the last step of a fragment
@@ -473,8 +475,10 @@ class Frame:
         on (GL_LESS, depth written) for both, so a blended surface hides what is behind it
         that comes later, as it would on any GL drawing in this order."""
         numbered = tuple(enumerate(self.draws))
-        return (tuple(item for item in numbered if not item[1].material.blend) +
-                tuple(item for item in numbered if item[1].material.blend))
+        blended = [item for item in numbered if item[1].material.blend]
+        if not blended:  # most frames: the order given
+            return numbered
+        return tuple(item for item in numbered if not item[1].material.blend) + tuple(blended)
 
     def light_vector(self) -> tuple[float, float, float, float]:
         """The first light: (direction towards it, unit length, 0) or (position, 1)."""

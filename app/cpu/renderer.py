@@ -101,7 +101,7 @@ def _render_rows(frame, size, device, textures, box):
         colour = Span(colour)
     ties = np.zeros((box_height, box_width), dtype=bool)
     layers, blended = [], []
-    for index, draw in frame.drawing_order():
+    for index, draw in frame.drawing_order:
         with trace.within(draw=index):
             fragments, layer = _draw_fragments(frame, draw, index, size, device, textures,
                                                box)

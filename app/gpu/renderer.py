@@ -7,7 +7,7 @@ objects, framebuffers), caches them by the key of what they hold, and releases t
 
 from __future__ import annotations
 
-from contextlib import contextmanager
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import moderngl
@@ -109,7 +109,7 @@ class GpuRenderer:
         self.ctx.scissor = scissor
         target.clear(*frame.clear_color, depth=1.0, viewport=scissor)
         size = viewport[2:]
-        for _, draw in frame.drawing_order():
+        for _, draw in frame.drawing_order:
             self._draw(frame, draw, size)
         for inset in frame.insets:
             x, y, width, height = inset.rect
@@ -363,19 +363,29 @@ def unit_columns(material: Material) -> tuple[tuple[str, list], ...]:
 BLEND_FUNC = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA)
 
 
-@contextmanager
+class _Blending:
+    """GL_BLEND on for one draw, off again after it (GL 4.6 section 17.3.6: blending follows
+    the fragment stage). A class, not a generator: it wraps every draw of every frame."""
+
+    __slots__ = ("ctx",)
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+
+    def __enter__(self):
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = BLEND_FUNC
+
+    def __exit__(self, *exc):
+        self.ctx.disable(moderngl.BLEND)
+
+
+_OPAQUE = nullcontext()
+
+
 def blending(ctx: moderngl.Context, material: Material):
-    """GL_BLEND on for a blended material's draw only, off again after it (GL 4.6 section
-    17.3.6: blending follows the fragment stage)."""
-    if not material.blend:
-        yield
-        return
-    ctx.enable(moderngl.BLEND)
-    ctx.blend_func = BLEND_FUNC
-    try:
-        yield
-    finally:
-        ctx.disable(moderngl.BLEND)
+    """The context a material's draw runs in: blending on for a blended one only."""
+    return _Blending(ctx) if material.blend else _OPAQUE
 
 
 CACHE_LIMIT = 64
