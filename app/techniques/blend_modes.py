@@ -329,8 +329,10 @@ def scene(state: State, size, model=None) -> Frame:
 CHECKER_GREYS = (107, 158)  # the two squares' 8-bit greys, as paint programs draw them
 CHECKER_SQUARES = (64, 64)  # across and up: 1/4 unit each, filling the view from 1:2 to 3:1
 # Texels per square side. NEAREST may read either texel within 1/16 texel of an edge
-# (conformance's subtexel_bits); with squares of one texel that is a quarter of the board's
-# pixels, with 8 only the squares' own edges: about 3%.
+# (conformance's subtexel_bits): with squares of one texel every texel edge is a square's,
+# with 8 only one in 8 is. What remains is the squares' own edges, which move with a vertex
+# moved 1/16 pixel: at the grid's 128 x 128 (squares 4 pixels wide) 11% of the picture's
+# pixels may show either grey (measured), within the technique's cap.
 CHECKER_TEXELS = 8
 
 
