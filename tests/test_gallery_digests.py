@@ -34,16 +34,11 @@ def gallery_digests(folder: Path) -> dict[str, str]:
     return digests
 
 
-def render(folder: Path) -> str:
-    """Write the default gallery into folder; return the renderer string it was drawn with."""
+def render(folder: Path) -> None:
+    """Write the default gallery into folder."""
     from app.cli import main
-    from app.gpu.context import create_headless
 
-    context = create_headless()
-    renderer_string = context.renderer
-    context.release()
     assert main(["gallery", "-o", str(folder)]) == 0
-    return renderer_string
 
 
 def test_the_gallery_is_pixel_identical_to_the_recorded_one(gl, tmp_path):
@@ -60,8 +55,13 @@ def test_the_gallery_is_pixel_identical_to_the_recorded_one(gl, tmp_path):
 if __name__ == "__main__":
     import tempfile
 
+    from app.gpu.context import create_headless
+
+    context = create_headless()
+    renderer_string = context.renderer
+    context.release()
     with tempfile.TemporaryDirectory() as folder:
-        renderer_string = render(Path(folder))
+        render(Path(folder))
         recorded = {"renderer": renderer_string, "digests": gallery_digests(Path(folder))}
         FIXTURE.write_text(json.dumps(recorded, indent=1) + "\n")
     print(f"recorded {FIXTURE} on {renderer_string}", file=sys.stderr)

@@ -29,7 +29,11 @@ class Registry(Sequence):
         self._techniques: list[Technique] = list(techniques)
 
     def __getitem__(self, index):
-        return tuple(self._techniques)[index]
+        found = self._techniques[index]
+        return tuple(found) if isinstance(index, slice) else found
+
+    def __iter__(self) -> Iterator[Technique]:
+        return iter(tuple(self._techniques))  # a snapshot: registering meanwhile is safe
 
     def __len__(self) -> int:
         return len(self._techniques)
