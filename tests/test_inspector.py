@@ -1,6 +1,7 @@
 """The window's inspector under Xvfb: a click on a pixel shows the trace `texlab probe` gives
-for it, the arrow keys move the crosshair one pixel, F3 shows the reference view; and the
-pieces it draws (the panel's lines, the footprint inset, the reference view's size)."""
+for it in an ImGui panel whose steps fold open by a click, the arrow keys move the crosshair
+one pixel, F3 shows the reference view; and the pieces it draws (the text panel's lines, the
+footprint inset, the reference view's size)."""
 
 import json
 import shutil
@@ -27,11 +28,16 @@ needs_x = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool
                                     "(apt-get install xvfb xdotool)")
 
 
+def probe_json(*args, size=SIZE):
+    """`texlab probe --json` for a pixel of a window of `size`."""
+    result = texlab("probe", "--size", f"{size[0]}x{size[1]}", "--json", *args)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
 def probe_steps(*args):
     """`texlab probe`'s steps for a pixel of the window's size: [title, *lines] each."""
-    result = texlab("probe", "--size", f"{SIZE[0]}x{SIZE[1]}", "--json", *args)
-    assert result.returncode == 0, result.stderr
-    return [[step["title"], *step["lines"]] for step in json.loads(result.stdout)["steps"]]
+    return [[step["title"], *step["lines"]] for step in probe_json(*args)["steps"]]
 
 
 def inspected(window, pixel):
@@ -68,19 +74,171 @@ def test_a_click_shows_the_probe_s_trace_and_arrows_move_one_pixel(display, tmp_
         window.close()
 
 
-def test_the_panel_folds_steps_open():
+def test_the_text_panel_folds_steps_open():
+    """Without ImGui (and in `texlab probe --picture`) the trace is drawn as text."""
     technique = get("texture-mapping")
     state = technique.state({"filter": "LINEAR"})
     frame = technique.frame(state, Inputs((160, 100), 0.0, None))
     trace = probe_frame(frame, (160, 100), (40, 72), cpu.Device(), technique.name, state,
                         "spec")
-    folded = panel_lines(trace, set(), 0)
+    folded = panel_lines(trace, set())
     assert len(folded) == len(trace.steps) + 2
-    opened = panel_lines(trace, {3}, 3)
+    opened = panel_lines(trace, {3})
     step = trace.steps[3]
     texts = [text for text, _ in opened]
-    assert f">[-] 4. {step.title}" in texts
+    assert f" [-] 4. {step.title}" in texts
     assert all(f"      {line}" in texts for line in step.lines)
+
+
+class TracePanelWindow:
+    """`texlab run` with the panels reporting (test_panel.PanelWindow) and the trace panel's
+    dumps read back: `shown(test)` waits for the first that passes `test`."""
+
+    def __init__(self, display, shots_dir, technique, *args):
+        pytest.importorskip("imgui_bundle", reason="the trace panel needs imgui-bundle")
+        from test_panel import PanelWindow
+
+        self.window = PanelWindow(display, shots_dir, technique, *args)
+
+    def shown(self, test, timeout=20.0):
+        import time
+
+        deadline = time.monotonic() + timeout
+        while True:
+            left = deadline - time.monotonic()
+            assert left > 0, "the trace panel never showed what was expected"
+            dump = json.loads(self.window.expect("trace panel: ", left)
+                              .removeprefix("trace panel: "))
+            if test(dump):
+                return dump
+
+
+def _expected(probe, pixel):
+    """What the trace panel shows for `texlab probe --json`'s answer: the first line and
+    per step its header, then open its section and lines."""
+    verdict = f", GPU {tuple(probe['gpu'])} {probe['verdict'].upper()}"
+    return (f"pixel ({pixel[0]}, {pixel[1]}): reference {tuple(probe['reference'])}{verdict}",
+            [{"header": f"{n}. {step['title']}", "spec": f"[{step['spec']}]",
+              "lines": step["lines"]} for n, step in enumerate(probe["steps"], start=1)])
+
+
+def _as_shown(expected, open_steps):
+    return [{**step, "open": True} if n in open_steps else
+            {"header": step["header"], "open": False} for n, step in enumerate(expected)]
+
+
+def _shown(dump):
+    return [{k: step[k] for k in ("header", "spec", "lines", "open") if k in step}
+            for step in dump["steps"]]
+
+
+@needs_x
+def test_the_trace_panel_shows_the_probe_s_numbers_and_its_steps_fold_by_a_click(
+        display, tmp_path):
+    """A click at a pixel opens the ImGui trace panel with `texlab probe`'s numbers for it;
+    a click on a step's header folds it open and shut without inspecting the pixel under the
+    panel; Enter opens every step; the arrow keys move the crosshair one pixel and the open
+    step follows it."""
+    from test_panel import PANEL_SIZE, centre
+
+    args = ("--set", "filter=LINEAR_MIPMAP_LINEAR")
+    traced = TracePanelWindow(display, tmp_path / "shots", "minification", *args)
+    window = traced.window
+    try:
+        pixel = (120, 250)
+        window.click(*pixel)
+        summary, expected = _expected(probe_json("--technique", "minification", *args,
+                                                 "--pixel", "120,250", size=PANEL_SIZE),
+                                      pixel)
+        dump = traced.shown(lambda d: d["pixel"] == list(pixel))
+        assert dump["summary"] == summary and _shown(dump) == _as_shown(expected, set())
+
+        window.key("Return")  # every step open: all the probe's numbers, in the panel
+        dump = traced.shown(lambda d: all(step["open"] for step in d["steps"]))
+        assert dump["pixel"] == list(pixel) and _shown(dump) == _as_shown(expected,
+                                                                         range(len(expected)))
+        window.key("Return")
+        traced.shown(lambda d: not any(step["open"] for step in d["steps"]))
+
+        lod = next(n for n, step in enumerate(expected) if ": lambda = " in step["header"])
+        header = window.widget(f"trace:{lod}")
+        window.click(*centre(header))  # on the panel: folds the step open, inspects nothing
+        dump = traced.shown(lambda d: d["steps"][lod]["open"])
+        assert dump["pixel"] == list(pixel)
+        assert _shown(dump) == _as_shown(expected, {lod})
+
+        window.key("Right")
+        dump = traced.shown(lambda d: d["pixel"] == [pixel[0] + 1, pixel[1]])
+        window.key("Down")
+        dump = traced.shown(lambda d: d["pixel"] == [pixel[0] + 1, pixel[1] + 1])
+        _, moved = _expected(probe_json("--technique", "minification", *args, "--pixel",
+                                        f"{pixel[0] + 1},{pixel[1] + 1}", size=PANEL_SIZE),
+                             (pixel[0] + 1, pixel[1] + 1))
+        assert dump["steps"][lod]["open"] and _shown(dump)[lod] == {**moved[lod], "open": True}
+
+        window.click(*centre(window.widget(f"trace:{lod}")))  # and shut again
+        dump = traced.shown(lambda d: not d["steps"][lod]["open"])
+        assert dump["pixel"] == [pixel[0] + 1, pixel[1] + 1]
+    finally:
+        window.close()
+
+
+def test_the_trace_panel_shows_the_trace_s_own_strings_and_the_inset(gl):
+    """Headless, the ImGui panel of a trace: folded, a header per step; Enter's request opens
+    every step to its section and lines, `texlab probe`'s own strings; the inset is an image
+    on it, its texture freed with the panel; it opens clear of the crosshair."""
+    pytest.importorskip("imgui_bundle", reason="the trace panel needs imgui-bundle")
+    from app.ui.imgui_layer import ImguiLayer
+    from app.ui.inspector import Inspector
+    from app.ui.trace_panel import TracePanel, _place
+
+    technique, size = get("magnification"), (480, 480)
+    state = technique.state({"filter": "LINEAR", "zoom": 16})
+    frame = technique.frame(state, Inputs(size, 0.0, None))
+    inspector = Inspector()
+    inspector.on, inspector.pixel, inspector.frame, inspector.traced = True, (240, 160), frame, 1
+    inspector.trace = trace = probe_frame(frame, size, (240, 160), cpu.Device(), technique.name,
+                                          state, "spec")
+    texture = gl.ctx.texture(size, 4)
+    target = gl.ctx.framebuffer(color_attachments=[texture])
+    target.use()
+    layer = ImguiLayer(gl)
+    panel = TracePanel(layer, report=False)
+    try:
+        layer.new_frame()
+        panel.draw(inspector, size)
+        layer.render(target)
+        assert [step["open"] for step in panel.shown["steps"]] == [False] * len(trace.steps)
+        picture = np.frombuffer(target.read(components=4), np.uint8).reshape(size[1], size[0],
+                                                                             4)
+        assert np.all(picture[..., :3] == (255, 215, 90), axis=-1).sum() > 20  # texel dots
+        assert panel.inset is not None and panel.inset.glo in layer.textures
+        left, top, width, height = panel.widgets["@trace"]
+        assert not left - 16 <= 240 < left + width + 16  # the crosshair is not under it
+        inspector.open_request = True  # Enter
+        layer.new_frame()
+        panel.draw(inspector, size)
+        layer.render(target)
+        shown = panel.shown
+        assert shown["pixel"] == [240, 160] and shown["summary"].startswith(
+            f"pixel (240, 160): reference {trace.reference}")
+        assert shown["steps"] == [{"header": f"{n}. {step.title}", "open": True,
+                                   "spec": f"[{step.spec}]", "lines": step.lines}
+                                  for n, step in enumerate(trace.steps, start=1)]
+        assert inspector.open_steps == set(range(len(trace.steps)))
+        assert inspector.open_request is None
+        glo = panel.inset.glo
+        panel.release()
+        assert glo not in layer.textures
+    finally:
+        panel.release()
+        layer.release()
+        target.release()
+        texture.release()
+    f1 = (346, 8, 288, 384)  # the F1 panel of a 640 x 400 window
+    assert _place(500, 288, 640, f1) == 8  # the side away from the crosshair
+    assert _place(100, 200, 640, f1) == 138  # the right side, left of the F1 panel
+    assert _place(100, 288, 640, f1) == 124  # no room there: over it, clear of the crosshair
 
 
 def test_the_inset_draws_the_texels_read():

@@ -29,7 +29,7 @@ PANEL_SIZE = (640, 400)
 class PanelWindow(Window):
     """`texlab run` with the panel reporting its widgets and changes on stdout."""
 
-    def __init__(self, display, shots_dir, technique):  # noqa: F811
+    def __init__(self, display, shots_dir, technique, *args):  # noqa: F811
         import os
         import queue
 
@@ -37,7 +37,7 @@ class PanelWindow(Window):
                         TEXLAB_PANEL_REPORT="1")
         self.process = subprocess.Popen(
             [sys.executable, "-m", "app", "run", "--size", "x".join(map(str, PANEL_SIZE)),
-             "--paused", "--shots-dir", str(shots_dir), "--technique", technique],
+             "--paused", "--shots-dir", str(shots_dir), "--technique", technique, *args],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=self.env)
         self.lines = queue.Queue()
         self.widgets = {}

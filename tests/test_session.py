@@ -152,13 +152,12 @@ def test_the_inspectors_keys_move_the_crosshair_and_fold_the_trace():
         shown.press("Down", shift=True)
     assert shown.inspector.pixel == (33, SIZE[1] - 1)  # kept inside the window
     shown.inspector.trace = SimpleNamespace(steps=["a", "b", "c"])
-    for key in ("PageDown", "PageDown", "PageDown", "Enter"):
-        shown.press(key)
-    assert shown.inspector.selected == 2 and shown.inspector.open_steps == {2}
-    shown.press("End")
-    assert shown.inspector.open_steps == {0, 1, 2}
-    shown.press("Home")
-    assert shown.inspector.open_steps == set()
+    shown.inspector.open_steps = {2}  # a step folded open by a click on the panel
+    shown.press("Enter")
+    assert shown.inspector.open_steps == {0, 1, 2} and shown.inspector.open_request is True
+    shown.press("Enter")
+    assert shown.inspector.open_steps == set() and shown.inspector.open_request is False
+    assert shown.press("PageDown") is None  # no longer the inspector's: a tour's
     shown.press("F2")
     shown.press("Right")
     assert not shown.inspector.on and shown.inspector.pixel == (33, SIZE[1] - 1)
@@ -193,13 +192,13 @@ def test_the_tour_pages_and_home_puts_the_stop_back(tour_session):
     assert shown.index == len(shown.tour.stops) - 1  # the last stop stays
 
 
-def test_the_open_inspector_takes_its_keys_before_the_tour(tour_session):
-    """The known clash: PgUp/PgDn (and the arrows, Home) are the tour's and the inspector's.
-    While the inspector is open its keys win, the tour's row says how to page on, and F2
-    gives the keys back to the tour."""
+def test_the_open_inspector_leaves_the_tour_its_paging_keys(tour_session):
+    """The clash that was: PgUp/PgDn and Home were the tour's and the inspector's. Now the
+    inspector's keys are the arrows and Enter only: PageDown, PageUp and Home page the tour
+    with the inspector open (it traces the next stop's pixel), the arrows move its crosshair
+    (the tour's Right and Left give way), and the tour's row says so."""
     shown = tour_session
-    assert TOUR_KEYS.keys & inspector.KEYS.keys == {"PageUp", "PageDown", "Left", "Right",
-                                                    "Home"}
+    assert TOUR_KEYS.keys & inspector.KEYS.keys == {"Left", "Right"}
     shown.press("PageDown")
     assert shown.index == 1
     shown.press("F2")
@@ -207,12 +206,16 @@ def test_the_open_inspector_takes_its_keys_before_the_tour(tour_session):
     pixel = shown.inspector.pixel
     shown.press("PageDown")
     shown.press("Right")
-    shown.press("Home")
-    assert shown.index == 1 and shown.inspector.selected == 1
+    assert shown.index == 2 and shown.inspector.on
     assert shown.inspector.pixel == (pixel[0] + 1, pixel[1])
-    assert shown.where_row().values[-1].startswith("F2 closes the inspector first; PageDown")
+    shown.press("PageUp")
+    assert shown.index == 1
+    shown.press("Home")
+    assert shown.index == 1 and shown.title == f"texlab: {shown.stop.title}"
+    assert shown.where_row().values[-1] == "PageDown / PageUp: next / back, Home: this stop " \
+        "again (arrows move the inspector's crosshair)"
     shown.press("F2")
-    shown.press("PageDown")
+    shown.press("Right")
     assert shown.index == 2 and shown.where_row().values[-1] == \
         "PageDown / PageUp: next / back, Home: this stop again"
 

@@ -1,17 +1,23 @@
 """The window's pixel inspector and reference view.
 
 Click a pixel (or F2, then the arrow keys, Shift for 10 pixels) and a panel shows that pixel's
-trace (app.probe): the reference's own steps, each a line that folds open (PageUp/PageDown
-pick a step, Enter folds it, End opens all, Home folds all). A texture inset draws the
-footprint of the pixel in texel space: the derivative parallelogram, the texels read with
-their weights as dot sizes, and the anisotropic probes. In texture-mapping's texture-space
-view the last scene pixel's footprint is drawn on the (u, v) plane itself. F3 shows GPU |
-reference | difference for the current state (app.ui.reference_view).
+trace (app.probe): the reference's own steps, each a header that folds open with a click
+(Enter opens or folds them all). With Dear ImGui (app.ui.trace_panel) the panel is an ImGui
+window with the footprint inset in it; without, the same steps are drawn as text. The inset
+draws the footprint of the pixel in texel space: the derivative parallelogram, the texels read
+with their weights as dot sizes, and the anisotropic probes. In texture-mapping's
+texture-space view the last scene pixel's footprint is drawn on the (u, v) plane itself. F3
+shows GPU | reference | difference for the current state (app.ui.reference_view).
 
-Everything is drawn with Pillow into one overlay picture over the scene (after the copy to
-the screen, so screenshots never contain it) and re-drawn only when what it shows changes.
-The panel's text comes from `panel_lines`, a plain function, so another panel (imgui) can
-take its place.
+The crosshair, the plane's footprint and the reference view (and, without ImGui, the text
+panel and the inset) are drawn with Pillow into one overlay picture over the scene (after the
+copy to the screen, so screenshots never contain it) and re-drawn only when what it shows
+changes. Both panels show the trace's own steps (`Step.title`, `.spec`, `.lines`), the very
+strings `texlab probe` prints.
+
+The inspector's keys are the arrows and Enter only: PageUp, PageDown and Home stay a tour's
+(app.ui.tour) while the inspector is open, and a tour's Left and Right give way to the
+crosshair.
 """
 
 from __future__ import annotations
@@ -51,32 +57,29 @@ def _move(session, press) -> None:
     session.inspector.move(dx * step, dy * step, session.size)
 
 
-def _pick(session, press) -> None:
-    session.inspector.pick(1 if press.key == "PageDown" else -1)
-
-
-def _fold(session, press) -> None:
-    session.inspector.fold()
-
-
 def _all(session, press) -> None:
-    session.inspector.open_all(press.key == "End")
+    session.inspector.toggle_all()
 
 
 KEYS = Layer("inspector", (  # while the inspector is on, before every other layer
     Binding(tuple(ARROWS), "move (Shift: 10)", _move, shown="arrows"),
-    Binding(("PageUp", "PageDown"), "pick", _pick, shown="PgUp/PgDn"),
-    Binding(("Enter",), "folds", _fold),
-    Binding(("End", "Home"), "all", _all, shown="End/Home"),
+    Binding(("Enter",), "opens or folds every step", _all),
     Binding((), "off", shown="F2"),  # F2 is the window's key: it turns the inspector on too
 ))
 
 
-def panel_lines(trace: Trace, open_steps: set[int], selected: int,
+def summary(trace: Trace) -> str:
+    """The panel's first line: the pixel, the reference's RGBA8 and the GPU's, the verdict."""
+    return (f"pixel ({trace.pixel[0]}, {trace.pixel[1]}): reference {trace.reference}"
+            + (f", GPU {trace.gpu} {trace.verdict.upper()}" if trace.gpu else ""))
+
+
+def panel_lines(trace: Trace, open_steps: set[int],
                 columns: int | None = None) -> list[tuple[str, tuple]]:
-    """The trace as HUD lines: one title per step, [+] folded, [-] open with its lines;
-    with `columns`, long lines wrapped to that many characters."""
-    lines = _panel_lines(trace, open_steps, selected)
+    """The trace as HUD lines (the panel without ImGui, and `texlab probe --picture`): one
+    title per step, [+] folded, [-] open with its lines; with `columns`, long lines wrapped
+    to that many characters."""
+    lines = _panel_lines(trace, open_steps)
     if columns is None:
         return lines
     wrapped = []
@@ -87,14 +90,12 @@ def panel_lines(trace: Trace, open_steps: set[int], selected: int,
     return wrapped
 
 
-def _panel_lines(trace: Trace, open_steps: set[int], selected: int):
-    lines = [(f"pixel ({trace.pixel[0]}, {trace.pixel[1]}): reference {trace.reference}"
-              + (f", GPU {trace.gpu} {trace.verdict.upper()}" if trace.gpu else ""), YELLOW)]
+def _panel_lines(trace: Trace, open_steps: set[int]):
+    lines = [(summary(trace), YELLOW)]
     for number, step in enumerate(trace.steps):
         is_open = number in open_steps
-        marker = ">" if number == selected else " "
-        lines.append((f"{marker}[{'-' if is_open else '+'}] {number + 1}. {step.title}",
-                      WHITE if number == selected else GREY if not is_open else WHITE))
+        lines.append((f" [{'-' if is_open else '+'}] {number + 1}. {step.title}",
+                      WHITE if is_open else GREY))
         if is_open:
             lines.append((f"      [{step.spec}]", GREY))
             lines += [(f"      {line}", WHITE) for line in step.lines]
@@ -133,7 +134,8 @@ class Inspector:
         self.traced = None  # what the trace was made for
         self.device, self.textures, self.device_for = None, TextureStore(), None  # one state
         self.open_steps: set[int] = set()
-        self.selected = 0
+        self.open_request: bool | None = None  # Enter: every step to open (True) or fold
+        self.imgui = False  # an ImGui panel (app.ui.trace_panel) shows the trace and inset
         self.reference_on = False
         self.reference = None  # (picture, caption)
         self.referenced, self.referenced_at = None, 0.0
@@ -158,18 +160,11 @@ class Inspector:
         self.pixel = (min(max(self.pixel[0] + dx, 0), size[0] - 1),
                       min(max(self.pixel[1] + dy, 0), size[1] - 1))
 
-    def pick(self, delta: int) -> None:
-        """The step `delta` below (up: above) the selected one, within the trace."""
+    def toggle_all(self) -> None:
+        """Enter: every step open, or every step folded where all are open already."""
         count = len(self.trace.steps) if self.trace else 0
-        self.selected = min(max(self.selected + delta, 0), max(count - 1, 0))
-
-    def fold(self) -> None:
-        self.open_steps ^= {self.selected}
-
-    def open_all(self, is_open: bool) -> None:
-        """Every step open (End) or folded (Home)."""
-        count = len(self.trace.steps) if self.trace else 0
-        self.open_steps = set(range(count)) if is_open else set()
+        self.open_request = not (count and self.open_steps >= set(range(count)))
+        self.open_steps = set(range(count)) if self.open_request else set()
 
     def click(self, x: int, y: int, size) -> None:
         if 0 <= x < size[0] and 0 <= y < size[1]:
@@ -203,7 +198,6 @@ class Inspector:
                                      technique.name, traced_state, MODEL, view[-1], gpu,
                                      self.textures)
             self.traced = (shown, self.pixel)
-            self.selected = min(self.selected, len(self.trace.steps) - 1)
             if technique.name == "texture-mapping" and traced_state.get("view") == "scene" \
                     and self.trace.footprints:
                 self.scene_footprint = self.trace.footprints[0]
@@ -231,7 +225,7 @@ class Inspector:
         if not (self.on or self.reference_on):
             return
         key = (size, self.on, self.pixel, self.traced, self.reference_on, self.referenced,
-               tuple(sorted(self.open_steps)), self.selected, self.texture_space)
+               tuple(sorted(self.open_steps)), self.imgui, self.texture_space)
         if key != self.overlay.shown:
             picture = self.picture(size)
         else:
@@ -250,10 +244,10 @@ class Inspector:
             draw_crosshair(draw, self.pixel)
             if self.texture_space and self.scene_footprint is not None:
                 self.footprint_on_plane(draw, self.scene_footprint, size)
-            if self.trace is not None:
+            if self.trace is not None and not self.imgui:  # else the ImGui panel has them
                 columns = max(40, int(width * PANEL_SHARE / PIXELS_PER_CHARACTER))
                 panel = Image.fromarray(render_text(tuple(panel_lines(
-                    self.trace, self.open_steps, self.selected, columns))))
+                    self.trace, self.open_steps, columns))))
                 if panel.height > height - 2 * MARGIN:
                     panel = panel.crop((0, 0, panel.width, height - 2 * MARGIN))
                 right = max(0, width - panel.width - MARGIN)
@@ -404,10 +398,9 @@ def trace_picture(trace: Trace, frame, gpu: np.ndarray) -> np.ndarray:
     inspector.on, inspector.pixel, inspector.trace, inspector.frame = True, trace.pixel, \
         trace, frame
     inspector.open_steps = set(range(len(trace.steps)))
-    inspector.selected = -1
     scene = Image.fromarray(gpu).convert("RGBA")
     draw_crosshair(ImageDraw.Draw(scene), trace.pixel)
-    panel = Image.fromarray(render_text(tuple(panel_lines(trace, inspector.open_steps, -1)[:-1])))
+    panel = Image.fromarray(render_text(tuple(panel_lines(trace, inspector.open_steps)[:-1])))
     inset = inspector.inset()
     below = INSET + MARGIN if inset is not None else 0
     sheet = Image.new("RGBA", (scene.width + MARGIN + panel.width,

@@ -44,7 +44,7 @@ def _toggle(attribute):
     return act
 
 
-_ARROWS, _PICK, _FOLD = INSPECTOR_KEYS.bindings[:3]
+_ARROWS, _ALL = INSPECTOR_KEYS.bindings[:2]
 WINDOW_KEYS = Layer("window", (
     Binding(("p", "F12"), "screenshot (the picture without this text) into the shots folder",
             _request(SCREENSHOT), shown="P or F12"),
@@ -56,8 +56,8 @@ WINDOW_KEYS = Layer("window", (
     Binding(("Tab",), "split screen: the last changed option, before (left) and now (right)",
             lambda session, press: session.toggle_split()),
     Binding((), "orbit / zoom the camera", shown="drag / wheel"),
-    Binding(("F2",), f"inspect a pixel: its trace ({_ARROWS.label} move, {_PICK.label} + "
-                     f"{_FOLD.label} fold)",
+    Binding(("F2",), f"inspect a pixel: its trace ({_ARROWS.label} move, a click on a step "
+                     f"folds it, {_ALL.label}: all)",
             lambda session, press: session.inspector.toggle(session.size), shown="click / F2"),
     Binding(("F3",), "reference view: GPU | CPU reference | difference of this state",
             lambda session, press: session.inspector.toggle_reference()),

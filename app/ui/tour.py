@@ -2,8 +2,9 @@
 
 PageDown or Right goes to the next stop, PageUp or Left to the one before, Home back to the
 current stop as the tour set it. Every other key explores as in `texlab run`; the next
-PageDown resumes the tour from where it was. While the inspector is open its keys come first
-(arrows, PgUp/PgDn, Home are its own there): F2 closes it and the tour's keys page again.
+PageDown resumes the tour from where it was. While the inspector is open the arrows are its
+own (they move the crosshair): PageDown, PageUp and Home still page, and the inspector traces
+the same pixel of the next stop.
 The top-left panel says "stop 7 of 35" above the usual HUD; the caption (the slide's title,
 the point, the formula, what to look at) sits in the bottom-left corner. A stop this context
 cannot draw (the LOD heat map needs OpenGL 4.0's textureQueryLod) says so in one HUD row
@@ -25,7 +26,7 @@ from app.ui.window import App
 
 CAPTION_COLUMNS = 100  # characters per caption line
 
-KEYS = Layer("tour", (  # after the inspector's (while it is open), before the window's
+KEYS = Layer("tour", (  # after the inspector's arrows (while it is open), before the window's
     Binding(("PageDown", "Right"), "next", lambda session, press: session.page(1),
             shown="PageDown"),
     Binding(("PageUp", "Left"), "back", lambda session, press: session.page(-1),
@@ -88,7 +89,9 @@ class TourSession(Session):
         keys = f"{forth.label} / {back.label}: {forth.does} / {back.does}, {again.label}: " \
             f"{again.does}"
         if self.inspector.on:
-            keys = f"{inspector.KEYS.bindings[-1].label} closes the inspector first; {keys}"
+            arrows = inspector.KEYS.find("Left")
+            keys = f"{keys} ({arrows.label} {arrows.does.split(' (')[0]} the inspector's " \
+                "crosshair)"
         return Row(f"stop {self.stop.number} of {len(self.tour.stops)}",
                    (self.tour.title, keys), Kind.TITLE)
 

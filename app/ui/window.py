@@ -132,6 +132,11 @@ class App:
         glfw.set_scroll_callback(window, self.on_scroll)
         self.pointer = None  # the last cursor event's position
         self.layer, self.panel = open_panel(self.gl, glfw, window)
+        self.trace_panel = None  # the inspector's trace as an ImGui window, with the layer
+        if self.layer is not None:
+            from app.ui.trace_panel import TracePanel
+
+            self.trace_panel = TracePanel(self.layer)
 
     def start_session(self, technique, state, **settings) -> Session:
         return Session.start(technique, state, **settings)
@@ -174,9 +179,16 @@ class App:
             session.paused, session.message, session.split_state(),
             self.renderer.max_anisotropy)
         self.draw_hud(rows, size)
+        room = min(size) >= PANEL_MIN_SIDE
+        panel = self.panel is not None and session.panel_visible and room
+        trace = self.trace_panel is not None and session.inspector.on and room and \
+            session.inspector.trace is not None and self.broken is None
+        if self.trace_panel is not None and not trace:
+            self.trace_panel.hide()
+        session.inspector.imgui = trace  # else the overlay draws the trace as text
         session.inspector.draw(size)
-        if self.panel is not None and session.panel_visible and min(size) >= PANEL_MIN_SIDE:
-            self.draw_panel(size)
+        if panel or trace:
+            self.draw_panel(size, panel, trace)
         elif self.layer is not None:
             self.layer.idle()  # keys that waited for ImGui's verdict go on without it
         if not self.ready_said:
@@ -214,9 +226,10 @@ class App:
             size, (session.orbit, view.left_state, session.time),
             split=None if view.left is None else (view.left, view.left_state))
 
-    def draw_panel(self, size) -> None:
-        """The panel over everything, after the scene was read (screenshots never hold it).
-        What it changes is drawn from the next frame on, as a key's change is."""
+    def draw_panel(self, size, panel=True, trace=False) -> None:
+        """The panel (F1) and the inspector's trace panel, either or both, over everything,
+        after the scene was read (screenshots never hold them). What the panel changes is
+        drawn from the next frame on, as a key's change is."""
         from app.codegen.command import code_for
 
         session = self.session
@@ -229,9 +242,14 @@ class App:
                 return f"/* {error} */"
 
         self.layer.new_frame()
-        changes, session.orbit = self.panel.draw(session.technique, session.state,
-                                                 self.renderer.features, size, session.orbit,
-                                                 code_of)
+        changes = {}
+        if panel:
+            changes, session.orbit = self.panel.draw(session.technique, session.state,
+                                                     self.renderer.features, size,
+                                                     session.orbit, code_of)
+        if trace:
+            self.trace_panel.draw(session.inspector, size,
+                                  self.panel.widgets.get("@panel") if panel else None)
         self.layer.render()
         for name, value in changes.items():
             session.set_option(name, value)
@@ -290,7 +308,8 @@ class App:
         # Where the press happened: the last cursor event's position (asking glfw now gives
         # where the pointer is by the time the event is handled).
         where = self.pointer or self.glfw.get_cursor_pos(window)
-        if self.panel is not None and self.panel.covers(*where):
+        if self.panel is not None and self.panel.covers(*where) or \
+                self.trace_panel is not None and self.trace_panel.covers(*where):
             session.pressed_at = None  # the panel's click, not the picture's
             return
         session.pointer_down(*where)
@@ -305,6 +324,8 @@ class App:
         self.session.scroll(dy)
 
     def release(self) -> None:
+        if self.trace_panel is not None:
+            self.trace_panel.release()
         if self.layer is not None:
             self.layer.release()
         self.renderer.release_all()
