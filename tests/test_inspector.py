@@ -160,6 +160,10 @@ def test_the_trace_panel_shows_the_probe_s_numbers_and_its_steps_fold_by_a_click
         window.key("Return")
         traced.shown(lambda d: not any(step["open"] for step in d["steps"]))
 
+        assert dump["footprint"] is True
+        window.click(*centre(window.widget("trace:footprint")))  # folded: room for the steps
+        traced.shown(lambda d: d["footprint"] is False)
+
         lod = next(n for n, step in enumerate(expected) if ": lambda = " in step["header"])
         header = window.widget(f"trace:{lod}")
         window.click(*centre(header))  # on the panel: folds the step open, inspects nothing

@@ -1,9 +1,9 @@
 """The inspector's trace as a Dear ImGui window (app.ui.imgui_layer, as the F1 panel): the
-pixel's reference and GPU values and verdict, the footprint inset, then one collapsing header
-per step of the trace (app.probe), in pipeline order: a click folds it open to its section of
-the specification and its lines, the numbers as `texlab probe` prints them (the same
-`Step` strings: this module formats no number). Enter (the inspector's key) opens or folds
-them all.
+pixel's reference and GPU values and verdict, the footprint inset (a header of its own, open
+at first), then one collapsing header per step of the trace (app.probe), in pipeline order:
+a click folds it open to its section of the specification and its lines, the numbers as
+`texlab probe` prints them (the same `Step` strings: this module formats no number). Enter
+(the inspector's key) opens or folds them all.
 
 The window appears on the side of the window away from the crosshair (left of the F1 panel
 where that is on the right), and can be moved and resized like any ImGui window; a click on
@@ -12,8 +12,9 @@ field, so every key but those typed into the F1 panel's fields still reaches the
 
 With TEXLAB_PANEL_REPORT set, each header's rectangle is printed once per layout (`panel
 widget: trace:N x y w h`, as the F1 panel's) and what the panel shows whenever it changes
-(`trace panel: {json}`: the pixel, the first line, and per step its header, whether it is
-open, and the section and lines it shows open), the strings handed to ImGui, for the tests.
+(`trace panel: {json}`: the pixel, the first line, whether the footprint is open, and per
+step its header, whether it is open, and the section and lines it shows open), the strings
+handed to ImGui, for the tests.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ class TracePanel:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_unformatted(shown["summary"])
             imgui.text_disabled(f"{KEYS.hint()}; a click on a step folds it")
+            shown["footprint"] = self._inset(inspector)
             opened = set()
             repeats: dict[str, int] = {}
             for number, step in enumerate(trace.steps):
@@ -82,7 +84,6 @@ class TracePanel:
                     entry["lines"] = list(step.lines)
                     imgui.unindent()
                 shown["steps"].append(entry)
-            self._inset(inspector)
             imgui.pop_text_wrap_pos()
             inspector.open_steps, inspector.open_request = opened, None
         imgui.pop_item_flag()
@@ -106,9 +107,10 @@ class TracePanel:
         self.widgets[name] = (round(low.x), round(low.y), round(high.x - low.x),
                               round(high.y - low.y))
 
-    def _inset(self, inspector: Inspector) -> None:
+    def _inset(self, inspector: Inspector) -> bool | None:
         """The footprint in texel space (app.ui.inspector.footprint_picture), made again when
-        the trace changes."""
+        the trace changes, under a header of its own: whether that is open, or None where no
+        texels were read."""
         if self.inset_for != inspector.traced:
             self.inset_for = inspector.traced
             self._release_inset()
@@ -118,7 +120,7 @@ class TracePanel:
                 self.inset = self.layer.ctx.texture((INSET, INSET), 4, texels.tobytes())
                 self.inset.filter = moderngl.NEAREST, moderngl.NEAREST
         if self.inset is None:
-            return
+            return None
         imgui.set_next_item_open(True, imgui.Cond_.once)
         opened = imgui.collapsing_header("footprint in texel space###footprint")
         self._remember("trace:footprint")
@@ -128,6 +130,7 @@ class TracePanel:
                                    "d(u, v)/dy around (u, v); a dot per texel read, its size "
                                    "its weight (a second level's in blue); the anisotropic "
                                    "probes as crosses")
+        return bool(opened)
 
     def _report(self, shown) -> None:
         layout = tuple(self.widgets.items())
