@@ -39,7 +39,7 @@ class Binding:
 
     @property
     def hint(self) -> str:
-        """`Enter folds`: the key and what it does, for a one-line footer."""
+        """`Enter opens or folds every step`: the key and what it does, for a one-line footer."""
         return f"{self.label} {self.does}"
 
 
@@ -68,7 +68,7 @@ class Layer:
         return rows
 
     def hint(self) -> str:
-        """The layer's bindings in one line: `arrows move, Enter folds, ...`."""
+        """The layer's bindings in one line: `arrows move (Shift: 10), Enter opens ...`."""
         return ", ".join(binding.hint for binding in self.bindings)
 
 
