@@ -84,8 +84,29 @@ def test_the_window_item_times_every_showcase_state_in_the_real_window(renderer,
     for technique in TECHNIQUES:
         states = report["techniques"][technique.name]
         assert len(states) == len(_drawable(technique, renderer))
-        assert all(s["window_ms"] > 0 for s in states)
-    assert "| window, minification at 64x48 | slowest" in "\n".join(window.rows(report))
+        assert all(s["window_ms"] > 0 and s["floor_ms"] > 0 for s in states)
+        assert all(s["verdict"] in ("pass", "fail", "exception") for s in states)
+    assert "| window, minification at 64x48 | " in "\n".join(window.rows(report))
+
+
+def test_the_window_item_judges_each_state_against_60_fps_and_names_slow_floors():
+    def state(window_ms, floor_ms, hud_ms=None):
+        return window.verdict({"state": "s", "window_ms": window_ms, "draw_ms": 1.0,
+                               "floor_ms": floor_ms,
+                               "hud_ms": window_ms if hud_ms is None else hud_ms})
+
+    assert state(16.0, 3.0)["verdict"] == "pass"
+    assert state(17.0, 3.0)["verdict"] == "fail"
+    assert state(170.0, 150.0)["verdict"] == "exception"  # 16x anisotropy: the floor's own
+    assert state(10.0, 3.0, hud_ms=10.4)["hud_agrees"]
+    assert not state(16.0, 3.0, hud_ms=43.0)["hud_agrees"]
+    report = {"size": [1280, 720], "techniques": {"minification": [
+        {**state(10.0, 3.0), "state": "ground"}, {**state(20.0, 4.0), "state": "tunnel"},
+        {**state(164.0, 146.0), "state": "aniso16"}]}}
+    row = window.rows(report)[0]
+    assert "1 of 3 states at 60 fps or more" in row
+    assert "FAIL: tunnel 20.0 ms (draw 1.0, floor 4.0)" in row
+    assert "aniso16 164.0 ms (floor 146.0)" in row and "the HUD agrees in 3 of 3" in row
 
 
 def test_a_panel_slider_drag_is_drawn_in_the_next_frame(renderer):

@@ -11,7 +11,17 @@ from app.techniques import TECHNIQUES, Inputs, get
 from app.tour import DEFAULT_TOUR, load
 from app.ui import inspector
 from app.ui.hud import Kind
-from app.ui.session import QUIT, RELOAD, SCREENSHOT, WINDOW_KEYS, Session, option_keys
+from app.ui.session import (
+    FRAME_COUNT,
+    HUD_REFRESH_S,
+    QUIT,
+    RELOAD,
+    SCREENSHOT,
+    WINDOW_KEYS,
+    FrameClock,
+    Session,
+    option_keys,
+)
 from app.ui.tour import KEYS as TOUR_KEYS
 from app.ui.tour import TourSession
 
@@ -252,3 +262,32 @@ def test_the_huds_own_key_words_name_bound_keys():
     labels = {binding.label: binding for binding in WINDOW_KEYS.bindings}
     assert rows[-1].values[-1] == "H: help" and labels["H"].does == "hide this help"
     assert rows[-2].values[-1].endswith("(Tab: off)") and "split" in labels["Tab"].does
+
+
+def test_the_huds_frame_time_is_the_median_of_the_loops_last_intervals():
+    shown = session()
+    shown.paused = True  # the HUD's clock runs paused too: the frames still take time
+    intervals = [0.010, 0.012, 0.011, 0.250, 0.013]  # one slow frame (a HUD re-render, say)
+    for seconds in intervals:
+        shown.tick(seconds)
+    assert shown.time == 0.0
+    # taken at the first frame, then again once a quarter of a second of frames has passed
+    # (at the slow one); the slow frame does not make the figure
+    assert shown.frame_ms == pytest.approx(11.5)
+    assert shown.clock.median_ms == pytest.approx(12.0)
+    for _ in range(40):
+        shown.tick(0.020)
+    assert shown.frame_ms == pytest.approx(20.0)  # the last 30 only
+    assert len(shown.clock.intervals) == FRAME_COUNT
+
+
+def test_the_huds_frame_time_is_refreshed_four_times_a_second():
+    clock = FrameClock(count=3, refresh_s=HUD_REFRESH_S)
+    clock.add(0.1)
+    assert clock.shown_ms == pytest.approx(100.0)  # the first frame gives a figure at once
+    for seconds in (0.05, 0.05, 0.05, 0.05):  # 0.2 s of frames since it was taken
+        clock.add(seconds)
+        assert clock.shown_ms == pytest.approx(100.0)
+    assert clock.median_ms == pytest.approx(50.0)
+    clock.add(0.05)  # 0.25 s
+    assert clock.shown_ms == pytest.approx(50.0)

@@ -4,6 +4,8 @@ session changes. What the keys themselves do is tests/test_session.py."""
 
 from types import SimpleNamespace
 
+import pytest
+
 from app.techniques import get
 from app.ui.session import Session
 from app.ui.window import App, key_name
@@ -94,3 +96,25 @@ def test_a_switch_releases_the_last_techniques_objects_once_and_retitles():
     app.session.press("2")  # two switches between frames: one release
     app.follow_session()
     assert asked == ["release", "texlab: Blend modes"]
+
+
+def test_the_huds_frame_time_is_the_median_of_the_intervals_the_loop_measured(monkeypatch):
+    from app.ui import window
+
+    app, _ = shell()
+    app.gl = SimpleNamespace(ctx=SimpleNamespace(info={"GL_RENDERER": "stand-in"}))
+    app.renderer.max_anisotropy = None
+    app.layer, app.ready_said = None, True
+    app.draw_scene = lambda size: None
+    shown = []
+    app.draw_hud = lambda rows, size: shown.append(rows[-1].label)
+    starts = iter([1.000, 1.010, 1.022, 1.033, 1.300, 1.313, 1.326])  # each frame's start
+    monkeypatch.setattr(window.time, "perf_counter", lambda: next(starts))
+    app.last_frame = 0.990
+    for _ in range(7):
+        app.draw((64, 40))
+    # intervals 10, 10, 12, 11, 267, 13, 13 ms: the figure is taken at the first frame and
+    # again a quarter of a second later, the median of the intervals then
+    assert shown[0].startswith(" 10.0 ms/frame")
+    assert shown[4].startswith(" 11.0 ms/frame") and shown[-1] == shown[4]
+    assert app.session.clock.median_ms == pytest.approx(12.0)

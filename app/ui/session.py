@@ -16,6 +16,8 @@ technique numbers, then the technique's option letters.
 
 from __future__ import annotations
 
+import statistics
+from collections import deque
 from dataclasses import dataclass, field
 
 from app.core.features import Features
@@ -29,6 +31,40 @@ from app.ui.hud import Kind, Row
 from app.ui.inspector import CLICK_SLOP, Inspector
 from app.ui.inspector import KEYS as INSPECTOR_KEYS
 from app.ui.keys import Binding, Layer, Press, dispatch
+
+# The HUD's frame time: the median of the loop's last FRAME_COUNT intervals (one slow frame,
+# a HUD re-rendered or a variant compiled, does not make the figure), shown afresh every
+# HUD_REFRESH_S of frames so that it can be read.
+FRAME_COUNT = 30
+HUD_REFRESH_S = 0.25
+
+
+@dataclass(eq=False)
+class FrameClock:
+    """The window loop's frame intervals, as the loop measures them (the time from one
+    frame's start to the next one's): the last `count`, their median, and the figure the HUD
+    shows, which is that median taken every `refresh_s`."""
+
+    count: int = FRAME_COUNT
+    refresh_s: float = HUD_REFRESH_S
+    intervals: deque = field(default_factory=deque)
+    shown_ms: float = 0.0  # what the HUD says
+    since_shown: float = float("inf")  # seconds of frames since the figure was taken
+
+    def add(self, seconds: float) -> None:
+        """One frame's interval, in seconds."""
+        self.intervals.append(seconds)
+        while len(self.intervals) > self.count:
+            self.intervals.popleft()
+        self.since_shown += seconds
+        if self.since_shown >= self.refresh_s:
+            self.shown_ms, self.since_shown = self.median_ms, 0.0
+
+    @property
+    def median_ms(self) -> float:
+        """The median of the intervals kept, in milliseconds (0 before the first)."""
+        return statistics.median(self.intervals) * 1000.0 if self.intervals else 0.0
+
 
 # What the shell does for the session: requests, taken by `take`.
 SCREENSHOT, RELOAD, QUIT = "screenshot", "reload shaders", "quit"
@@ -126,6 +162,7 @@ class Session:
     pressed_at: tuple[float, float] | None = None  # where a click may have started
     drag_from: tuple[float, float] | None = None  # the last point of an orbit drag
     dragged_corner: tuple | None = None  # (corner, view) while a (u, v) handle is dragged
+    clock: FrameClock = field(default_factory=FrameClock)  # the HUD's frame time
 
     @classmethod
     def start(cls, technique: Technique, state: State, **settings) -> Session:
@@ -206,9 +243,16 @@ class Session:
     # -- time and pictures -----------------------------------------------------------------
 
     def tick(self, seconds: float) -> None:
-        """The animation's clock, unless paused."""
+        """A frame `seconds` after the last one: the animation's clock (unless paused) and
+        the HUD's frame time."""
+        self.clock.add(seconds)
         if not self.paused:
             self.time += seconds
+
+    @property
+    def frame_ms(self) -> float:
+        """The frame time the HUD shows: the median of the loop's last intervals."""
+        return self.clock.shown_ms
 
     def frame(self, size, state: State | None = None) -> Frame:
         """The frame of `state` (default the current one) at `size`, turned by the orbit."""

@@ -26,7 +26,6 @@ from app.ui.inspector import Inspector
 from app.ui.present import Presenter
 from app.ui.session import QUIT, RELOAD, SCREENSHOT, Session
 
-HUD_REFRESH_S = 0.25  # the frame time shown changes 4 times a second, not every frame
 PANEL_MIN_SIDE = 100  # pixels: a window dragged smaller than this shows no panel
 
 
@@ -123,7 +122,7 @@ class App:
             size=tuple(glfw.get_framebuffer_size(window)))
         self.shown = (self.session.technique, None)  # the GL objects' technique, the title
         self.shots_dir = Path(args.shots_dir)
-        self.frame_ms, self.hud_updated, self.last_frame = 0.0, 0.0, time.perf_counter()
+        self.last_frame = time.perf_counter()  # the start of the last frame drawn
         self.ready_said = False
         self.broken = None  # the shader error that stops the scene from drawing, if any
         glfw.set_key_callback(window, self.on_key)
@@ -144,38 +143,40 @@ class App:
     # -- the loop --------------------------------------------------------------------------
 
     def loop(self) -> None:
+        while not self.glfw.window_should_close(self.window):
+            self.frame()
+
+    def frame(self) -> None:
+        """The loop's body: events, one frame drawn (the bench item `window` times this)."""
         glfw = self.glfw
-        while not glfw.window_should_close(self.window):
-            glfw.poll_events()
-            size = glfw.get_framebuffer_size(self.window)
-            if size[0] <= 0 or size[1] <= 0:  # minimised: nothing to draw into
-                glfw.wait_events_timeout(0.1)
-                continue
-            try:
-                self.draw(tuple(size))
-            except ShaderError as error:
-                if not self.ready_said:
-                    raise  # broken at start-up: exit 2 with file:line
-                self.broken = str(error)  # e.g. after switching: shown until R fixes it
-                self.session.say(f"shader error: {error}", Kind.ERROR)
-            glfw.swap_buffers(self.window)
+        glfw.poll_events()
+        size = glfw.get_framebuffer_size(self.window)
+        if size[0] <= 0 or size[1] <= 0:  # minimised: nothing to draw into
+            glfw.wait_events_timeout(0.1)
+            return
+        try:
+            self.draw(tuple(size))
+        except ShaderError as error:
+            if not self.ready_said:
+                raise  # broken at start-up: exit 2 with file:line
+            self.broken = str(error)  # e.g. after switching: shown until R fixes it
+            self.session.say(f"shader error: {error}", Kind.ERROR)
+        glfw.swap_buffers(self.window)
 
     def draw(self, size) -> None:
         session = self.session
         now = time.perf_counter()
         elapsed, self.last_frame = now - self.last_frame, now
-        session.tick(elapsed)
+        session.tick(elapsed)  # the animation, and the HUD's frame time (its median)
         session.size = size
         self.follow_session()
-        if now - self.hud_updated > HUD_REFRESH_S:
-            self.frame_ms, self.hud_updated = elapsed * 1000.0, now
         if self.broken is None:
             self.draw_scene(size)
         else:
             self.gl.ctx.screen.use()
             self.gl.ctx.clear(0.12, 0.02, 0.02)
         rows = session.help_rows() if session.show_help else hud_rows(
-            session.technique, session.state, self.frame_ms, self.gl.ctx.info["GL_RENDERER"],
+            session.technique, session.state, session.frame_ms, self.gl.ctx.info["GL_RENDERER"],
             session.paused, session.message, session.split_state(),
             self.renderer.max_anisotropy)
         self.draw_hud(rows, size)
