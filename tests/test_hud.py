@@ -1,5 +1,7 @@
 """What the HUD and help overlay say, without a window."""
 
+import numpy as np
+
 from app.core.orbit import Orbit
 from app.core.scene import Camera
 from app.techniques import get
@@ -67,3 +69,52 @@ def test_help_shows_the_values_this_context_cannot_show():
             "anisotropically", GREY) in lines
     assert not any("unavailable" in row.text for row in help_rows(get("minification"),
                                                                   Features()))
+
+
+def direct_text(lines):
+    """render_text as ImageDraw.text draws it, cell by cell with no memo: the reference."""
+    from PIL import Image, ImageDraw
+
+    from app.ui.hud import MARGIN, _font
+
+    font = _font()
+    measure = ImageDraw.Draw(Image.new("RGBA", (1, 1)))
+    cells = [text.split("\t") for text, _ in lines]
+    columns = max(len(row) for row in cells)
+    widths = [max((measure.textlength(row[c], font=font) for row in cells
+                   if len(row) > max(c, 1)), default=0) for c in range(columns)]
+    line_height = round(font.size * 1.35)
+    width = int(sum(widths) + 16 * (columns - 1) + 2 * MARGIN)
+    width = max(width, int(max(measure.textlength(t, font=font) for t, _ in lines)) + 2 * MARGIN)
+    image = Image.new("RGBA", (width, line_height * len(lines) + 2 * MARGIN), (12, 12, 16, 190))
+    draw = ImageDraw.Draw(image)
+    for index, (row, (_, colour)) in enumerate(zip(cells, lines, strict=True)):
+        x, y = MARGIN, MARGIN + index * line_height
+        for column, cell in enumerate(row):
+            draw.text((x, y), cell, fill=colour, font=font)
+            x += widths[column] + 16
+    return np.asarray(image)
+
+
+def test_the_huds_memoised_letters_paint_what_imagedraw_text_paints():
+    technique = get("blend-modes")
+    for frame_ms in (1.0, 16.7, 123.4):
+        rows = hud_rows(technique, technique.state(), frame_ms, "llvmpipe (LLVM 15)", True,
+                        Row("screenshot: shots/blend-modes-0001.png", kind=Kind.MESSAGE))
+        lines = tuple(row.line for row in rows)
+        assert np.array_equal(render_text(lines), direct_text(lines)), frame_ms
+    odd = (("j\tgyp|Q\t", (255, 110, 110)), ("(overhang) f/j_", (150, 150, 150)))
+    assert np.array_equal(render_text(odd), direct_text(odd))
+
+
+def test_the_memo_follows_the_text_a_state_change_redraws_its_row():
+    technique = get("minification")
+    def picture(state):
+        return render_text(tuple(r.line for r in hud_rows(technique, technique.state(state),
+                                                          5.0, "gpu", False, None)))
+    nearest, linear = picture({"filter": "NEAREST"}), picture({"filter": "LINEAR"})
+    assert not np.array_equal(nearest, linear)
+    assert np.array_equal(picture({"filter": "NEAREST"}), nearest)  # and back, as it was
+    lines = tuple(r.line for r in hud_rows(technique, technique.state({"filter": "LINEAR"}),
+                                           5.0, "gpu", False, None))
+    assert np.array_equal(linear, direct_text(lines))

@@ -102,28 +102,56 @@ def _font():
 
 
 def render_text(lines: tuple[Line, ...]) -> np.ndarray:
-    """The lines on a translucent dark panel, RGBA, row 0 on top. Tabs align columns."""
+    """The lines on a translucent dark panel, RGBA, row 0 on top. Tabs align columns.
+
+    Each cell's letters are rasterised once (`_letters`, memoised by text and sub-pixel
+    start) and painted in its colour, as ImageDraw.text paints them: a HUD whose frame time
+    changes re-rasterises that one figure, not every row (Pillow's FreeType text costs about
+    a millisecond a cell on llvmpipe's machine, and the HUD has dozens)."""
     font = _font()
-    measure = ImageDraw.Draw(Image.new("RGBA", (1, 1)))
     cells = [text.split("\t") for text, _ in lines]
     columns = max(len(row) for row in cells)
-    widths = [max((measure.textlength(row[c], font=font) for row in cells
-                   if len(row) > max(c, 1)), default=0) for c in range(columns)]
+    widths = [max((_length(row[c]) for row in cells if len(row) > max(c, 1)), default=0)
+              for c in range(columns)]
     line_height = round(font.size * 1.35) if hasattr(font, "size") else 14
     width = int(sum(widths) + 16 * (columns - 1) + 2 * MARGIN)
-    width = max(width, int(max(measure.textlength(t, font=font) for t, _ in lines)) + 2 * MARGIN)
+    width = max(width, int(max(_length(t) for t, _ in lines)) + 2 * MARGIN)
     height = line_height * len(lines) + 2 * MARGIN
     image = Image.new("RGBA", (width, height), (12, 12, 16, 190))
     draw = ImageDraw.Draw(image)
     for index, (row, (_, colour)) in enumerate(zip(cells, lines, strict=True)):
         x, y = MARGIN, MARGIN + index * line_height
-        if len(row) == 1:
-            draw.text((x, y), row[0], fill=colour, font=font)
-            continue
         for column, cell in enumerate(row):
-            draw.text((x, y), cell, fill=colour, font=font)
+            _paint(draw, x, y, cell, colour)
             x += widths[column] + 16
     return np.asarray(image)
+
+
+@lru_cache(maxsize=4096)
+def _length(text: str) -> float:
+    return ImageDraw.Draw(Image.new("RGBA", (1, 1))).textlength(text, font=_font())
+
+
+@lru_cache(maxsize=4096)
+def _letters(text: str, start_x: float, start_y: float) -> tuple[Image.Image, int]:
+    """The coverage of `text` drawn at (start_x, start_y) (the fractions of a pixel), on a
+    tile whose top left lies `pad` pixels up and left of the drawing's whole-pixel origin."""
+    font = _font()
+    left, top, right, bottom = font.getbbox(text)
+    pad = 2 + max(0, -int(np.floor(left)), -int(np.floor(top)))
+    tile = Image.new("L", (int(np.ceil(right)) + 2 * pad + 2,
+                           int(np.ceil(bottom)) + 2 * pad + 2), 0)
+    ImageDraw.Draw(tile).text((pad + start_x, pad + start_y), text, fill=255, font=font)
+    return tile, pad
+
+
+def _paint(draw: ImageDraw.ImageDraw, x: float, y: float, text: str, colour) -> None:
+    """`draw.text((x, y), text, fill=colour)` from the memoised coverage: the same pixels."""
+    if not text:
+        return
+    whole_x, whole_y = int(x), int(y)
+    tile, pad = _letters(text, x - whole_x, y - whole_y)
+    draw.bitmap((whole_x - pad, whole_y - pad), tile, fill=colour)
 
 
 class Hud:
