@@ -300,3 +300,56 @@ def test_blending_is_left_off_for_the_next_frame_of_the_scene(gl, target):
     assert gl.gl.get_integer(0x0BE2) == 0  # GL_BLEND
     assert gl.gl.get_integer(0x0C11) == 0  # GL_SCISSOR_TEST
     assert moderngl  # the context is still usable
+
+
+def _picture(target):
+    return np.frombuffer(target.read(components=4), np.uint8).reshape(SIZE[1], SIZE[0], 4)
+
+
+def test_an_unchanged_frame_puts_the_widgets_drawn_last_over_the_new_picture(gl, target):
+    """The panel's triangles are drawn once into a texture and put over every frame after
+    it, until its draw data changes: the pixels are those of drawing them afresh (within the
+    8-bit rounding of blending in two steps), over whatever the picture now is."""
+    def body(text):
+        return lambda: (imgui.text(text), imgui.button("a button"))
+
+    cached, direct = ImguiLayer(gl), ImguiLayer(gl)
+    direct.cache_widgets = False
+    try:
+        for layer in (cached, direct):
+            for _ in range(2):  # the first frame creates the font atlas texture
+                target.clear(*CLEAR)
+                _frame(layer, body("texlab"))
+        for clear, text in ((CLEAR, "texlab"), ((0.9, 0.1, 0.1, 1.0), "texlab"),
+                            ((0.9, 0.1, 0.1, 1.0), "changed")):
+            frames = cached.cached_frames
+            target.clear(*clear)
+            _frame(cached, body(text))
+            assert cached.cached_frames == frames + (text == "texlab"), text
+            from_cache = _picture(target).astype(int)
+            target.clear(*clear)
+            _frame(direct, body(text))
+            afresh = _picture(target).astype(int)
+            assert np.abs(from_cache - afresh).max() <= 2, text
+            assert (from_cache != np.round(np.array(clear) * 255)).any(axis=2).sum() > 1000
+        assert direct.cached_frames == 0
+    finally:
+        cached.release()
+        direct.release()
+
+
+def test_an_image_of_the_callers_is_drawn_afresh_every_frame(gl, target):
+    """Its texels may change with no change to ImGui's draw data (the studio's previews)."""
+    red = gl.ctx.texture((4, 4), 4, bytes([255, 0, 0, 255]) * 16)
+    layer = ImguiLayer(gl)
+    try:
+        for colour in ((255, 0, 0, 255), (0, 255, 0, 255), (0, 255, 0, 255)):
+            red.write(bytes(colour) * 16)
+            target.clear(*CLEAR)
+            _frame(layer, lambda: imgui.image(layer.texture_ref(red), imgui.ImVec2(40, 30)))
+            x, y = PANEL[0] + 12, PANEL[1] + 12
+            assert (_picture(target)[::-1][y:y + 20, x:x + 25] == colour).all()
+        assert layer.cached_frames == 0
+    finally:
+        layer.release()
+        red.release()

@@ -58,6 +58,11 @@ _NAMED_KEYS = {
 }
 
 
+def _bytes(vector, item_size: int) -> bytes:
+    """An ImVector's contents."""
+    return ctypes.string_at(vector.data_address(), vector.size() * item_size)
+
+
 def key_map(glfw) -> dict[int, imgui.Key]:
     """glfw key code -> ImGui key, for the keys widgets use (text editing, navigation)."""
     names = {**{c: c.lower() for c in string.ascii_uppercase},
@@ -71,10 +76,13 @@ class ImguiLayer:
 
     Per frame: `new_frame()`, the widget calls, then `render()` after the scene."""
 
+    cache_widgets = True  # False: every frame's triangles drawn straight onto the picture
+
     def __init__(self, gl, glfw=None, window=None):
         self.gl, self.ctx = gl, gl.ctx
         self.glfw, self.window = glfw, window
         self.context = imgui.create_context()
+        imgui.set_current_context(self.context)  # ImGui makes only the first one current
         self.io = imgui.get_io()
         self.io.set_ini_filename(None)  # no imgui.ini left in the user's folder
         self.io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
@@ -88,6 +96,10 @@ class ImguiLayer:
         self.vao = self.ctx.vertex_array(
             self.program, [(self.vbo, VERTEX_FORMAT, "in_position", "in_uv", "in_color")],
             index_buffer=self.ibo, index_element_size=imgui.INDEX_SIZE)
+        self.quad = self.shaders.program("hud")  # puts the cached widgets over the picture
+        self.quad_vao = self.ctx.vertex_array(self.quad, [])
+        self.cache: moderngl.Framebuffer | None = None  # the widgets of the last frame drawn
+        self.cached_key, self.cached_rect, self.cached_frames = None, None, 0
         self.textures: dict[int, moderngl.Texture] = {}  # ImTextureID (GL name) -> texture
         self.owned: set[int] = set()  # the ones ImGui asked for (font atlas pages)
         self.last_time = None
@@ -133,54 +145,145 @@ class ImguiLayer:
 
     def render(self, framebuffer: moderngl.Framebuffer | None = None) -> None:
         """End the frame and draw it over what `framebuffer` holds: by default the window's
-        (or, headless, the one in use)."""
+        (or, headless, the one in use).
+
+        A frame whose draw data (vertices, indices, commands, display) is the last frame's,
+        drawn only from ImGui's own textures, is not rasterised again: the widgets were drawn
+        once into a texture of their bounding box, premultiplied, and that is put over the
+        picture with one quad (on llvmpipe the panel's triangles cost about four times the
+        quad). Any change, a hover, a drag, a new value, an atlas update, draws afresh."""
         imgui.set_current_context(self.context)
         imgui.render()
         draw_data = imgui.get_draw_data()
-        self._update_textures()
+        updated = self._update_textures()
         scale = self.io.display_framebuffer_scale
         fb_width = int(draw_data.display_size.x * scale.x)
         fb_height = int(draw_data.display_size.y * scale.y)
         if fb_width <= 0 or fb_height <= 0:
             return
-        (framebuffer or self.ctx.screen or self.ctx.fbo).use()
-        self.ctx.viewport = (0, 0, fb_width, fb_height)
+        target = framebuffer or self.ctx.screen or self.ctx.fbo
+        key = None if updated or not self.cache_widgets else \
+            self._signature(draw_data, fb_width, fb_height)
+        if key is None or key != self.cached_key:
+            self.cached_key = None
+            rect = None if key is None else self._bounds(draw_data, scale, fb_width, fb_height)
+            if rect is None:  # an image of the caller's (its texels may change), or nothing
+                self._rasterise(draw_data, target, (0, 0), fb_width, fb_height)
+                return
+            self._cache_target(rect[2:]).clear(0.0, 0.0, 0.0, 0.0)
+            self._rasterise(draw_data, self.cache, rect[:2], fb_width, fb_height)
+            self.cached_key, self.cached_rect = key, rect
+        else:
+            self.cached_frames += 1
+        self._composite(target, fb_width, fb_height)
+
+    def _rasterise(self, draw_data, framebuffer, corner, fb_width, fb_height) -> None:
+        """ImGui's triangles into `framebuffer`, whose pixel (0, 0) is the display's
+        framebuffer pixel `corner` (x from the left, y from the bottom)."""
+        framebuffer.use()
+        self.ctx.viewport = (-corner[0], -corner[1], fb_width, fb_height)
         self.ctx.enable(moderngl.BLEND)
         # straight alpha for colour, and the destination's alpha kept meaningful
         self.ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
                                moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self.gl.gl.glBindSampler(0, 0)  # the scene's sampler objects must not filter widgets
-        origin = draw_data.display_pos
+        origin, scale = draw_data.display_pos, self.io.display_framebuffer_scale
         self.program["u_display"].value = (origin.x, origin.y, draw_data.display_size.x,
                                            draw_data.display_size.y)
         self.program["u_texture"].value = 0
         for commands in draw_data.cmd_lists:
             self._upload(commands)
             for command in commands.cmd_buffer:
-                self._draw(command, origin, scale, fb_height)
+                self._draw(command, origin, scale, fb_height, corner)
         self.ctx.scissor = None
         self.ctx.disable(moderngl.BLEND)
 
-    def _upload(self, commands) -> None:
-        vertices = commands.vtx_buffer.size() * imgui.VERTEX_SIZE
-        indices = commands.idx_buffer.size() * imgui.INDEX_SIZE
-        for buffer, size, address in ((self.vbo, vertices, commands.vtx_buffer.data_address()),
-                                      (self.ibo, indices, commands.idx_buffer.data_address())):
-            if size > buffer.size:
-                buffer.orphan(max(size, 2 * buffer.size))
-            buffer.write(ctypes.string_at(address, size))
+    def _signature(self, draw_data, fb_width, fb_height):
+        """What the frame's pixels follow from, or None where they may change without it (a
+        command drawing a texture that is not ImGui's own)."""
+        lists = []
+        for commands in draw_data.cmd_lists:
+            cells = []
+            for command in commands.cmd_buffer:
+                if command.tex_ref.get_tex_id() not in self.owned:
+                    return None
+                clip = command.clip_rect
+                cells.append((clip.x, clip.y, clip.z, clip.w, command.tex_ref.get_tex_id(),
+                              command.elem_count, command.idx_offset, command.vtx_offset))
+            lists.append((_bytes(commands.vtx_buffer, imgui.VERTEX_SIZE),
+                          _bytes(commands.idx_buffer, imgui.INDEX_SIZE), tuple(cells)))
+        origin, size = draw_data.display_pos, draw_data.display_size
+        return (fb_width, fb_height, origin.x, origin.y, size.x, size.y, tuple(lists))
 
-    def _draw(self, command, origin, scale, fb_height) -> None:
+    def _bounds(self, draw_data, scale, fb_width, fb_height):
+        """The framebuffer pixels the vertices cover, (x, y from the bottom, width, height),
+        or None where there are none."""
+        corners = []
+        for commands in draw_data.cmd_lists:
+            if commands.vtx_buffer.size():
+                vertices = np.frombuffer(_bytes(commands.vtx_buffer, imgui.VERTEX_SIZE),
+                                         np.float32).reshape(-1, imgui.VERTEX_SIZE // 4)
+                corners += [vertices[:, :2].min(axis=0), vertices[:, :2].max(axis=0)]
+        if not corners:
+            return None
+        origin = np.array([draw_data.display_pos.x, draw_data.display_pos.y])
+        pixels = (np.array(corners) - origin) * np.array([scale.x, scale.y])
+        x0, y0 = np.maximum(np.floor(pixels.min(axis=0)).astype(int) - 1, 0)
+        x1, y1 = np.minimum(np.ceil(pixels.max(axis=0)).astype(int) + 1, (fb_width, fb_height))
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return int(x0), int(fb_height - y1), int(x1 - x0), int(y1 - y0)
+
+    def _cache_target(self, size) -> moderngl.Framebuffer:
+        if self.cache is None or self.cache.size != tuple(size):
+            self._release_cache()
+            self.cache = self.ctx.framebuffer([self.ctx.texture(tuple(size), 4)])
+            self.cache.color_attachments[0].filter = moderngl.NEAREST, moderngl.NEAREST
+        return self.cache
+
+    def _composite(self, target, fb_width, fb_height) -> None:
+        """The cached widgets over `target`: premultiplied colour, alpha as ImGui's blend."""
+        target.use()
+        self.ctx.viewport = (0, 0, fb_width, fb_height)
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        self.gl.gl.glBindSampler(0, 0)
+        self.cache.color_attachments[0].use(location=0)
+        self.quad["u_text"].value = 0
+        self.quad["u_rect"].value = self.cached_rect
+        self.quad["u_viewport"].value = (fb_width, fb_height)
+        self.quad_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self.ctx.disable(moderngl.BLEND)
+
+    def _release_cache(self) -> None:
+        if self.cache is not None:
+            self.cache.color_attachments[0].release()
+            self.cache.release()
+            self.cache, self.cached_key = None, None
+
+    def _upload(self, commands) -> None:
+        for buffer, data in ((self.vbo, _bytes(commands.vtx_buffer, imgui.VERTEX_SIZE)),
+                             (self.ibo, _bytes(commands.idx_buffer, imgui.INDEX_SIZE))):
+            if len(data) > buffer.size:
+                buffer.orphan(max(len(data), 2 * buffer.size))
+            buffer.write(data)
+
+    def _draw(self, command, origin, scale, fb_height, corner=(0, 0)) -> None:
         # clip rectangles are in display pixels, y down; the scissor box is in framebuffer
-        # pixels from the bottom-left corner
+        # pixels from the bottom-left corner, less `corner` (the cache's place)
         x0 = (command.clip_rect.x - origin.x) * scale.x
         y0 = (command.clip_rect.y - origin.y) * scale.y
         x1 = (command.clip_rect.z - origin.x) * scale.x
         y1 = (command.clip_rect.w - origin.y) * scale.y
         if x1 <= x0 or y1 <= y0 or command.elem_count == 0:
             return
-        self.ctx.scissor = (int(x0), int(fb_height - y1), int(x1 - x0), int(y1 - y0))
+        left, bottom = int(x0) - corner[0], int(fb_height - y1) - corner[1]
+        width, height = int(x1 - x0) + min(left, 0), int(y1 - y0) + min(bottom, 0)
+        if width <= 0 or height <= 0:
+            return
+        self.ctx.scissor = (max(left, 0), max(bottom, 0), width, height)
         texture = self.textures.get(command.tex_ref.get_tex_id())
         if texture is None:
             return  # an image whose texture was never handed over through texture_ref()
@@ -189,7 +292,9 @@ class ImguiLayer:
 
     # -- ImGui's own textures (the font atlas, ImGui 1.92's dynamic texture protocol) -----
 
-    def _update_textures(self) -> None:
+    def _update_textures(self) -> bool:
+        """ImGui's requests for its textures carried out; whether there were any."""
+        done = False
         for data in imgui.get_platform_io().textures:
             if data.status == imgui.ImTextureStatus.want_create:
                 self._create_texture(data)
@@ -197,6 +302,10 @@ class ImguiLayer:
                 self._update_texture(data)
             elif data.status == imgui.ImTextureStatus.want_destroy and data.unused_frames > 0:
                 self._destroy_texture(data)
+            else:
+                continue
+            done = True
+        return done
 
     def _create_texture(self, data) -> None:
         pixels = data.get_pixels_array()  # RGBA32, row 0 = v 0: uploaded as is
@@ -407,6 +516,8 @@ class ImguiLayer:
         self.textures.clear()  # the others (texture_ref) belong to their callers
         self.io.backend_flags &= ~imgui.BackendFlags_.renderer_has_textures
         self.gl.gl.glUseProgram(0)  # a current program is only flagged for deletion
+        self._release_cache()
+        self.quad_vao.release()
         self.vao.release()
         self.vbo.release()
         self.ibo.release()
