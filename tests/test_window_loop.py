@@ -104,7 +104,7 @@ def test_the_huds_frame_time_is_the_median_of_the_intervals_the_loop_measured(mo
     app, _ = shell()
     app.gl = SimpleNamespace(ctx=SimpleNamespace(info={"GL_RENDERER": "stand-in"}))
     app.renderer.max_anisotropy = None
-    app.layer, app.ready_said = None, True
+    app.layer, app.trace_panel, app.ready_said = None, None, True
     app.draw_scene = lambda size: None
     shown = []
     app.draw_hud = lambda rows, size: shown.append(rows[-1].label)
