@@ -132,7 +132,7 @@ def _length(text: str) -> float:
     return ImageDraw.Draw(Image.new("RGBA", (1, 1))).textlength(text, font=_font())
 
 
-@lru_cache(maxsize=4096)
+@lru_cache(maxsize=1024)  # a few kilobytes each: the frame times seen lately, every label
 def _letters(text: str, start_x: float, start_y: float) -> tuple[Image.Image, int]:
     """The coverage of `text` drawn at (start_x, start_y) (the fractions of a pixel), on a
     tile whose top left lies `pad` pixels up and left of the drawing's whole-pixel origin."""
