@@ -1,23 +1,26 @@
 """The registry: every technique, in the order of the lecture (and of the window's number
-keys: 1 is the first)."""
+keys: 1 is the first).
+
+A technique's module is its name with underscores (app.techniques.texture_mapping holds
+TECHNIQUE, named texture-mapping), imported when that technique is first asked for: `get`
+imports one module, so `texlab shot --technique minification` loads no other technique's
+meshes, textures or tools; listing, indexing or iterating the registry imports them all.
+"""
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from functools import cached_property
 from pathlib import Path
 
-from app import meshfile
+import app.shading  # noqa: F401  registers the shading models every technique's materials name
 from app.errors import UsageError
 from app.techniques.base import Inputs, Option, Technique
-from app.techniques.blend_modes import TECHNIQUE as BLEND_MODES
-from app.techniques.bump_mapping import TECHNIQUE as BUMP_MAPPING
-from app.techniques.lightmaps import TECHNIQUE as LIGHTMAPS
-from app.techniques.magnification import TECHNIQUE as MAGNIFICATION
-from app.techniques.minification import TECHNIQUE as MINIFICATION
-from app.techniques.mipmap_levels import TECHNIQUE as MIPMAP_LEVELS
-from app.techniques.seams import TECHNIQUE as SEAMS
-from app.techniques.texture_mapping import TECHNIQUE as TEXTURE_MAPPING
+
+NAMES = ("texture-mapping", "blend-modes", "seams", "magnification", "minification",
+         "mipmap-levels", "lightmaps", "bump-mapping")
 
 
 class Registry(Sequence):
@@ -25,8 +28,30 @@ class Registry(Sequence):
     keys, the HUD, `texlab list`, the gallery, the comparison grid) iterates this one object,
     so a technique added here is found by all of them."""
 
-    def __init__(self, techniques: Sequence[Technique]):
-        self._techniques: list[Technique] = list(techniques)
+    def __init__(self, names: Sequence[str]):
+        self._names: list[str] = list(names)
+        self._added: dict[str, Technique] = {}  # registered as objects, not by module
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every technique's name, in key order, importing none of them."""
+        return tuple(self._names)
+
+    def named(self, name: str) -> Technique:
+        """The technique called `name` (one of `names`), importing its module alone."""
+        if name in self._added:
+            return self._added[name]
+        module = importlib.import_module(f"{__name__}.{name.replace('-', '_')}")
+        technique = module.TECHNIQUE
+        if technique.name != name:
+            raise LookupError(f"{module.__name__}.TECHNIQUE is named {technique.name!r}, "
+                              f"not {name!r}")
+        return technique
+
+    @cached_property
+    def _techniques(self) -> list[Technique]:
+        # Every module imported, once: from then on indexing and iterating read the list.
+        return [self.named(name) for name in self._names]
 
     def __getitem__(self, index):
         found = self._techniques[index]
@@ -36,12 +61,14 @@ class Registry(Sequence):
         return iter(tuple(self._techniques))  # a snapshot: registering meanwhile is safe
 
     def __len__(self) -> int:
-        return len(self._techniques)
+        return len(self._names)
 
     def add(self, technique: Technique) -> Technique:
-        if any(t.name == technique.name for t in self._techniques):
+        if technique.name in self._names:
             raise ValueError(f"a technique named {technique.name!r} is registered already")
         self._techniques.append(technique)
+        self._names.append(technique.name)
+        self._added[technique.name] = technique
         return technique
 
     @contextmanager
@@ -52,33 +79,36 @@ class Registry(Sequence):
             yield technique
         finally:
             self._techniques.remove(technique)
+            self._names.remove(technique.name)
+            del self._added[technique.name]
 
 
-TECHNIQUES = Registry((TEXTURE_MAPPING, BLEND_MODES, SEAMS, MAGNIFICATION, MINIFICATION,
-                       MIPMAP_LEVELS, LIGHTMAPS, BUMP_MAPPING))
+TECHNIQUES = Registry(NAMES)
 
 __all__ = ["TECHNIQUES", "Inputs", "Option", "Technique", "get", "technique_with_mesh"]
 
 
 def get(name: str) -> Technique:
     """A technique by name, or by its number (the window's key: 1 is the first)."""
-    for number, technique in enumerate(TECHNIQUES, start=1):
-        if name in (technique.name, str(number)):
-            return technique
-    names = ", ".join(technique.name for technique in TECHNIQUES)
-    raise UsageError(f"--technique: unknown technique {name!r} (choose {names}, or its "
-                     f"number 1 to {len(TECHNIQUES)})")
+    names = TECHNIQUES.names
+    for number, known in enumerate(names, start=1):
+        if name in (known, str(number)):
+            return TECHNIQUES.named(known)
+    raise UsageError(f"--technique: unknown technique {name!r} (choose {', '.join(names)}, "
+                     f"or its number 1 to {len(names)})")
 
 
 def technique_with_mesh(technique: Technique, path: Path | None, command: str) -> Technique:
     """`technique` drawing the model in `path` (--mesh FILE), checked for `command`: the CPU
-    reference (compare, probe) takes at most meshfile.REFERENCE_TRIANGLES."""
+    reference (compare, probe) takes at most app.meshfile.REFERENCE_TRIANGLES."""
     if path is None:
         return technique
     if not technique.draws_mesh_files:
         takers = ", ".join(t.name for t in TECHNIQUES if t.draws_mesh_files)
         raise UsageError(f"--mesh: {technique.name} draws its own objects (meshes from files: "
                          f"{takers})")
+    from app import meshfile
+
     model = meshfile.load(path)
     if command in ("compare", "probe"):
         meshfile.check_reference(model, command)
