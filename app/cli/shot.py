@@ -37,7 +37,6 @@ def run(args) -> int:
     from app import techniques
     from app.core.orbit import Orbit
     from app.imaging.io import gif_bytes, write_bytes, write_picture
-    from app.split import labelled_halves
 
     phases.mark("import")  # texlab's modules, numpy, Pillow, pyglm
     technique = technique_with_mesh(techniques.get(args.technique), args.mesh, "shot",
@@ -71,6 +70,8 @@ def run(args) -> int:
             if left_state is None:
                 pictures.append(renderer.render(right, args.size))
             else:
+                from app.split import labelled_halves
+
                 halves = labelled_halves(technique, left_state, state,
                                          orbit.apply(technique.frame(left_state, inputs)),
                                          right, args.size)
@@ -88,11 +89,11 @@ def run(args) -> int:
 
 def split_state(technique, state, split) -> dict | None:
     """The left half's state of `--split OPT=VAL`; a warning where it draws the same."""
+    if split is None:
+        return None
     from app.errors import warn
     from app.split import differences
 
-    if split is None:
-        return None
     name, value = split
     left = {**state, name: technique.option(name).parse(value)}
     if not differences(technique, left, state):

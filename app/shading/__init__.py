@@ -8,10 +8,11 @@ A module defines its parameters (a frozen dataclass a Material holds as `shading
 app.core.scene.TextureEnvironment for the fixed-function one), and one `Model`, registered with
 app.core.scene once, that owns everything the renderers need of it: its programs, the defines
 and choices of their prelude, its uniforms (plain values, set by app.gpu.renderer), its
-varyings and its numpy fragment stages (app.cpu.renderer). The renderers dispatch through
-`material.model` and import nothing from here. The layer: above app.cpu and app.gpu.variants
-(it reads the reference's samplers and writes the variants' prelude), below the techniques
-that build materials with it.
+varyings and its numpy fragment stages (app.cpu.renderer; they import the reference when
+first run, so a process that only draws on the GPU never loads it). The renderers dispatch
+through `material.model` and import nothing from here. The layer: above app.cpu and
+app.gpu.variants (it reads the reference's samplers and writes the variants' prelude), below
+the techniques that build materials with it.
 """
 
 from app.shading import bump, lod, texture_environment

@@ -11,9 +11,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.scene import Material, Vec3, _check, register_shading
-from app.cpu import intervals, sampling, shading, trace
-from app.cpu.renderer import conformance_footprint, varying_error
-from app.cpu.span import Span
 from app.gpu.variants import Choice, enumeration
 from app.shading import texture_environment
 from app.shading.model import Model
@@ -87,9 +84,13 @@ def varyings(frame, draw) -> dict[str, np.ndarray]:
             "handedness": mesh.tangents[:, 3:].astype(np.float64)}
 
 
+# The numpy fragment stages below import the reference (app.cpu) when first called: a
+# start-up that only draws on the GPU (texlab shot) never loads it.
 def shade(material: Material, fragments, device, textures, frame):
     """Bump mapping and Blinn-Phong (app.cpu.shading); unit 0 holds heights (or, for a
     textured albedo, the surface texture), unit 1 the normal map."""
+    from app.cpu import sampling, shading, trace
+
     lighting = material.shading
     footprint = fragments.footprint("coord0")
     error = footprint.error
@@ -122,6 +123,10 @@ def span(material: Material, fragments, device, textures, frame):
     filtered heights have no interval model (`bounded`): every value, each pixel
     unconstrained, and app.compare judges those states statistically against the spec
     model."""
+    from app.cpu import intervals, shading
+    from app.cpu.renderer import conformance_footprint, varying_error
+    from app.cpu.span import Span
+
     count, lighting, precision = len(fragments), material.shading, device.precision
     if not bounded(material):
         return Span(np.zeros((count, 4)), np.ones((count, 4)))

@@ -12,9 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.scene import Material, register_shading
-from app.cpu import intervals, sampling, trace
-from app.cpu.renderer import conformance_footprint
-from app.cpu.span import Span
 from app.gpu.variants import constant
 from app.shading import texture_environment
 from app.shading.model import Model
@@ -43,8 +40,12 @@ def lod_colour(lod: np.ndarray) -> np.ndarray:
     return np.concatenate([rgb, np.ones((len(lod), 1))], axis=1)
 
 
+# The numpy fragment stages below import the reference (app.cpu) when first called: a
+# start-up that only draws on the GPU (texlab shot) never loads it.
 def shade(material: Material, fragments, device, textures, frame):
     """textureQueryLod(unit 0, coords).y as a colour."""
+    from app.cpu import sampling, trace
+
     unit = material.units[0]
     levels = textures.unit_levels(unit)
     footprint = fragments.footprint("coord0")
@@ -59,6 +60,10 @@ def shade(material: Material, fragments, device, textures, frame):
 def span(material: Material, fragments, device, textures, frame):
     """shade as ranges: the ramp's hull over [lambda_lo, lambda_hi] (lambda before the
     MIN_LOD / MAX_LOD clamp), at both ends and at each of the ramp's knots between."""
+    from app.cpu import intervals
+    from app.cpu.renderer import conformance_footprint
+    from app.cpu.span import Span
+
     unit = material.units[0]
     levels = textures.unit_levels(unit)
     footprint = conformance_footprint(fragments, "coord0", device.precision)

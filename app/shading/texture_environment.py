@@ -27,9 +27,6 @@ from app.core.scene import (
     TextureUnit,
     register_shading,
 )
-from app.cpu import intervals, sampling, texenv, trace
-from app.cpu.renderer import conformance_footprint, varying_error
-from app.cpu.span import Span
 from app.gpu.variants import Choice, constant, enumeration
 from app.shading.model import Model
 
@@ -134,10 +131,14 @@ def varyings(frame, draw) -> dict[str, np.ndarray]:
 
 
 # -- the fragment stage in numpy ---------------------------------------------------------------
+# The numpy fragment stages below import the reference (app.cpu) when first called: a
+# start-up that only draws on the GPU (texlab shot) never loads it.
 
 def shade(material: Material, fragments, device, textures, frame):
     """The fixed-function fragment stage: every unit's texel first (a COMBINE stage may read
     any unit), then the primary colour through each unit's environment in turn."""
+    from app.cpu import sampling, trace
+
     primary = np.clip(fragments.values["color"], 0.0, 1.0)
     ties = np.zeros(len(fragments), dtype=bool)
     texels, formats = [], []
@@ -166,6 +167,8 @@ def shade(material: Material, fragments, device, textures, frame):
 def _environments(material: Material, primary, texels, formats, count: int):
     """The primary colour through each unit's environment in turn (colours or Spans), and
     where the tables leave the result undefined."""
+    from app.cpu import texenv
+
     colour, undefined = primary, np.zeros(count, dtype=bool)
     for index, unit in enumerate(material.units):
         colour, stage_undefined = texenv.apply(unit.env, index, colour, primary, texels,
@@ -184,6 +187,10 @@ def undefined_pattern(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 def span(material: Material, fragments, device, textures, frame):
     """shade as ranges: each unit's texel a Span (app.cpu.intervals), the primary colour
     within its interpolation error, the environment's formulas on Spans."""
+    from app.cpu import intervals, sampling
+    from app.cpu.renderer import conformance_footprint, varying_error
+    from app.cpu.span import Span
+
     precision = device.precision
     colour = fragments.values["color"]
     slack = varying_error(fragments, "color", precision)
