@@ -34,6 +34,7 @@ def test_frame_cost_covers_every_technique_and_allocates_nothing(gl, capsys):
 def test_startup_times_texlab_shot_against_the_baseline(gl, capsys):
     start = _item(capsys, "--only", "startup", "--size", "320x200")["startup"]
     assert set(start["phases_ms"]) == {"import", "context", "shaders", "first frame", "encode"}
+    assert start["bytecode"] == "cached, for both"  # not texlab compiling its source each run
     assert all(ms > 0 for ms in start["phases_ms"].values())
     for figure in (start["texlab_shot"], start["baseline"]):
         assert 0 < figure["min_ms"] <= figure["median_ms"] <= figure["max_ms"]
