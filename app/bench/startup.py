@@ -61,7 +61,10 @@ def startup(renderer=None, options=None) -> dict:
             "targets": {"ratio_to_baseline": TARGET_RATIO}}
 
 
-def _timed(command: list[str], env: dict) -> tuple[float, str]:
+def _timed(command: list[str], env: dict | None = None) -> tuple[float, str]:
+    """Wall time and stderr of `command`, run from the checkout with TEXLAB_PHASES on (the
+    bench's probe item times its cold commands with this too, in the environment as it is)."""
+    env = env or dict(os.environ, TEXLAB_PHASES="1", PYTHONPATH=str(ROOT))
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, env=env, cwd=ROOT)
     elapsed = (time.perf_counter() - start) * 1000.0
