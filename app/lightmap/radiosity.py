@@ -271,7 +271,7 @@ class TriangleTracer:
     def intersect(self, origins: np.ndarray, directions: np.ndarray):
         """The triangle each ray hits first (-1: none) and Embree's barycentrics (b1, b2)
         of the hit: point = (1 - b1 - b2) P0 + b1 P1 + b2 P2."""
-        hit = self.scene.run(origins.astype(np.float32), directions.astype(np.float32),
+        hit = self.scene.run(np.asarray(origins, np.float32), np.asarray(directions, np.float32),
                              output=1)
         return hit["primID"], hit["u"], hit["v"]
 
@@ -344,15 +344,23 @@ def _spread(quad: np.ndarray, st: np.ndarray) -> np.ndarray:
 def patch_form_factors(patches: Patches, tracer: Tracer,
                        samples: int = VISIBILITY_RAYS) -> np.ndarray:
     """F (P x P): from each patch's centre to every patch (front half-space, front faces),
-    times the share of `samples` rays between the two patches that get through."""
+    times the share of `samples` rays between the two patches that get through.
+
+    Ray k of the pair (i, j) runs from point k of the pattern on i to point samples - 1 - k
+    on j, so the rays of (j, i) are those of (i, j) reversed: each pair of patches is cast
+    once (i < j) and its visibility serves both factors."""
     factors = point_to_polygon(patches.centre, patches.normal, patches.corners)
     factors[patches.owner[:, None] == patches.owner[None, :]] = 0.0  # flat: sees nothing
-    i, j = np.nonzero(factors > 0.0)
+    seen_either = factors > 0.0
+    i, j = np.nonzero(np.triu(seen_either | seen_either.T, 1))
     spread = r2_points(samples)
-    starts = _spread(patches.corners[i], spread) + patches.normal[i, None] * LIFT
-    ends = _spread(patches.corners[j], spread[::-1]) + patches.normal[j, None] * LIFT
+    lift = patches.normal[:, None] * LIFT
+    starts = (_spread(patches.corners, spread) + lift)[i]  # per patch once, then gathered
+    ends = (_spread(patches.corners, spread[::-1]) + lift)[j]
     seen = tracer.visible(starts.reshape(-1, 3), ends.reshape(-1, 3))
-    factors[i, j] *= seen.reshape(len(i), samples).mean(axis=1)
+    share = seen.reshape(len(i), samples).mean(axis=1)
+    factors[i, j] *= share
+    factors[j, i] *= share
     return factors
 
 
@@ -384,15 +392,15 @@ def direct(receivers: Receivers, patches: Patches, tracer: Tracer, samples: int,
     times the share of `samples` shadow rays (spread over the patch) that reach it."""
     emitters = np.nonzero(patches.emission.max(axis=1) > 0.0)[0]
     irradiance = np.zeros((len(receivers.position), 3))
-    spread = r2_points(samples)
+    targets = (_spread(patches.corners[emitters], r2_points(samples))
+               + patches.normal[emitters, None] * LIFT)  # E x samples x 3, made once
     chunk = max(1, RAY_CHUNK // max(1, samples * len(emitters)))
     for first in range(0, len(receivers.position), chunk):
         rows = slice(first, first + chunk)
         factors = point_to_polygon(receivers.position[rows], receivers.normal[rows],
                                    patches.corners[emitters])
         receiver, k = np.nonzero(factors > 0.0)
-        ends = (_spread(patches.corners[emitters[k]], spread)
-                + patches.normal[emitters[k], None] * LIFT)
+        ends = targets[k]
         starts = np.repeat(receivers.lifted[rows][receiver], samples, axis=0)
         seen = tracer.visible(starts, ends.reshape(-1, 3)).reshape(len(k), samples)
         factors[receiver, k] *= seen.mean(axis=1)
@@ -417,16 +425,16 @@ def gather_rays(receivers: Receivers, tracer: Tracer, rays: int = GATHER_RAYS,
     """`rays` cosine-distributed rays from each receiver, the same pattern in each one's
     tangent frame."""
     local = cosine_directions(rays)
-    tangent, bitangent = tangent_frames(receivers.normal)
+    frames = np.stack([*tangent_frames(receivers.normal), receivers.normal], axis=1)  # N x 3 x 3
+    origins_all = receivers.lifted.astype(np.float32)
     count = len(receivers.position)
     owner = np.empty((count, rays), np.int32)
     s, t = np.empty((count, rays), np.float32), np.empty((count, rays), np.float32)
     chunk = max(1, RAY_CHUNK // rays)
     for first in range(0, count, chunk):
         rows = slice(first, first + chunk)
-        directions = (local[None, :, :1] * tangent[rows, None] + local[None, :, 1:2]
-                      * bitangent[rows, None] + local[None, :, 2:] * receivers.normal[rows, None])
-        origins = np.repeat(receivers.lifted[rows], rays, axis=0)
+        directions = (local @ frames[rows]).astype(np.float32)  # n x rays x 3: x t + y b + z n
+        origins = np.repeat(origins_all[rows], rays, axis=0)
         found = tracer.first_hit(origins, directions.reshape(-1, 3))
         for target, values in zip((owner, s, t), found, strict=True):
             target[rows] = values.reshape(-1, rays)
