@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from app.lightmap import scenebake
+from app.lightmap import radiosity, scenebake
 from app.tools import models
 
 
@@ -99,3 +99,95 @@ def test_scene_errors_are_one_line(tmp_path, room_scene, capsys):
     assert "no such file" in capsys.readouterr().err
     assert main(["bake", "--scene", str(room_scene), "--resolution", "0"]) == 2
     assert "--resolution must be an integer from 1 to 64, got 0" in capsys.readouterr().err
+
+
+def _box_with_a_textured_floor(path, white_half, glowing_floor=False):
+    """A unit cube facing in whose six faces all emit E = 1; the walls and ceiling are black,
+    the floor (y = 0, uv = (x, z)) has base colour factor 1 times a texture half black, half
+    white: white where x > 1/2 ("u") or where z < 1/2 ("v", the texture's bottom rows)."""
+    import trimesh
+    from PIL import Image
+    from trimesh.visual.material import PBRMaterial
+
+    cube = trimesh.creation.box(bounds=[(0, 0, 0), (1, 1, 1)])
+    inward = cube.faces[:, ::-1]
+    walls = trimesh.Trimesh(cube.vertices, inward, process=False)
+    walls = trimesh.Trimesh(walls.vertices, walls.faces[walls.face_normals[:, 1] < 0.5],
+                            process=False).subdivide()
+    walls.visual = trimesh.visual.TextureVisuals(material=PBRMaterial(
+        baseColorFactor=[0.0, 0.0, 0.0, 1.0], emissiveFactor=[float(not glowing_floor)] * 3))
+    corners = np.array([(0, 0, 0), (0, 0, 1), (1, 0, 1), (1, 0, 0)], float)
+    floor = trimesh.Trimesh(corners, [(0, 1, 2), (0, 2, 3)], process=False)
+    pixels = np.zeros((64, 64, 3), np.uint8)
+    if white_half == "u":
+        pixels[:, 32:] = 255  # u > 1/2
+    else:
+        pixels[32:] = 255  # the bottom rows: v < 1/2
+    texture = Image.fromarray(pixels)
+    floor.visual = trimesh.visual.TextureVisuals(uv=corners[:, [0, 2]], material=PBRMaterial(
+        baseColorFactor=[float(not glowing_floor)] * 3 + [1.0], emissiveFactor=[1.0, 1.0, 1.0],
+        baseColorTexture=texture, emissiveTexture=texture if glowing_floor else None))
+    scene = trimesh.Scene()
+    scene.add_geometry(walls, geom_name="walls")
+    scene.add_geometry(floor, geom_name="floor")
+    return _glb(scene, path)
+
+
+@pytest.mark.parametrize("white_half", ["u", "v"])
+def test_light_bounces_off_the_white_half_of_a_textured_floor_only(tmp_path, white_half):
+    """Every face glows with E = 1, so the floor receives H = 1 everywhere and, after one
+    bounce, sends rho(x) from each point: only its white half. A wall or ceiling texel's
+    bounced light is then exactly the form factor from it to the floor's white half (the
+    point-to-polygon formula). With the texture's mean (1/2) everywhere it would be half the
+    factor to the whole floor: up to 0.25 off beside the floor."""
+    path = _box_with_a_textured_floor(tmp_path / "box.glb", white_half)
+    baked = scenebake.bake_scene(path, resolution=16, bounces=1, shadow_samples=128)
+    scene = scenebake.read_scene(path)
+    found = scenebake.texels(scene, baked.unwrapped)
+    irradiance = baked.irradiance[found.rows, found.columns, 0] / baked.exposure
+    floor = found.receivers.normal[:, 1] > 0.5
+    albedo = scenebake.texel_albedo(scene, baked.unwrapped, found)[floor, 0]
+    x, z = found.receivers.position[floor, 0], found.receivers.position[floor, 2]
+    white = x > 0.5 if white_half == "u" else z < 0.5
+    away = np.abs((x if white_half == "u" else z) - 0.5) > 0.07  # texels off the split
+    assert np.all(albedo[white & away] > 0.99) and np.all(albedo[~white & away] < 0.01)
+    if white_half == "u":
+        quad = [(0.5, 0, 0), (0.5, 0, 1), (1, 0, 1), (1, 0, 0)]
+    else:
+        quad = [(0, 0, 0), (0, 0, 0.5), (1, 0, 0.5), (1, 0, 0)]
+    others = ~floor
+    factor = radiosity.point_to_polygon(found.receivers.position[others],
+                                        found.receivers.normal[others],
+                                        np.array([quad], float))[:, 0]
+    bounced = irradiance[others] - 1.0  # less the direct light, E = 1 from every side
+    assert factor.max() > 0.3  # the walls beside the white half see much of it
+    error = np.abs(bounced - factor)
+    assert np.median(error) < 0.01
+    # Where a wall meets the floor at the split, the factor jumps from 0 to 1/2 within a
+    # texel; the bake reads the floor's light between texel centres, so it is blurred there.
+    position = found.receivers.position[others]
+    across = position[:, 0] if white_half == "u" else position[:, 2]
+    off_the_jump = np.hypot(across - 0.5, position[:, 1]) > 0.1
+    assert error[off_the_jump].max() < 0.03
+    uniform = scenebake.Scene(scene.positions, scene.faces, scene.albedo, scene.emission)
+    flat = scenebake.texel_albedo(uniform, baked.unwrapped, found)[floor, 0]
+    assert np.allclose(flat, 128 / 255, atol=0.005)  # the texture's mean, without the texture
+
+
+def test_an_emissive_texture_lights_from_its_bright_half_only(tmp_path):
+    """The floor alone glows, through an emissive texture half black, half white; nothing
+    reflects. The ceiling's direct light is then the form factor to the white half (each
+    shadow ray carries the emission where it ends), not half the factor to the floor."""
+    path = _box_with_a_textured_floor(tmp_path / "box.glb", "u", glowing_floor=True)
+    baked = scenebake.bake_scene(path, resolution=8, bounces=0, shadow_samples=256)
+    scene = scenebake.read_scene(path)
+    found = scenebake.texels(scene, baked.unwrapped)
+    irradiance = baked.irradiance[found.rows, found.columns, 0] / baked.exposure
+    ceiling = found.receivers.normal[:, 1] < -0.5
+    quad = np.array([[(0.5, 0, 0), (0.5, 0, 1), (1, 0, 1), (1, 0, 0)]], float)
+    factor = radiosity.point_to_polygon(found.receivers.position[ceiling],
+                                        found.receivers.normal[ceiling], quad)[:, 0]
+    x = found.receivers.position[ceiling, 0]
+    assert np.median(np.abs(irradiance[ceiling] - factor)) < 0.01
+    assert np.abs(irradiance[ceiling] - factor).max() < 0.03
+    assert irradiance[ceiling][x > 0.75].mean() > 1.5 * irradiance[ceiling][x < 0.25].mean()

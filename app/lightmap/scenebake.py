@@ -1,9 +1,10 @@
 """A lightmapper for any scene (`texlab bake --scene FILE.glb`): emissive materials are the
 lights, every other triangle gathers direct and bounced light into its own texels.
 
-1. The scene: every node's triangles, placed by its transform, each with the albedo rho of
-   its material (base colour factor times its texture's mean) and its emission E (the
-   emissive factor, times `emission_scale`): one-sided, Lambertian, as the room.
+1. The scene: every node's triangles, placed by its transform, each with its material:
+   albedo rho (the base colour factor, times its texture where it has one, read per texel:
+   see 5) and emission E (the emissive factor, times its emissive texture, times
+   `emission_scale`): one-sided, Lambertian, as the room.
 2. A second UV set by xatlas: charts cut along creases, packed at `resolution` texels per
    metre with `padding` texels between charts (bilinear-safe).
 3. Texels: every texel centre the charts cover is rasterised to its triangle and
@@ -13,7 +14,11 @@ lights, every other triangle gathers direct and bounced light into its own texel
    reach it (`shadow_samples` per texel in all).
 5. Indirect light per texel over N bounces: GATHER_RAYS cosine rays per texel, cast once
    (radiosity.gather_rays); each bounce reads the reflected radiosity rho H of the last one
-   where each ray hits, from the lightmap itself (bilinear, at the hit's uv2).
+   where each ray hits, from the lightmap itself (bilinear, at the hit's uv2). rho is the
+   texel's own: the base colour texture read at the texel's first-set UV (through the
+   triangle the texel lies on), from the mipmap level whose texels are as large as the
+   lightmap texel's footprint in the texture (a brick texture under 12 cm lightmap
+   texels bounces its mean colour per texel, not one aliased brick or mortar sample).
 6. Dilation into the gutters (each bounce's map too, so hits near a chart's edge read its
    own light), and seams stitched: where one edge of the mesh lies in two charts, the texels
    along both sides are pulled to their common mean (least squares over the bilinear
@@ -50,15 +55,53 @@ INSET = 2e-3  # texel points moved this share towards their triangle's centre: a
 SMOOTH = np.cos(np.radians(25.0))  # faces closer than this meet smoothly; sharper: a crease
 
 
+@dataclass(frozen=True, eq=False)
+class Material:
+    """A glTF material as the bake reads it: base colour and emissive factors (RGB) and
+    their textures (H x W x 3 float, 0..1, row 0 on top; None: none). Texture values are
+    taken as stored (/ 255), as the room's albedos are and as the lightmaps technique
+    multiplies them."""
+
+    factor: np.ndarray
+    emissive: np.ndarray
+    texture: np.ndarray | None = None
+    emissive_texture: np.ndarray | None = None
+
+    @property
+    def mean_albedo(self) -> np.ndarray:
+        mean = 1.0 if self.texture is None else self.texture.mean(axis=(0, 1))
+        return np.clip(self.factor * mean, 0.0, 1.0)
+
+    @property
+    def mean_emission(self) -> np.ndarray:
+        mean = 1.0 if self.emissive_texture is None else self.emissive_texture.mean(axis=(0, 1))
+        return np.maximum(self.emissive * mean, 0.0)
+
+
 @dataclass(frozen=True)
 class Scene:
-    """Triangles with their materials: positions (V x 3), faces (T x 3), albedo and
-    emission per triangle (T x 3)."""
+    """Triangles with their materials: positions (V x 3), faces (T x 3), the mean albedo
+    and emission per triangle (T x 3; what the untextured parts use, and the lightmaps
+    technique's vertex colour), and for textures: the first UV set per vertex (V x 2, v
+    up; zeros where a part has none), each triangle's material index and the materials."""
 
     positions: np.ndarray
     faces: np.ndarray
     albedo: np.ndarray
     emission: np.ndarray
+    uv: np.ndarray | None = None
+    material: np.ndarray | None = None
+    materials: tuple[Material, ...] = ()
+
+    def keep(self, chosen: np.ndarray) -> Scene:
+        """The scene with only the triangles `chosen`."""
+        return Scene(self.positions, self.faces[chosen], self.albedo[chosen],
+                     self.emission[chosen], self.uv,
+                     None if self.material is None else self.material[chosen], self.materials)
+
+    def textured(self, which: str = "texture") -> list[tuple[int, Material]]:
+        """The materials (index, material) with a base colour (or emissive) texture."""
+        return [(k, m) for k, m in enumerate(self.materials) if getattr(m, which) is not None]
 
     @property
     def corners(self) -> np.ndarray:
@@ -95,6 +138,7 @@ def read_scene(path: Path, emission_scale: float = 1.0) -> Scene:
     loaded = trimesh.load(path, process=False, maintain_order=True)
     scene = loaded if isinstance(loaded, trimesh.Scene) else trimesh.Scene(loaded)
     positions, faces, albedo, emission, offset = [], [], [], [], 0
+    uvs, material, materials = [], [], []
     for node in scene.graph.nodes_geometry:
         transform, name = scene.graph[node]
         geometry = scene.geometry.get(name)
@@ -104,25 +148,31 @@ def read_scene(path: Path, emission_scale: float = 1.0) -> Scene:
         positions.append(vertices @ np.asarray(transform)[:3, :3].T + transform[:3, 3])
         faces.append(np.asarray(geometry.faces, np.int64) + offset)
         offset += len(vertices)
-        rho, light = _material(getattr(geometry.visual, "material", None))
-        albedo.append(np.tile(rho, (len(geometry.faces), 1)))
-        emission.append(np.tile(light * emission_scale, (len(geometry.faces), 1)))
+        found = _material(getattr(geometry.visual, "material", None), emission_scale)
+        uv = getattr(geometry.visual, "uv", None)
+        if uv is None or len(uv) != len(vertices):
+            uv = np.zeros((len(vertices), 2))
+            found = Material(found.mean_albedo, found.mean_emission)  # no UVs: the means
+        uvs.append(np.asarray(uv, np.float64))
+        material.append(np.full(len(geometry.faces), len(materials)))
+        materials.append(found)
+        albedo.append(np.tile(found.mean_albedo, (len(geometry.faces), 1)))
+        emission.append(np.tile(found.mean_emission, (len(geometry.faces), 1)))
     result = Scene(np.concatenate(positions), np.concatenate(faces), np.concatenate(albedo),
-                   np.concatenate(emission))
-    keep = result.areas > 1e-12
-    result = Scene(result.positions, result.faces[keep], result.albedo[keep],
-                   result.emission[keep])
+                   np.concatenate(emission), np.concatenate(uvs), np.concatenate(material),
+                   tuple(materials))
+    result = result.keep(result.areas > 1e-12)
     if not (result.emission.max(axis=1) > 0).any():
         raise UsageError(f"{path}: no emissive material, so nothing lights the scene (give "
                          "a material an emissiveFactor)")
     return result
 
 
-def _material(material) -> tuple[np.ndarray, np.ndarray]:
-    """(albedo, emission) RGB of a trimesh material: base colour factor times the mean of
-    its texture; the emissive factor."""
+def _material(material, emission_scale: float = 1.0) -> Material:
+    """A trimesh material as the bake's: base colour factor and texture, emissive factor
+    (times `emission_scale`) and texture."""
     if material is None:
-        return np.full(3, 0.7), np.zeros(3)
+        return Material(np.full(3, 0.7), np.zeros(3))
     factor = getattr(material, "baseColorFactor", None)
     if factor is None:
         factor = getattr(material, "diffuse", None)
@@ -130,11 +180,61 @@ def _material(material) -> tuple[np.ndarray, np.ndarray]:
     if rho.max() > 1.0:
         rho = rho / 255.0
     texture = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
-    if texture is not None and hasattr(texture, "convert"):
-        rho = rho * np.asarray(texture.convert("RGB"), np.float64).mean(axis=(0, 1)) / 255.0
     emissive = getattr(material, "emissiveFactor", None)
     light = np.zeros(3) if emissive is None else np.asarray(emissive, np.float64)[:3]
-    return np.clip(rho, 0.0, 1.0), np.maximum(light, 0.0)
+    glow = getattr(material, "emissiveTexture", None)
+    return Material(np.clip(rho, 0.0, 1.0), np.maximum(light, 0.0) * emission_scale,
+                    _pixels(texture), _pixels(glow) if light.max() > 0 else None)
+
+
+def _pixels(texture) -> np.ndarray | None:
+    if texture is None or not hasattr(texture, "convert"):
+        return None
+    return np.asarray(texture.convert("RGB"), np.float32) / np.float32(255.0)
+
+
+def mip_levels(texture: np.ndarray) -> list[np.ndarray]:
+    """The texture and its box-filtered halvings down to one texel (an odd side keeps its
+    last row or column once more, so every texel weighs in)."""
+    levels = [texture.astype(np.float32)]
+    while max(levels[-1].shape[:2]) > 1:
+        level = levels[-1]
+        pad = ((0, level.shape[0] % 2), (0, level.shape[1] % 2), (0, 0))
+        level = np.pad(level, pad, mode="edge")
+        height, width = max(1, level.shape[0] // 2), max(1, level.shape[1] // 2)
+        level = level.reshape(height, level.shape[0] // height, width, level.shape[1] // width,
+                              -1)
+        levels.append(level.mean(axis=(1, 3)))
+    return levels
+
+
+def sample_texture(texture: np.ndarray, uv: np.ndarray, footprint: np.ndarray) -> np.ndarray:
+    """`texture` (row 0 on top) at uv (N x 2, v up), each point from the mipmap level whose
+    texels are about as wide as its `footprint` (in level-0 texels), bilinear within it.
+    glTF repeats textures by default: a coordinate outside 0..1 is taken modulo 1 (one
+    inside stays, so a texel on the edge u = 1 of an unrepeated texture reads that edge),
+    and the bilinear read clamps at the border instead of blending in the opposite edge."""
+    levels = mip_levels(texture)
+    level = np.clip(np.ceil(np.log2(np.maximum(footprint, 1.0))), 0, len(levels) - 1)
+    inside = (uv >= 0.0) & (uv <= 1.0)
+    uv = np.where(inside, uv, uv - np.floor(uv))
+    result = np.zeros((len(uv), 3))
+    for index in np.unique(level).astype(int):
+        chosen = level == index
+        result[chosen] = _bilinear_clamped(levels[index], uv[chosen])
+    return result
+
+
+def _bilinear_clamped(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    height, width = image.shape[:2]
+    x = np.clip(uv[:, 0] * width - 0.5, 0, width - 1)
+    y = np.clip((1.0 - uv[:, 1]) * height - 0.5, 0, height - 1)
+    x0, y0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    x1, y1 = np.minimum(x0 + 1, width - 1), np.minimum(y0 + 1, height - 1)
+    top = image[y0, x0] * (1 - fx) + image[y0, x1] * fx
+    bottom = image[y1, x0] * (1 - fx) + image[y1, x1] * fx
+    return top * (1 - fy) + bottom * fy
 
 
 @dataclass(frozen=True)
@@ -223,6 +323,7 @@ class Texels:
     triangle: np.ndarray
     receivers: radiosity.Receivers
     covered: np.ndarray
+    weights: np.ndarray | None = None  # barycentrics (N x 3) of each texel's point
 
 
 def texels(scene: Scene, unwrapped: Unwrap) -> Texels:
@@ -234,7 +335,46 @@ def texels(scene: Scene, unwrapped: Unwrap) -> Texels:
     position = np.einsum("nk,nkc->nc", weights, corners)
     normal = scene.normals[triangle]
     return Texels(rows, columns, triangle, radiosity.Receivers(position, normal, triangle),
-                  coverage.covered)
+                  coverage.covered, weights)
+
+
+def texel_albedo(scene: Scene, unwrapped: Unwrap, found: Texels) -> np.ndarray:
+    """Each texel's own albedo (N x 3): its triangle's, or where the material has a base
+    colour texture, the factor times the texture at the texel's first-set UV, filtered over
+    the texel's footprint (sample_texture)."""
+    albedo = scene.albedo[found.triangle].copy()
+    if scene.material is None:
+        return albedo
+    for index, material in scene.textured("texture"):
+        chosen = np.nonzero(scene.material[found.triangle] == index)[0]
+        if len(chosen) == 0:
+            continue
+        triangle = found.triangle[chosen]
+        uv0 = scene.uv[unwrapped.vertex[unwrapped.faces[triangle]]]  # n x 3 x 2
+        uv = np.einsum("nk,nkc->nc", found.weights[chosen], uv0)
+        footprint = _footprint_in_texture(uv0, unwrapped.uv[unwrapped.faces[triangle]],
+                                          unwrapped.size, material.texture.shape[:2])
+        value = sample_texture(material.texture, uv, footprint)
+        albedo[chosen] = np.clip(material.factor * value, 0.0, 1.0)
+    return albedo
+
+
+def _footprint_in_texture(uv0, uv2, lightmap_size, texture_shape) -> np.ndarray:
+    """How many texture texels one lightmap texel spans on each triangle (the longer side
+    of its image under the affine map from uv2 to uv0)."""
+    first = np.stack([uv0[:, 1] - uv0[:, 0], uv0[:, 2] - uv0[:, 0]], axis=2)  # n x 2 x 2
+    second = np.stack([uv2[:, 1] - uv2[:, 0], uv2[:, 2] - uv2[:, 0]], axis=2)
+    det = second[:, 0, 0] * second[:, 1, 1] - second[:, 0, 1] * second[:, 1, 0]
+    ok = np.abs(det) > 1e-18
+    inverse = np.stack([np.stack([second[:, 1, 1], -second[:, 0, 1]], 1),
+                        np.stack([-second[:, 1, 0], second[:, 0, 0]], 1)], 1)
+    inverse /= np.where(ok, det, 1.0)[:, None, None]
+    jacobian = first @ inverse  # d uv0 / d uv2
+    width, height = lightmap_size
+    step_u = jacobian[:, :, 0] / width * np.array(texture_shape[::-1])
+    step_v = jacobian[:, :, 1] / height * np.array(texture_shape[::-1])
+    return np.where(ok, np.maximum(np.linalg.norm(step_u, axis=1),
+                                   np.linalg.norm(step_v, axis=1)), 1.0)
 
 
 def direct(scene: Scene, receivers: radiosity.Receivers, tracer, samples: int,
@@ -243,7 +383,9 @@ def direct(scene: Scene, receivers: radiosity.Receivers, tracer, samples: int,
     contour integral, clipped to the texel's front), times the share of shadow rays to
     points spread over it that get through: soft shadows, and right near contacts, where a
     few points on the emitter would miss the light close by. `samples` rays in all per
-    texel, spread over the emitters (at least one each)."""
+    texel, spread over the emitters (at least one each). Where an emitter's material has an
+    emissive texture, each shadow ray carries the emission at its end point (the texture
+    at that point's UV), and the factor weighs the mean of what the visible rays carry."""
     lights = np.nonzero(scene.emission.max(axis=1) > 0)[0]
     polygons = scene.corners[lights]
     per_light = max(1, samples // len(lights))
@@ -254,6 +396,7 @@ def direct(scene: Scene, receivers: radiosity.Receivers, tracer, samples: int,
     points = (origin + a[None, :, None] * (polygons[:, None, 1] - origin)
               + b[None, :, None] * (polygons[:, None, 2] - origin))
     ends = points + scene.normals[lights][:, None] * radiosity.LIFT  # L x S x 3
+    glow = _sampled_emission(scene, lights, np.stack([1 - a - b, a, b], axis=1))
     count = len(receivers.position)
     irradiance = np.zeros((count, 3))
     chunk = max(1, radiosity.RAY_CHUNK // (per_light * len(lights)))
@@ -264,11 +407,54 @@ def direct(scene: Scene, receivers: radiosity.Receivers, tracer, samples: int,
         receiver, light = np.nonzero(factors > 0.0)
         starts = np.repeat(receivers.lifted[rows][receiver], per_light, axis=0)
         seen = tracer.visible(starts, ends[light].reshape(-1, 3))
-        factors[receiver, light] *= seen.reshape(-1, per_light).mean(axis=1)
-        irradiance[rows] = factors @ scene.emission[lights]
+        if glow is None:
+            factors[receiver, light] *= seen.reshape(-1, per_light).mean(axis=1)
+            irradiance[rows] = factors @ scene.emission[lights]
+        else:  # textured emitters: what the visible rays carry, weighed by their kernel
+            carried = _carried(receivers.position[rows][receiver],
+                               receivers.normal[rows][receiver], points[light],
+                               scene.normals[lights][light], seen.reshape(-1, per_light),
+                               glow[light])
+            part = np.zeros((len(factors), 3))
+            np.add.at(part, receiver, factors[receiver, light][:, None] * carried)
+            irradiance[rows] = part
         if progress is not None:
             progress(min(first + chunk, count), count)
     return irradiance
+
+
+def _carried(position, normal, points, light_normal, seen, glow) -> np.ndarray:
+    """Per receiver-emitter pair: sum w E / sum w over the shadow rays (w the point-to-point
+    kernel cos cos / r^2, zero where blocked), so the exact factor times it is the
+    irradiance from a non-uniform emitter (for a uniform, unblocked one, exactly E)."""
+    ray = points - position[:, None]  # pairs x S x 3
+    square = np.maximum(np.einsum("psc,psc->ps", ray, ray), 1e-18)
+    weight = (np.maximum(np.einsum("psc,pc->ps", ray, normal), 0.0)
+              * np.maximum(-np.einsum("psc,pc->ps", ray, light_normal), 0.0) / square ** 2)
+    total = weight.sum(axis=1, keepdims=True)
+    even = np.where(total > 0, weight / np.maximum(total, 1e-300), 1.0 / weight.shape[1])
+    return np.einsum("ps,psc->pc", even * seen, glow)
+
+
+def _sampled_emission(scene: Scene, lights: np.ndarray, weights: np.ndarray):
+    """The emission (L x S x 3) at the shadow rays' end points (barycentrics `weights`, S x
+    3, on each of the emitting triangles `lights`), or None where no emitter is textured:
+    then every point of a triangle carries its emission."""
+    textured = scene.textured("emissive_texture") if scene.material is not None else []
+    if not any(np.isin(scene.material[lights], index).any() for index, _ in textured):
+        return None
+    glow = np.repeat(scene.emission[lights][:, None], len(weights), axis=1)
+    for index, material in textured:
+        chosen = np.nonzero(scene.material[lights] == index)[0]
+        uv0 = scene.uv[scene.faces[lights[chosen]]]  # n x 3 x 2
+        uv = np.einsum("sk,nkc->nsc", weights, uv0).reshape(-1, 2)
+        height, width = material.emissive_texture.shape[:2]
+        edges = (uv0[:, 1:] - uv0[:, :1]) * np.array([width, height])
+        area = 0.5 * np.abs(edges[:, 0, 0] * edges[:, 1, 1] - edges[:, 0, 1] * edges[:, 1, 0])
+        footprint = np.repeat(np.sqrt(area / len(weights)), len(weights))  # texels a point
+        value = sample_texture(material.emissive_texture, uv, footprint)
+        glow[chosen] = material.emissive * value.reshape(len(chosen), len(weights), 3)
+    return glow
 
 
 @dataclass(frozen=True)
@@ -299,7 +485,7 @@ def bake_scene(path: Path, resolution: float = 8.0, bounces: int = 3,
     hits = at_uv2(radiosity.gather_rays(found.receivers, tracer), unwrapped) if bounces \
         else None
     light = irradiance
-    albedo = scene.albedo[found.triangle]
+    albedo = texel_albedo(scene, unwrapped, found)
     for bounce in range(bounces):
         steps(f"bounce {bounce + 1} of {bounces}")
         reflected = _image(unwrapped, found, albedo * light).astype(np.float32)
