@@ -60,10 +60,15 @@ def reference_irradiance(rectangles: list[Rectangle], points: np.ndarray, normal
     return _render_meters(shapes, points, normals, bounces, samples)
 
 
-def _material(albedo, emission) -> dict:
-    """Mitsuba's one-sided diffuse BSDF, and an area light of radiance E / pi where E > 0."""
-    material = {"bsdf": {"type": "diffuse", "reflectance": {"type": "rgb",
-                                                            "value": [float(a) for a in albedo]}}}
+def _material(albedo, emission, texture: Path | None = None) -> dict:
+    """Mitsuba's one-sided diffuse BSDF, and an area light of radiance E / pi where E > 0.
+    With `texture` (a PNG of the albedo), the reflectance is that bitmap, its bytes taken as
+    stored (raw: no sRGB decoding, as the bake reads them), bilinear."""
+    reflectance = {"type": "rgb", "value": [float(a) for a in albedo]}
+    if texture is not None:
+        reflectance = {"type": "bitmap", "filename": str(texture), "raw": True,
+                       "filter_type": "bilinear"}
+    material = {"bsdf": {"type": "diffuse", "reflectance": reflectance}}
     if max(emission) > 0:
         material["emitter"] = {"type": "area", "radiance": {
             "type": "rgb", "value": [float(e) / np.pi for e in emission]}}
@@ -99,19 +104,48 @@ def _render_meters(shapes: dict, points, normals, bounces: int, samples: int) ->
 
 def mesh_shapes(scene, folder: Path) -> dict:
     """A baker's Scene (triangles with albedo and emission) as Mitsuba PLY shapes, one per
-    material, written to `folder` (flat normals: the baker's own)."""
+    material, written to `folder` (flat normals: the baker's own). A material with a base
+    colour texture goes with its UVs and the texture times its factor, so the path tracer
+    bounces the same albedo per point as the bake."""
     import trimesh
+    from PIL import Image
 
     shapes = {}
+    textured = dict(scene.textured("texture")) if scene.material is not None else {}
     keys = np.concatenate([scene.albedo, scene.emission], axis=1)
-    for index, key in enumerate(np.unique(keys, axis=0)):
+    if textured:  # textured materials apart, by index
+        index = np.where(np.isin(scene.material, list(textured)), scene.material, -1)
+        keys = np.concatenate([keys, index[:, None]], axis=1)
+    for number, key in enumerate(np.unique(keys, axis=0)):
         chosen = np.all(keys == key, axis=1)
-        path = folder / f"part{index}.ply"
-        part = trimesh.Trimesh(scene.positions, scene.faces[chosen], process=False)
-        path.write_bytes(part.export(file_type="ply"))
-        shapes[f"part{index:03d}"] = {"type": "ply", "filename": str(path),
-                                      "face_normals": True, **_material(key[:3], key[3:])}
+        path = folder / f"part{number}.ply"
+        material = textured.get(int(key[6])) if len(key) > 6 else None
+        if material is None:
+            part = trimesh.Trimesh(scene.positions, scene.faces[chosen], process=False)
+            path.write_bytes(part.export(file_type="ply"))
+            texture = None
+        else:
+            _write_ply_with_uv(path, scene.positions, scene.faces[chosen], scene.uv)
+            texture = folder / f"part{number}.png"
+            pixels = np.clip(material.texture * material.factor, 0, 1) * 255 + 0.5
+            Image.fromarray(pixels.astype(np.uint8)).save(texture)
+        shapes[f"part{number:03d}"] = {"type": "ply", "filename": str(path),
+                                       "face_normals": True,
+                                       **_material(key[:3], key[3:6], texture)}
     return shapes
+
+
+def _write_ply_with_uv(path: Path, positions, faces, uv) -> None:
+    """An ASCII PLY with u, v per vertex, v flipped: Mitsuba reads a PLY's (0, 0) at the
+    texture's top-left, the bake's uv has v up."""
+    lines = ["ply", "format ascii 1.0", f"element vertex {len(positions)}",
+             "property float x", "property float y", "property float z",
+             "property float u", "property float v", f"element face {len(faces)}",
+             "property list uchar int vertex_indices", "end_header"]
+    lines += [f"{x:.9g} {y:.9g} {z:.9g} {u:.9g} {1.0 - v:.9g}"
+              for (x, y, z), (u, v) in zip(positions, uv, strict=True)]
+    lines += [f"3 {a} {b} {c}" for a, b, c in faces]
+    path.write_text("\n".join(lines) + "\n")
 
 
 def relative_errors(baked: np.ndarray, reference: np.ndarray) -> np.ndarray:
@@ -178,15 +212,16 @@ def _gap(rectangles: list[Rectangle], receivers) -> np.ndarray:
     return gap
 
 
-def file_scene(resolution: int = 16, bounces: int = 3) -> dict:
+def file_scene(resolution: int = 16, bounces: int = 3, checker_floor: bool = False) -> dict:
     """`texlab bake --scene` on the lit room from a file (app.tools.models.lit_room: its
-    boxes and a ball), against Mitsuba at TEXELS of its texels."""
+    boxes and a ball; with `checker_floor`, its floor textured dark and light), against
+    Mitsuba at TEXELS of its texels, which traces the same textured albedo."""
     from app.lightmap import scenebake
     from app.tools import models
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "room.glb"
-        path.write_bytes(models.lit_room(0).export(file_type="glb"))
+        path.write_bytes(models.lit_room(0, checker_floor=checker_floor).export(file_type="glb"))
         start = time.perf_counter()
         baked = scenebake.bake_scene(path, resolution, bounces)
         bake_s = time.perf_counter() - start
@@ -210,7 +245,8 @@ def file_scene(resolution: int = 16, bounces: int = 3) -> dict:
 def pathtrace(renderer=None, options=None) -> dict:
     if not available():
         return {"skipped": "Mitsuba 3 is not installed (pip install mitsuba)"}
-    return {"room": room(), "file scene": file_scene()}
+    return {"room": room(), "file scene": file_scene(),
+            "file scene, checker floor": file_scene(checker_floor=True)}
 
 
 def rows(result: dict) -> list[str]:

@@ -158,22 +158,40 @@ def write_glb(path: Path, positions, faces, uv) -> Path:
     return path
 
 
-def lit_room(subdivisions: int = 1, ball: int = 2):
+FLOOR_CHECKER = ((40, 40, 45), (235, 230, 220))  # sRGB bytes, taken as stored: 0.16, 0.91
+
+
+def floor_checker():
+    """lit_room's floor texture: 4 x 5 squares (1 m each on the 4 x 5 m floor), 32 texels a
+    square, dark in the corner u = v = 0 (row 0 is the top, v = 1)."""
+    from PIL import Image
+
+    squares = (np.add.outer(np.arange(5)[::-1], np.arange(4)) % 2).astype(int)  # rows: v down
+    pixels = np.asarray(FLOOR_CHECKER, np.uint8)[np.kron(squares, np.ones((32, 32), int))]
+    return Image.fromarray(pixels)
+
+
+def lit_room(subdivisions: int = 1, ball: int = 2, checker_floor: bool = False):
     """A scene for the scene baker (a trimesh.Scene): a closed room 4 x 3 x 5 m facing in
     (a red wall left, a green one right, grey elsewhere), a 1 m square emissive panel under
     the ceiling facing down, two closed boxes on the floor facing out and a ball (an
     icosphere of 20 * 4^ball triangles, smooth: xatlas cuts it into charts, so its seams need
     stitching); the walls and boxes cut into 4^subdivisions times their triangles, the
-    panel kept at two (subdivisions 5 and ball 5: 57,346 triangles, the bench's scene)."""
+    panel kept at two (subdivisions 5 and ball 5: 57,346 triangles, the bench's scene).
+    `checker_floor`: the floor a part of its own, white (base colour factor 1) times a
+    texture of 1 m squares, dark and light (FLOOR_CHECKER), on uv = (x / 4, z / 5): the
+    scene whose bounced light depends on the albedo per texel."""
     import trimesh
     from trimesh.visual.material import PBRMaterial
 
-    def part(mesh, colour, emissive=(0.0, 0.0, 0.0), cuts=subdivisions):
+    def part(mesh, colour, emissive=(0.0, 0.0, 0.0), cuts=subdivisions, texture=None):
         for _ in range(cuts):
             mesh = mesh.subdivide()
         material = PBRMaterial(baseColorFactor=[*colour, 1.0], emissiveFactor=list(emissive),
-                               metallicFactor=0.0, roughnessFactor=1.0)
-        mesh.visual = trimesh.visual.TextureVisuals(material=material)
+                               metallicFactor=0.0, roughnessFactor=1.0,
+                               baseColorTexture=texture)
+        uv = None if texture is None else np.asarray(mesh.vertices)[:, [0, 2]] / (4.0, 5.0)
+        mesh.visual = trimesh.visual.TextureVisuals(uv=uv, material=material)
         return mesh
 
     def box(low, high, inward=False):
@@ -186,11 +204,18 @@ def lit_room(subdivisions: int = 1, ball: int = 2):
     normals = room.face_normals
     walls = {"red": normals[:, 0] > 0.5, "green": normals[:, 0] < -0.5}
     walls["grey"] = ~(walls["red"] | walls["green"])
+    if checker_floor:
+        walls["floor"] = normals[:, 1] > 0.5
+        walls["grey"] &= ~walls["floor"]
     colours = {"red": (0.8, 0.2, 0.15), "green": (0.2, 0.65, 0.25), "grey": (0.75, 0.75, 0.72)}
     scene = trimesh.Scene()
     for name, chosen in walls.items():
         wall = trimesh.Trimesh(room.vertices, room.faces[chosen], process=False)
-        scene.add_geometry(part(wall, colours[name]), geom_name=f"wall-{name}")
+        if name == "floor":
+            scene.add_geometry(part(wall, (1.0, 1.0, 1.0), texture=floor_checker()),
+                               geom_name="floor")
+        else:
+            scene.add_geometry(part(wall, colours[name]), geom_name=f"wall-{name}")
     panel = trimesh.Trimesh([(1.5, 2.98, 2), (2.5, 2.98, 2), (2.5, 2.98, 3), (1.5, 2.98, 3)],
                             [(0, 1, 2), (0, 2, 3)], process=False)  # facing down
     scene.add_geometry(part(panel, (0.0, 0.0, 0.0), (1.0, 0.94, 0.84), cuts=0),
