@@ -268,3 +268,39 @@ def test_the_modes_combine_texture_and_lightmap_as_the_formulas_say(renderer):
     dynamic = picture(mode="dynamic")
     ceiling = (slice(9, 18), slice(50, 110))  # in front of the lamp, which faces down
     assert dynamic[ceiling].mean() < 0.5 * both[ceiling].mean()  # no bounced light there
+
+
+def test_gpu_hemicubes_gather_what_the_rays_gather(gl):
+    """The bench's other gatherer (app.lightmap.hemicube, lightmapper.h's way): its
+    multipliers sum to 1 over the hemisphere, it reads H = 1 in the furnace (B = 1 on every
+    surface) wherever a texel sees only fronts and nothing where it sees a back, and on a
+    smoothly varying field it agrees with 4,096 cosine rays."""
+    from app.lightmap import hemicube
+
+    assert hemicube.multipliers(32).sum() == pytest.approx(1.0, abs=1e-3)
+    rectangles = [s.rectangle for s in room.surfaces(room.albedos())]
+    plan = room.layout(4)
+    receivers, where, texels = baker.texel_receivers(rectangles, plan)
+    chosen = np.random.default_rng(5).choice(len(receivers.owner), 48, replace=False)
+    sample = radiosity.Receivers(receivers.position[chosen], receivers.normal[chosen],
+                                 receivers.owner[chosen])
+    values = 0.2 + receivers.position / np.array([4.0, 3.0, 5.0])  # a ramp, per channel
+    atlas = np.zeros((plan.size[1], plan.size[0], 3), np.float32)
+    atlas[where] = values
+    baker._fill_gutters(atlas, plan)
+    cube = hemicube.room_gatherer(gl.ctx, rectangles, plan, resolution=32)
+    try:
+        furnace = cube.gather(np.ones_like(atlas), sample.position, sample.normal)[:, 0]
+        gathered = cube.gather(atlas, sample.position, sample.normal)
+    finally:
+        cube.release()
+    hits = radiosity.gather_rays(sample, radiosity.Tracer(rectangles), rays=4096)
+    seen = radiosity.indirect(hits, radiosity.Field(texels, np.ones_like(values)))[:, 0]
+    rays = radiosity.indirect(hits, radiosity.Field(texels, values))
+    open_sky, shut = seen > 1 - 1e-9, seen < 1e-9  # only fronts; only a back (under a box)
+    assert open_sky.sum() > 30
+    assert np.abs(furnace[open_sky] - 1).max() < 0.02
+    assert np.all(furnace[shut] < 1e-3)
+    lit = seen > 0.5
+    assert np.median(np.abs(gathered[lit] / rays[lit] - 1)) < 0.01
+    assert np.abs(gathered[lit] / rays[lit] - 1).max() < 0.05

@@ -17,6 +17,7 @@ normalmap  `texlab normalmap`'s CPU and GPU paths
 studio     the studio's slider to updated preview, on each path (app.bench.studio)
 bake       the lightmap bake of the default room (app.bench.bake)
 pathtrace  the bake's irradiance against Mitsuba 3's path tracer (app.bench.pathtrace)
+gather     the indirect gather by Embree rays against GPU hemicubes (app.bench.gather)
 meshload   a 1M-triangle glTF from the file to its first frame (app.bench.meshload)
 scenebake  `texlab bake --scene` on a 57k-triangle glTF (app.bench.scenebake)
 memory     peak RSS of `texlab gallery` (app.bench.processes)
@@ -35,6 +36,7 @@ from app.bench import (
     bake,
     floor,
     frames,
+    gather,
     images,
     jobs,
     meshload,
@@ -67,6 +69,7 @@ ITEMS = {
     "studio": (studio.slider_to_preview, studio.rows),
     "bake": (bake.bake, bake.rows),
     "pathtrace": (pathtrace.pathtrace, pathtrace.rows),
+    "gather": (gather.gather, gather.rows),
     "meshload": (meshload.meshload, meshload.rows),
     "scenebake": (scenebake.scenebake, scenebake.rows),
     "memory": (processes.gallery_memory, processes.memory_rows),

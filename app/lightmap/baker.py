@@ -87,12 +87,25 @@ def light(rectangles: list[radiosity.Rectangle], receivers: radiosity.Receivers,
     own reflected radiosity, rho H of that first gather, read between texel centres. So the
     light near contacts and corners, where radiosity changes within a patch, comes from the
     texels there, not from a patch's average."""
+    irradiance, hits, reflected = last_bounce(rectangles, receivers, bounces, shadow_samples,
+                                              progress)
+    if reflected is None:
+        return irradiance
+    return irradiance + radiosity.indirect(hits, radiosity.Field(texels, reflected))
+
+
+def last_bounce(rectangles: list[radiosity.Rectangle], receivers: radiosity.Receivers,
+                bounces: int, shadow_samples: int, progress=None):
+    """What the last gather reads: the direct irradiance at the texels, their gather rays'
+    hits, and the texels' reflected radiosity rho H after all bounces but the last (None
+    without bounces). Apart from `light`, so the bench can give the same input to another
+    gatherer (app.bench.gather)."""
     tracer = radiosity.Tracer(rectangles)
     patches = radiosity.make_patches(rectangles, PATCH_SIZE)
     steps = _Steps(progress, 1 + (bounces > 0), len(receivers.owner))
     irradiance = radiosity.direct(receivers, patches, tracer, shadow_samples, steps.part())
     if bounces == 0:
-        return irradiance
+        return irradiance, None, None
     hits = radiosity.gather_rays(receivers, tracer, progress=steps.part())
     first = irradiance
     if bounces > 1:
@@ -101,7 +114,7 @@ def light(rectangles: list[radiosity.Rectangle], receivers: radiosity.Receivers,
         reflected = radiosity.Field(patches.grid, solved - patches.emission)
         first = first + radiosity.indirect(hits, reflected, FIRST_GATHER_RAYS)
     albedo = np.array([r.albedo for r in rectangles])[receivers.owner]
-    return irradiance + radiosity.indirect(hits, radiosity.Field(texels, albedo * first))
+    return irradiance, hits, albedo * first
 
 
 class _Steps:
