@@ -47,6 +47,11 @@ class Bake:
 
 def bake(resolution: int = room.DEFAULT_RESOLUTION, bounces: int = bake_defaults.BOUNCES,
          shadow_samples: int = SHADOW_SAMPLES, progress=None) -> Bake:
+    with radiosity.heap_kept():
+        return _bake(resolution, bounces, shadow_samples, progress)
+
+
+def _bake(resolution: int, bounces: int, shadow_samples: int, progress) -> Bake:
     start = time.perf_counter()
     surfaces = room.surfaces(room.albedos())
     rectangles = [s.rectangle for s in surfaces]

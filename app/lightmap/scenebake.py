@@ -471,6 +471,12 @@ class SceneBake:
 def bake_scene(path: Path, resolution: float = 8.0, bounces: int = 3,
                shadow_samples: int = 64, emission_scale: float = 1.0,
                progress=None) -> SceneBake:
+    with radiosity.heap_kept():  # the bounces' temporaries reuse memory (see there)
+        return _bake_scene(path, resolution, bounces, shadow_samples, emission_scale, progress)
+
+
+def _bake_scene(path: Path, resolution: float, bounces: int, shadow_samples: int,
+                emission_scale: float, progress) -> SceneBake:
     start = time.perf_counter()
     steps = _Stages(progress)
     scene = read_scene(path, emission_scale)
