@@ -89,6 +89,6 @@ def rows(result: dict) -> list[str]:
                      f"error against {result['reference_rays']:,} rays (median / p90); "
                      f"furnace: H = 1 where only fronts are seen | "
                      f"{figures['ms_per_texel']:.2f} ms; {figures['median']:.2%} / "
-                     f"{figures['p90']:.2%}; worst |H - 1| {figures['furnace_max']:.1e} "
+                     f"{figures['p90']:.2%}; furnace worst off 1: {figures['furnace_max']:.1e} "
                      f"({result['texels']} texels) |")
     return found

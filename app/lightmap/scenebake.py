@@ -25,10 +25,12 @@ lights, every other triangle gathers direct and bounced light into its own texel
    weights, a few passes), so no lightmap seam shows where charts meet. Measured as the
    jump across seam edges against the jumps between neighbouring texels inside charts.
 
-Why rays (Embree through embreex) and not GPU hemicubes as lightmapper.h does: measured on
-this machine's llvmpipe, one hemicube of the room (five 64 x 64 renders and a read-back)
-takes 2.9 ms, 79 s per bounce for its 27,392 texels; Embree casts a texel's 256 rays in
-about 0.1 ms (7 million rays in under 3 s), and the result does not depend on a rasteriser.
+Why rays (Embree through embreex) and not GPU hemicubes as lightmapper.h does: `texlab
+bench --only gather` gives both the room bake's last bounce at the same 512 texels
+(app.lightmap.hemicube is the hemicube gatherer). On this machine's llvmpipe 64-pixel
+hemicubes take 2.1 ms a texel, the rays 0.37 ms; the hemicubes are the more accurate
+(0.14% median error against 16,384 rays, the rays 0.64%), far inside the bake's own error
+against a path tracer (about 1%), and the rays do not depend on a rasteriser.
 """
 
 from __future__ import annotations
