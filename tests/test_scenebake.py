@@ -191,3 +191,27 @@ def test_an_emissive_texture_lights_from_its_bright_half_only(tmp_path):
     assert np.median(np.abs(irradiance[ceiling] - factor)) < 0.01
     assert np.abs(irradiance[ceiling] - factor).max() < 0.03
     assert irradiance[ceiling][x > 0.75].mean() > 1.5 * irradiance[ceiling][x < 0.25].mean()
+
+
+def test_a_fine_texture_bounces_its_mean_not_an_aliased_sample(tmp_path):
+    """A floor texture finer than the lightmap (a checker of 1 cm texels under 12.5 cm
+    lightmap texels) gives every texel about its mean, 1/2: the texture is read from the
+    mipmap level as coarse as the texel's footprint, not at one point (which would give
+    texels of 0 and 1)."""
+    import trimesh
+    from PIL import Image
+    from trimesh.visual.material import PBRMaterial
+
+    pixels = (np.add.outer(np.arange(100), np.arange(100)) % 2 * 255).astype(np.uint8)
+    corners = np.array([(0, 0, 0), (0, 0, 1), (1, 0, 1), (1, 0, 0)], float)
+    floor = trimesh.Trimesh(corners, [(0, 1, 2), (0, 2, 3)], process=False)
+    floor.visual = trimesh.visual.TextureVisuals(uv=corners[:, [0, 2]], material=PBRMaterial(
+        baseColorFactor=[1.0, 1.0, 1.0, 1.0], emissiveFactor=[1.0, 1.0, 1.0],
+        baseColorTexture=Image.fromarray(np.stack([pixels] * 3, axis=2))))
+    path = _glb(trimesh.Scene(floor), tmp_path / "floor.glb")
+    scene = scenebake.read_scene(path)
+    unwrapped = scenebake.unwrap(scene, 8.0)
+    found = scenebake.texels(scene, unwrapped)
+    albedo = scenebake.texel_albedo(scene, unwrapped, found)
+    assert len(albedo) > 40
+    assert np.abs(albedo - 0.5).max() < 0.1

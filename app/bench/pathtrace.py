@@ -127,7 +127,7 @@ def mesh_shapes(scene, folder: Path) -> dict:
         else:
             _write_ply_with_uv(path, scene.positions, scene.faces[chosen], scene.uv)
             texture = folder / f"part{number}.png"
-            pixels = np.clip(material.texture * material.factor, 0, 1) * 255 + 0.5
+            pixels = np.clip(material.texture / 255.0 * material.factor, 0, 1) * 255 + 0.5
             Image.fromarray(pixels.astype(np.uint8)).save(texture)
         shapes[f"part{number:03d}"] = {"type": "ply", "filename": str(path),
                                        "face_normals": True,

@@ -60,9 +60,9 @@ SMOOTH = np.cos(np.radians(25.0))  # faces closer than this meet smoothly; sharp
 @dataclass(frozen=True, eq=False)
 class Material:
     """A glTF material as the bake reads it: base colour and emissive factors (RGB) and
-    their textures (H x W x 3 float, 0..1, row 0 on top; None: none). Texture values are
-    taken as stored (/ 255), as the room's albedos are and as the lightmaps technique
-    multiplies them."""
+    their textures (H x W x 3 bytes, row 0 on top; None: none; kept as bytes, a quarter of
+    float32, and made float only while one is sampled). Texture values are taken as stored
+    (/ 255), as the room's albedos are and as the lightmaps technique multiplies them."""
 
     factor: np.ndarray
     emissive: np.ndarray
@@ -71,12 +71,13 @@ class Material:
 
     @property
     def mean_albedo(self) -> np.ndarray:
-        mean = 1.0 if self.texture is None else self.texture.mean(axis=(0, 1))
+        mean = 1.0 if self.texture is None else self.texture.mean(axis=(0, 1)) / 255.0
         return np.clip(self.factor * mean, 0.0, 1.0)
 
     @property
     def mean_emission(self) -> np.ndarray:
-        mean = 1.0 if self.emissive_texture is None else self.emissive_texture.mean(axis=(0, 1))
+        mean = (1.0 if self.emissive_texture is None
+                else self.emissive_texture.mean(axis=(0, 1)) / 255.0)
         return np.maximum(self.emissive * mean, 0.0)
 
 
@@ -192,13 +193,15 @@ def _material(material, emission_scale: float = 1.0) -> Material:
 def _pixels(texture) -> np.ndarray | None:
     if texture is None or not hasattr(texture, "convert"):
         return None
-    return np.asarray(texture.convert("RGB"), np.float32) / np.float32(255.0)
+    return np.asarray(texture.convert("RGB"), np.uint8)
 
 
 def mip_levels(texture: np.ndarray) -> list[np.ndarray]:
-    """The texture and its box-filtered halvings down to one texel (an odd side keeps its
-    last row or column once more, so every texel weighs in)."""
-    levels = [texture.astype(np.float32)]
+    """The texture (bytes, or floats in 0..1) as floats and its box-filtered halvings down
+    to one texel (an odd side keeps its last row or column once more, so every texel
+    weighs in)."""
+    scale = np.float32(1 / 255.0) if texture.dtype == np.uint8 else np.float32(1.0)
+    levels = [texture.astype(np.float32) * scale]
     while max(levels[-1].shape[:2]) > 1:
         level = levels[-1]
         pad = ((0, level.shape[0] % 2), (0, level.shape[1] % 2), (0, 0))
