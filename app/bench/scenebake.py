@@ -1,5 +1,6 @@
 """Bench item: `texlab bake --scene` on a 57k-triangle glTF at 8 texels per metre (target
-120 s, peak memory 2 GB), in a process of its own so that its peak memory is its own."""
+120 s, peak memory 2 GB), in a process of its own so that its peak memory is its own. Its
+floor is textured (lit_room's checker floor), so the albedo is read per texel."""
 
 from __future__ import annotations
 
@@ -20,7 +21,9 @@ def scenebake(renderer=None, options=None) -> dict:
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "room.glb"
-        path.write_bytes(lit_room(subdivisions=5, ball=5).export(file_type="glb"))
+        # the checker floor: the bake reads a texture per texel, as a textured scene's would
+        path.write_bytes(lit_room(subdivisions=5, ball=5, checker_floor=True).export(
+            file_type="glb"))
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "app", "bake", "--scene", str(path),
                         "--resolution", "8"], check=True, capture_output=True)
