@@ -215,3 +215,20 @@ def test_a_fine_texture_bounces_its_mean_not_an_aliased_sample(tmp_path):
     albedo = scenebake.texel_albedo(scene, unwrapped, found)
     assert len(albedo) > 40
     assert np.abs(albedo - 0.5).max() < 0.1
+
+
+def test_the_checker_floor_reaches_the_bake_as_its_squares(tmp_path):
+    """lit_room(checker_floor=True), the bench's textured scene: through GLB, the floor's
+    texels read the two albedos of its squares (the dark one at x, z in 0..1 m)."""
+    path = _glb(models.lit_room(0, checker_floor=True), tmp_path / "checker.glb")
+    scene = scenebake.read_scene(path)
+    unwrapped = scenebake.unwrap(scene, 4.0)
+    found = scenebake.texels(scene, unwrapped)
+    floor = (found.receivers.normal[:, 1] > 0.5) & (found.receivers.position[:, 1] < 0.01)
+    albedo = scenebake.texel_albedo(scene, unwrapped, found)[floor, 0]  # not the box tops
+    x, z = found.receivers.position[floor, 0], found.receivers.position[floor, 2]
+    dark, light = (np.asarray(c) / 255.0 for c in models.FLOOR_CHECKER)
+    inside = (np.abs(x - np.round(x)) > 0.2) & (np.abs(z - np.round(z)) > 0.2)
+    square = (np.floor(x) + np.floor(z)) % 2
+    assert np.allclose(albedo[inside & (square == 0)], dark[0], atol=0.01)
+    assert np.allclose(albedo[inside & (square == 1)], light[0], atol=0.01)
