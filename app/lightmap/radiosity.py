@@ -56,18 +56,23 @@ FACTOR_CHUNK = 1 << 15  # point-polygon pairs per numpy pass
 
 _M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3  # glibc's mallopt
 _KEPT = (1 << 30, 64 << 20, 32 << 20)  # trim above 1 GiB, grow by 64 MiB, map above 32 MiB
-_DEFAULTS = (128 << 10, 128 << 10, 128 << 10)
+# Afterwards: where glibc's own sliding thresholds end in a process that has freed large
+# blocks (map above 32 MiB, trim above twice that), the default top pad. Setting them by
+# hand stops the sliding, so going back to the initial 128 KiB would map (and fault) every
+# later allocation above it afresh.
+_AFTER = (64 << 20, 128 << 10, 32 << 20)
 
 
 @contextlib.contextmanager
 def heap_kept():
     """While baking, glibc keeps freed memory for the next allocation instead of returning
     it to the system. The bakes work in chunks whose numpy temporaries are megabytes each:
-    by default glibc maps each afresh and unmaps it when freed, and every first touch of a
-    fresh page is a page fault; measured here, touching 84 MB of fresh pages took 1.4 s and
-    the room's bake made 144,000 faults (21,000 with the heap kept; 3.7 s of CPU time
-    down to 2.9 s, the irradiance bit for bit the same). Afterwards the defaults come back
-    and the heap is trimmed. Elsewhere than glibc this does nothing."""
+    glibc maps the first ones afresh and unmaps them when freed, trims its heap, and every
+    first touch of a fresh page is a page fault; measured here, touching 84 MB of fresh
+    pages took 1.4 s and the room's bake made 144,000 faults (21,000 with the heap kept;
+    3.7 s of CPU time down to 2.9 s, the irradiance bit for bit the same). Afterwards the
+    thresholds go to where glibc's own would have slid (_AFTER) and the heap is trimmed.
+    Elsewhere than glibc this does nothing."""
     libc = _glibc()
     if libc is None:
         yield
@@ -79,7 +84,7 @@ def heap_kept():
         yield
     finally:
         for option, value in zip((_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD),
-                                 _DEFAULTS, strict=True):
+                                 _AFTER, strict=True):
             libc.mallopt(option, value)
         libc.malloc_trim(0)
 
