@@ -7,7 +7,6 @@ import sys
 import numpy as np
 import pytest
 
-from app.bench.frames import settle
 from app.core.scene import RINGS_COUNT, RINGS_DARK
 from app.fingerprint import VIEW
 from app.gpu import renderer as gpu
@@ -127,31 +126,32 @@ def test_the_checks_catch_values_written_by_hand(tmp_path, monkeypatch):
             check()
 
 
-def _settled(renderer, technique, state):
-    """The picture once every state in it has its specialised program."""
-    frame = technique.frame(technique.state(state), Inputs(SIZE))
-    target = renderer.target(SIZE)
-    settle(renderer, frame, target, SIZE)
-    assert all(gpu.variant_of(draw.material) in renderer.shaders.programs
-               for draw in gpu._all_draws(frame))  # so every draw takes its own
-    return renderer.render(frame, SIZE)
+def _drawn_with(renderer, programs_for, technique, state):
+    """The picture with every draw's own specialised program, or the generic one, or as
+    the renderer chooses ("auto": shared programs for frames of many new states)."""
+    renderer.release_all()
+    renderer.programs_for = programs_for
+    try:
+        picture = _render(renderer, technique, state)
+    finally:
+        renderer.programs_for = "auto"
+    return picture
 
 
 @pytest.mark.parametrize("technique", TECHNIQUES, ids=lambda t: t.name)
-def test_specialised_programs_draw_what_the_generic_program_draws(renderer, monkeypatch,
-                                                                  technique):
+def test_specialised_programs_draw_what_the_generic_program_draws(renderer, technique):
     for state in technique.showcase_states():
         if technique.unavailable(state, renderer.features):
             continue  # an OpenGL 3.3 context cannot draw the LOD heat map
-        renderer.release_all()
-        specialised = _settled(renderer, technique, state)
-        renderer.release_all()
-        monkeypatch.setattr(gpu, "MAX_NEW_VARIANTS_PER_FRAME", 0)  # every draw generic
-        generic = _render(renderer, technique, state)
-        monkeypatch.undo()
+        specialised = _drawn_with(renderer, "specialised", technique, state)
+        assert not any(variant.uniform_choices for variant in renderer.shaders.programs
+                       if variant.choices)
+        generic = _drawn_with(renderer, "generic", technique, state)
         assert all(variant.generic for variant in renderer.shaders.programs)
-        if not np.array_equal(specialised, generic):
-            _only_ties_differ(renderer, technique, state, specialised, generic)
+        chosen = _drawn_with(renderer, "auto", technique, state)
+        for picture in (generic, chosen):
+            if not np.array_equal(specialised, picture):
+                _only_ties_differ(renderer, technique, state, specialised, picture)
 
 
 def _only_ties_differ(renderer, technique, state, specialised, generic):
@@ -204,14 +204,116 @@ def test_variants_compile_on_demand_one_per_new_state(renderer):
     assert len(renderer.shaders.compile_ms) == 3  # and the checkerboard's, once
 
 
-def test_a_frame_of_many_states_compiles_a_few_programs_per_frame_until_specialised(renderer):
+class Compiles:
+    """Every program the renderer's library compiles, counted where it compiles them (a
+    hook on ShaderLibrary.compile, not its own record)."""
+
+    def __init__(self, renderer, monkeypatch):
+        self.variants = []
+        library = renderer.shaders
+        original = library.compile
+
+        def counted(variant):
+            self.variants.append(variant)
+            return original(variant)
+
+        monkeypatch.setattr(library, "compile", counted)
+
+    def since(self, mark: int) -> list:
+        return self.variants[mark:]
+
+
+def test_a_frame_of_many_new_states_compiles_one_program_per_outline(renderer, monkeypatch):
+    """The modes table (every mode by every base format: 60 states at this size, which has
+    no labels) compiles one program for its one-unit cells and one for its two-unit cells
+    (the alpha shown by a second stage), and nothing more on the next frames; its picture
+    is the one every cell's own program draws."""
     technique = get("blend-modes")
+    compiles = Compiles(renderer, monkeypatch)
     first = _render(renderer, technique, {"view": "table"})
-    variants = list(renderer.shaders.programs)
-    assert sum(v.generic for v in variants) == 1
-    assert sum(not v.generic for v in variants) == gpu.MAX_NEW_VARIANTS_PER_FRAME
+    frame = technique.frame(technique.state({"view": "table"}), Inputs(SIZE))
+    states = {gpu.variant_of(draw.material) for draw in gpu._all_draws(frame)}
+    outlines = {variant.outline for variant in states}
+    assert len(states) == 60 and len(compiles.variants) == len(outlines) == 2
+    assert all(variant.uniform_choices for variant in compiles.variants
+               if len([s for s in states if s.outline == variant.outline]) > 1)
     second = _render(renderer, technique, {"view": "table"})
-    assert len(renderer.shaders.programs) == len(variants) + gpu.MAX_NEW_VARIANTS_PER_FRAME
-    settled = _settled(renderer, technique, {"view": "table"})
-    assert len(renderer.shaders.programs) > 40  # a program per cell
-    assert np.array_equal(first, second) and np.array_equal(first, settled)
+    assert len(compiles.variants) == 2 and np.array_equal(first, second)
+    specialised = _drawn_with(renderer, "specialised", technique, {"view": "table"})
+    assert np.array_equal(first, specialised)
+
+
+def test_a_state_change_that_needs_a_new_variant_costs_one_compile(renderer, monkeypatch):
+    technique = get("blend-modes")
+    compiles = Compiles(renderer, monkeypatch)
+    _render(renderer, technique, {"mode": "MODULATE"})
+    mark = len(compiles.variants)
+    _render(renderer, technique, {"mode": "DECAL"})
+    assert [v.generic for v in compiles.since(mark)] == [False]  # its own, specialised
+    mark = len(compiles.variants)
+    _render(renderer, technique, {"mode": "DECAL"}, time=0.5)
+    _render(renderer, technique, {"mode": "MODULATE", "color": "teal"})  # a value: none
+    assert compiles.since(mark) == []
+    _render(renderer, technique, {"view": "combine"})  # a table of 35 new states
+    assert 1 <= len(compiles.since(mark)) <= gpu.MAX_NEW_VARIANTS_PER_FRAME
+
+
+def test_every_showcase_state_change_compiles_at_most_a_program_per_outline(renderer,
+                                                                            monkeypatch):
+    """Walking each technique's showcase states in order, a state's first frame compiles its
+    new specialised programs, one each, where it needs at most MAX_NEW_VARIANTS_PER_FRAME;
+    past that one per outline. Its second frame compiles none."""
+    compiles = Compiles(renderer, monkeypatch)
+    for technique in TECHNIQUES:
+        renderer.release_all()
+        for state in technique.showcase_states():
+            if technique.unavailable(state, renderer.features):
+                continue
+            frame = technique.frame(state, Inputs(SIZE))
+            new = {gpu.variant_of(d.material) for d in gpu._all_draws(frame)} - \
+                set(renderer.shaders.programs) - set(renderer._shared)
+            mark = len(compiles.variants)
+            renderer.render(frame, SIZE)
+            compiled = compiles.since(mark)
+            if len(new) <= gpu.MAX_NEW_VARIANTS_PER_FRAME:
+                assert set(compiled) == new and len(compiled) == len(new), state
+            else:
+                assert len(compiled) == len({v.outline for v in new}), state
+            renderer.render(frame, SIZE)
+            assert len(compiles.variants) == mark + len(compiled), state
+
+
+def test_variant_keys_tell_apart_what_compiles_differently():
+    """The program cache's key: equal where the preludes are equal, different where a
+    choice's value, or its being a constant or a uniform, differs."""
+    from app.gpu.variants import shared
+
+    technique = get("blend-modes")
+    frame = technique.frame(technique.state({"view": "table"}), Inputs(SIZE))
+    states = list(dict.fromkeys(gpu.variant_of(d.material) for d in gpu._all_draws(frame)))
+    by_outline = {}
+    for variant in states:
+        by_outline.setdefault(variant.outline, []).append(variant)
+    cells = max(by_outline.values(), key=len)
+    one, two = cells[0], cells[1]
+    assert one != two and one.prelude() != two.prelude()
+    same = gpu.specialised(frame.draws[-1].material,
+                           dict(gpu.unit_columns(frame.draws[-1].material)))
+    assert same == gpu.variant_of(frame.draws[-1].material)
+    assert hash(same) == hash(gpu.variant_of(frame.draws[-1].material))
+    model = generic(texture_environment.MODEL)
+    table = shared(cells)
+    pair = shared(cells[:2])
+    assert len({model, table, pair, one}) == 4  # all distinct keys
+    assert len({model.prelude(), table.prelude(), pair.prelude(), one.prelude()}) == 4
+    assert set(table.uniform_choices) <= set(model.uniform_choices)
+    assert shared(list(reversed(cells))) == table  # the set, not its order
+    for name, _, _, value in table.choices:
+        differs = len({c for n, _, _, c in (c for v in cells for c in v.choices)
+                       if n == name}) > 1
+        assert (value is None) == differs, name
+        declared = next(line for line in table.prelude().splitlines()
+                        if re.search(rf"\b{name}\b", line))
+        assert declared.startswith("uniform ") == differs, declared
+    with pytest.raises(ValueError):
+        shared([one, generic("present")])

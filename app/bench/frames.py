@@ -64,8 +64,8 @@ def _technique(renderer, technique, tiny, full, size) -> dict:
 
 
 def settle(renderer, frame, target, size, most: int = 64) -> None:
-    """Draw `frame` until it compiles no new program: a frame of many states at once gets
-    its specialised programs a few per frame (GpuRenderer.variant)."""
+    """Draw `frame` until it compiles no new program (its first frame compiles them all:
+    GpuRenderer.variant; the loop guards against a renderer that spreads them)."""
     for _ in range(most):
         compiled = len(renderer.shaders.compile_ms)
         renderer.draw(frame, target, size)

@@ -31,7 +31,7 @@ from app.errors import UsageError
 from app.gpu.context import GLContext
 from app.gpu.glraw import GL_MAX_TEXTURE_SIZE
 from app.gpu.shaders import ShaderLibrary
-from app.gpu.variants import Variant, generic, specialised
+from app.gpu.variants import Variant, generic, shared, specialised
 from app.imaging.mipmap import level_sizes
 
 # Vertex attributes: shader input name -> Mesh field.
@@ -62,7 +62,12 @@ class GpuRenderer:
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._picture = 0  # pictures drawn so far: draw and draw_split each draw one
         self._last_used: dict[str, int] = {}  # mesh or texture key -> the last picture using it
-        self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME  # in the frame being drawn
+        # "auto": as variant() says; "specialised": every draw its own program, however many
+        # a frame needs; "generic": every draw the generic program (tests compare the three)
+        self.programs_for = "auto"
+        self._shared: dict[Variant, Variant] = {}  # specialised -> the shared one drawn instead
+        self._planned = -1  # the picture whose new variants were last planned
+        self._views: tuple[Frame, ...] = ()  # the frames of the picture being drawn
         self.uniforms = Uniforms()
 
     # -- drawing ---------------------------------------------------------------------------
@@ -90,10 +95,10 @@ class GpuRenderer:
         rectangle; then what the pictures in flight did not use may go (_evict_unused)."""
         target.use()
         self._picture += 1
+        self._views = tuple(frame for frame, _ in views)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
         for frame, scissor in views:
-            self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME
             self._view(frame, target, (0, 0, *size), scissor)
         self.ctx.scissor = None  # moderngl: a rectangle enables the scissor test, None ends it
         self._evict_unused()
@@ -117,23 +122,50 @@ class GpuRenderer:
             self._view(inset.frame, target, rect, _intersection(rect, scissor))
 
     def variant(self, material: Material) -> Variant:
-        """The program a material is drawn with: its own specialised variant once compiled;
-        a frame compiles at most MAX_NEW_VARIANTS_PER_FRAME of them, and draws the rest with
-        the generic variant meanwhile (the same pixels), so a frame of many states at once
-        (the blend-modes tables: 32 and 60 cells) costs one compile, not one per cell, and
-        is specialised over the next frames."""
+        """The program a material is drawn with: its own specialised variant once compiled.
+        A picture that needs more than MAX_NEW_VARIANTS_PER_FRAME new ones (the blend-modes
+        tables: 32 and 60 cells, each its own state) would pay a compile and llvmpipe's JIT
+        per cell in one frame; its new states of one shading model are drawn instead with
+        one shared variant (constants where they agree, uniforms where they differ), which
+        stays their program: one compile, and the same pixels (_plan_variants)."""
+        if self.programs_for == "generic":
+            return generic(material.model)
         variant = variant_of(material)
+        if self.programs_for == "specialised":
+            return variant
+        drawn_with = self._shared.get(variant)
+        if drawn_with is not None:
+            return drawn_with
         if variant in self.shaders.programs:
             return variant
-        if self._compiles_left > 0:
-            self._compiles_left -= 1
-            return variant
-        return generic(material.model)
+        if self._planned != self._picture:
+            self._plan_variants(self._views)
+        return self._shared.get(variant, variant)
+
+    def _plan_variants(self, frames) -> None:
+        """Decide, once per picture, which of its new specialised variants are compiled and
+        which are drawn with a shared variant: at most MAX_NEW_VARIANTS_PER_FRAME new ones
+        compile their own; past that, those of one outline (model, unit count, alpha test,
+        affine) share one, a program per outline however many cells the frame has."""
+        self._planned = self._picture
+        programs, new = self.shaders.programs, {}
+        for frame in frames:
+            for draw in _all_draws(frame):
+                variant = variant_of(draw.material)
+                if variant not in programs and variant not in self._shared:
+                    new.setdefault(variant.outline, {})[variant] = None
+        if sum(map(len, new.values())) <= MAX_NEW_VARIANTS_PER_FRAME:
+            return  # each compiles its own
+        for variants in new.values():
+            if len(variants) > 1:
+                one = shared(variants)
+                for variant in variants:
+                    self._shared[variant] = one
 
     def prepare_programs(self, frame: Frame) -> None:
         """Compile the programs `frame` needs, ahead of drawing it (start-up timings can
         then tell shader compilation from the first frame)."""
-        self._compiles_left = MAX_NEW_VARIANTS_PER_FRAME
+        self._plan_variants((frame,))
         for draw in _all_draws(frame):
             self.shaders.program(self.variant(draw.material))
 
@@ -149,7 +181,7 @@ class GpuRenderer:
             self.ctx.disable(moderngl.CULL_FACE)
         uniform = self.uniforms.set
         uniform(program, "u_mvp", frame.mvp(draw, size))
-        if variant.generic:  # a specialised program holds them as constants
+        if variant.uniform_choices:  # a specialised program holds them as constants
             for name, value in model.choice_values(material):
                 uniform(program, name, value)
         for name, value in model.uniforms(frame, draw).items():
@@ -320,6 +352,8 @@ class GpuRenderer:
             _release_target_objects(target)
         self.shaders.release()
         self.uniforms.forget()
+        self._shared.clear()
+        self._planned = -1
         self._vaos.clear()
         self._meshes.clear()
         self._textures.clear()
@@ -393,8 +427,9 @@ CACHE_LIMIT = 64
 # of a split screen included. Frames the GPU has still queued need no more: GL defers
 # deleting an object until the commands that use it have run (GL 4.5 core, section 5.1.3).
 PICTURES_IN_FLIGHT = 1
-# New specialised programs a frame may compile (each about 1 ms to link and a few to JIT
-# on llvmpipe, at its first draw); its other new states draw with the generic program.
+# New specialised programs a picture may compile (each about 1 ms to link and 3 to 40 ms to
+# JIT on llvmpipe at its first draw, from Mesa's shader cache or not); a picture that needs
+# more draws its new states with one shared variant per shading model.
 MAX_NEW_VARIANTS_PER_FRAME = 4
 
 

@@ -88,29 +88,40 @@ def enumeration_defines() -> str:
 @dataclass(frozen=True)
 class Variant:
     """A program: its stem, its files (vertex, fragment; none: STEM.vert and STEM.frag),
-    its model's defines and, for a specialised variant, the value of every choice ((name,
-    GLSL type, per unit, value), per-unit values as one per unit); values None: the generic
-    one."""
+    its model's defines and the value of every choice ((name, GLSL type, per unit, value),
+    per-unit values as one per unit): a constant, or None for a uniform. All None: the
+    generic variant; none None: a specialised one; some: a shared one. The key is the
+    choices with their values, so variants that compile to different programs differ."""
 
     stem: str
     choices: tuple[tuple[str, str, bool, object], ...] = ()
-    generic: bool = True
     files: tuple[str, ...] = ()
     defines: str = ""
     _hash: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         # Every draw looks its program and vertex arrays up by variant: hash it once.
-        object.__setattr__(self, "_hash", hash((self.stem, self.choices, self.generic)))
+        object.__setattr__(self, "_hash", hash((self.stem, self.choices, self.files,
+                                                self.defines)))
 
     def __hash__(self) -> int:
         return self._hash
+
+    @property
+    def generic(self) -> bool:
+        """Every choice a uniform (a program of no choices is its own generic variant)."""
+        return all(value is None for *_, value in self.choices)
+
+    @property
+    def uniform_choices(self) -> tuple[str, ...]:
+        """The choices this program reads from uniforms, which each draw sets."""
+        return tuple(name for name, _, _, value in self.choices if value is None)
 
     def prelude(self) -> str:
         lines = [enumeration_defines()] + ([self.defines] if self.defines else [])
         for name, glsl_type, per_unit, value in self.choices:
             array = "[MAX_UNITS]" if per_unit else ""
-            if self.generic:
+            if value is None:
                 lines.append(f"uniform {glsl_type} {name}{array};")
             elif array:
                 items = ", ".join(_literal(glsl_type, item) for item in value)
@@ -120,8 +131,21 @@ class Variant:
         return "\n".join(lines)
 
     @property
+    def outline(self) -> tuple:
+        """What shapes the whole program: its model and its choices that are not per unit
+        (how many units, affine or not, the alpha test; the bump method). Variants of one
+        outline may share a program (`shared`) that differs only per unit."""
+        return (self.stem, self.files, self.defines,
+                tuple(value for _, _, per_unit, value in self.choices if not per_unit))
+
+    @property
     def label(self) -> str:
-        return self.stem if self.generic else f"{self.stem} ({len(self.choices)} constants)"
+        if self.generic:
+            return self.stem
+        uniforms = len(self.uniform_choices)
+        constants = f"{len(self.choices) - uniforms} constants"
+        return f"{self.stem} ({constants}, {uniforms} uniforms)" if uniforms else \
+            f"{self.stem} ({constants})"
 
 
 @lru_cache(maxsize=64)
@@ -143,8 +167,21 @@ def specialised(material: Material, columns: dict) -> Variant:
     choices = tuple((c.name, c.glsl_type, c.per_unit,
                      tuple(_plain(v) for v in columns[c.name]) if c.per_unit else values[c.name])
                     for c in model.choices)
-    return Variant(model.name, choices, generic=False, files=model.programs,
-                   defines=model.defines)
+    return Variant(model.name, choices, files=model.programs, defines=model.defines)
+
+
+def shared(variants) -> Variant:
+    """One program for several specialised variants of the same shading model: each choice a
+    constant where they all hold the same value, a uniform where any two differ (a per-unit
+    choice as a whole). Drawing with it, each draw sets those uniforms to its own values."""
+    first, *rest = variants
+    if any((v.stem, v.files, v.defines) != (first.stem, first.files, first.defines)
+           for v in rest):
+        raise ValueError("a shared variant serves the variants of one shading model")
+    choices = tuple((name, glsl_type, per_unit,
+                     value if all(v.choices[index][3] == value for v in rest) else None)
+                    for index, (name, glsl_type, per_unit, value) in enumerate(first.choices))
+    return Variant(first.stem, choices, files=first.files, defines=first.defines)
 
 
 def _plain(value):
