@@ -73,6 +73,30 @@ def test_the_floor_draws_every_showcase_state_with_the_same_picture(renderer, ca
         {"machine": {"cores": 2, "renderer": ""}, "floor": report})
 
 
+def test_the_switch_item_reports_each_state_change_first_frame_and_its_compiles(renderer,
+                                                                                capsys):
+    report = _item(capsys, "--only", "switch", "--size", "64x48")["switch"]
+    assert list(report["techniques"]) == [t.name for t in TECHNIQUES]
+    assert report["targets"]["first_frame_ms"] == 50.0
+    for name, figures in report["techniques"].items():
+        states = figures["states"]
+        assert len(states) == len(_drawable(next(t for t in TECHNIQUES if t.name == name),
+                                            renderer))
+        for state in states:
+            assert state["first_frame_ms"] > 0 and state["steady_ms"] > 0, state
+            if state["new_variants"] <= 4:  # one compile per new variant
+                assert state["programs_compiled"] == state["new_variants"], state
+            else:  # a table: a program per outline, fewer than its states
+                assert 1 <= state["programs_compiled"] < state["new_variants"], state
+        assert figures["changes"] == sum(s["new_variants"] > 0 for s in states)
+    table = next(s for s in report["techniques"]["blend-modes"]["states"]
+                 if s["state"].startswith("table"))
+    assert table["shared"] and table["new_variants"] > 40  # less the state before's
+    rows = markdown({"machine": {"cores": 2, "renderer": ""}, "switch": report})
+    assert "| state change, blend-modes at 64x48 | first frame of a state needing new" in rows
+    assert f"{table['new_variants']} new variants, 2 programs compiled (shared)" in rows
+
+
 @pytest.mark.skipif(not shutil.which("Xvfb"), reason="the window item needs Xvfb (apt-get "
                     "install xvfb)")
 def test_the_window_item_times_every_showcase_state_in_the_real_window(renderer, monkeypatch,

@@ -6,6 +6,7 @@ is shared and noisy. The items, in the order `texlab bench` runs them:
 
 frames     frame cost per technique: Python at 1 x 1, GPU at 1280 x 720 (app.bench.frames)
 floor      texlab's frame against the minimal program for the same picture (app.bench.floor)
+switch     the first frame after a state change, its compiles, per showcase state (app.bench.switch)
 window     the real window's frame interval per showcase state, under Xvfb if need be
 panel      the same with the window's panel open, and a slider drag's frames to the picture
 startup    cold `texlab shot` against a minimal baseline script (app.bench.startup)
@@ -46,6 +47,7 @@ from app.bench import (
     soak,
     startup,
     studio,
+    switch,
     window,
 )
 from app.bench import probe as probe_item
@@ -55,6 +57,7 @@ from app.progress import Progress
 ITEMS = {
     "frames": (frames.frame_cost, frames.rows),
     "floor": (floor.floor_ratios, floor.rows),
+    "switch": (switch.state_changes, switch.rows),
     "window": (window.window_rates, window.rows),
     "panel": (panel.panel_cost, panel.rows),
     "startup": (startup.startup, startup.rows),

@@ -9,9 +9,8 @@ program specialised to its state, the straight-line code of its formula, so the 
 such a draw measures the renderer's set-up; the item names those states. texlab's frames
 are timed once every state of the frame has its program (frames.settle). Each pair of
 pictures (texlab's first frame against the floor's) is checked to agree within the
-comparison model. A state's first frame is timed too, its textures uploaded: the programs it
-compiles and llvmpipe's JIT, which Mesa's on-disk shader cache serves after the first run on
-a machine (MESA_SHADER_CACHE_DISABLE=true times the cold compile).
+comparison model. The first frame after a state change, its compiles and llvmpipe's JIT,
+is app.bench.switch's.
 """
 
 from __future__ import annotations
@@ -33,7 +32,6 @@ MIN_PAIRS, MAX_PAIRS = 5, 25
 PAIR_BUDGET_MS = 600.0
 TARGET_TECHNIQUE_RATIO = 1.3
 TARGET_STATE_RATIO = 2.0
-TARGET_FIRST_FRAME_MS = 50.0  # the first frame of a state that needs a new variant
 # States whose floor is itself slow: there the ratio, not the frame rate, is the target.
 SLOW_FLOOR_MS = 1000.0 / 60.0
 
@@ -268,8 +266,7 @@ def floor_ratios(renderer, options: dict) -> dict:
         _release(target)
     return {"size": list(size), "techniques": techniques,
             "targets": {"technique_median_ratio": TARGET_TECHNIQUE_RATIO,
-                        "state_ratio": TARGET_STATE_RATIO,
-                        "first_frame_ms": TARGET_FIRST_FRAME_MS}}
+                        "state_ratio": TARGET_STATE_RATIO}}
 
 
 def _technique(renderer, technique, target, size) -> dict:
@@ -284,15 +281,14 @@ def _technique(renderer, technique, target, size) -> dict:
         floor = Floor(renderer)
         try:
             view = floor.prepare(frame)  # uploads the frame's textures
-            compiled = len(renderer.shaders.compile_ms)
+
             def texlab_frame(frame=frame):
                 renderer.draw(frame, target, size)
 
             def floor_frame(floor=floor, view=view):
                 floor.draw(view, target, size)
 
-            first_ms = _timed(renderer.ctx, texlab_frame)
-            compiles = [ms for _, ms in renderer.shaders.compile_ms[compiled:]]
+            texlab_frame()  # its first frame: what the window shows first
             texlab_picture = read_rgba(target, size)
             settle(renderer, frame, target, size)
             floor_frame()
@@ -313,13 +309,9 @@ def _technique(renderer, technique, target, size) -> dict:
                        "same_picture": pictures_agree(technique, state, texlab_picture,
                                                       floor_picture),
                        "own_program_draws": sum(d.program is None for d in draws),
-                       "first_frame_ms": first_ms, "new_variants": len(compiles),
-                       "compile_ms": sum(compiles),
                        "draws": len(draws)})
     ratios = [s["ratio"] for s in states]
-    changes = [s for s in states if s["new_variants"]]
     return {"median_ratio": statistics.median(ratios), "worst_ratio": max(ratios),
-            "worst_first_frame_ms": max((s["first_frame_ms"] for s in changes), default=0.0),
             "states": states}
 
 
@@ -339,9 +331,7 @@ def rows(report: dict) -> list[str]:
         found.append(f"| floor, {name} at {size} | texlab / minimal program "
                      f"{figures['median_ratio']:.2f}x median (target <= "
                      f"{TARGET_TECHNIQUE_RATIO}x), worst {worst['ratio']:.2f}x "
-                     f"({worst['state']}); first frame of a new variant at most "
-                     f"{figures['worst_first_frame_ms']:.0f} ms (target <= "
-                     f"{TARGET_FIRST_FRAME_MS:.0f} ms) | |")
+                     f"({worst['state']}) | |")
         for state in figures["states"]:
             notes = [] if state["same_picture"] else ["PICTURES DIFFER"]
             if state["own_program_draws"]:
@@ -349,9 +339,6 @@ def rows(report: dict) -> list[str]:
                              f"{state['own_program_draws']} of {state['draws']} draws")
             if state["floor_ms"] > SLOW_FLOOR_MS:
                 notes.append("the floor itself is under 60 fps")
-            if state["new_variants"]:
-                notes.append(f"first frame {state['first_frame_ms']:.0f} ms, "
-                             f"{state['new_variants']} compiles {state['compile_ms']:.0f} ms")
             found.append(f"| floor, {name}: {state['state']} | {state['ratio']:.2f}x"
                          f"{'; ' + ', '.join(notes) if notes else ''} | "
                          f"{state['texlab_ms']:.1f} / {state['floor_ms']:.1f} ms |")
