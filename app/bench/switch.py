@@ -102,11 +102,18 @@ def rows(report: dict) -> list[str]:
     found = []
     size = "x".join(map(str, report["size"]))
     for name, figures in report["techniques"].items():
-        found.append(f"| state change, {name} at {size} | first frame of a state needing new "
-                     f"variants: {figures['within_target']} of {figures['changes']} within "
-                     f"{TARGET_FIRST_FRAME_MS:.0f} ms, median "
-                     f"{figures['median_first_frame_ms']:.0f} ms, worst "
-                     f"{figures['worst_first_frame_ms']:.0f} ms ({figures['worst_state']}) | |")
+        if not figures["changes"]:
+            found.append(f"| state change, {name} at {size} | no showcase state needs a new "
+                         f"variant (they share their programs) | |")
+        else:
+            changes = [s for s in figures["states"] if s["new_variants"]]
+            extra = statistics.median(s["first_frame_ms"] - s["steady_ms"] for s in changes)
+            found.append(f"| state change, {name} at {size} | first frame of a state needing "
+                         f"new variants: {figures['within_target']} of {figures['changes']} "
+                         f"within {TARGET_FIRST_FRAME_MS:.0f} ms, median "
+                         f"{figures['median_first_frame_ms']:.0f} ms ({extra:.0f} ms over its "
+                         f"steady frame), worst {figures['worst_first_frame_ms']:.0f} ms "
+                         f"({figures['worst_state']}) | |")
         for state in figures["states"]:
             if state["shared"]:
                 compiles = (f"{state['new_variants']} new variants, "
