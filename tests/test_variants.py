@@ -241,6 +241,12 @@ def test_a_frame_of_many_new_states_compiles_one_program_per_outline(renderer, m
     assert len(compiles.variants) == 2 and np.array_equal(first, second)
     specialised = _drawn_with(renderer, "specialised", technique, {"view": "table"})
     assert np.array_equal(first, specialised)
+    renderer.release_all()  # texlab shot compiles ahead of its first frame: the same programs
+    mark = len(compiles.variants)
+    renderer.prepare_programs(frame)
+    assert len(compiles.since(mark)) == 2
+    assert np.array_equal(renderer.render(frame, SIZE), first)
+    assert len(compiles.since(mark)) == 2
 
 
 def test_a_state_change_that_needs_a_new_variant_costs_one_compile(renderer, monkeypatch):
