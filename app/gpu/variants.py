@@ -98,11 +98,15 @@ class Variant:
     files: tuple[str, ...] = ()
     defines: str = ""
     _hash: int = field(init=False, repr=False, compare=False)
+    # The choices this program reads from uniforms, which each draw sets (every draw asks).
+    uniform_choices: tuple[str, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         # Every draw looks its program and vertex arrays up by variant: hash it once.
         object.__setattr__(self, "_hash", hash((self.stem, self.choices, self.files,
                                                 self.defines)))
+        object.__setattr__(self, "uniform_choices", tuple(
+            name for name, _, _, value in self.choices if value is None))
 
     def __hash__(self) -> int:
         return self._hash
@@ -110,12 +114,7 @@ class Variant:
     @property
     def generic(self) -> bool:
         """Every choice a uniform (a program of no choices is its own generic variant)."""
-        return all(value is None for *_, value in self.choices)
-
-    @property
-    def uniform_choices(self) -> tuple[str, ...]:
-        """The choices this program reads from uniforms, which each draw sets."""
-        return tuple(name for name, _, _, value in self.choices if value is None)
+        return len(self.uniform_choices) == len(self.choices)
 
     def prelude(self) -> str:
         lines = [enumeration_defines()] + ([self.defines] if self.defines else [])
