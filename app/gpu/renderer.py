@@ -127,7 +127,7 @@ class GpuRenderer:
         tables: 32 and 60 cells, each its own state) would pay a compile and llvmpipe's JIT
         per cell in one frame; its new states of one shading model are drawn instead with
         one shared variant (constants where they agree, uniforms where they differ), which
-        stays their program: one compile, and the same pixels (_plan_variants)."""
+        stays their program: one compile, and the same pixels but at ties (_plan_variants)."""
         if self.programs_for == "generic":
             return generic(material.model)
         variant = variant_of(material)
