@@ -232,3 +232,68 @@ def test_the_checker_floor_reaches_the_bake_as_its_squares(tmp_path):
     square = (np.floor(x) + np.floor(z)) % 2
     assert np.allclose(albedo[inside & (square == 0)], dark[0], atol=0.01)
     assert np.allclose(albedo[inside & (square == 1)], light[0], atol=0.01)
+
+
+@pytest.fixture(scope="module")
+def checker_scene(tmp_path_factory):
+    """lit_room(checker_floor=True) through GLB, baked small: a textured floor beside
+    plain-coloured walls."""
+    path = _glb(models.lit_room(0, checker_floor=True),
+                tmp_path_factory.mktemp("checker") / "checker.glb")
+    assert main(["bake", "--scene", str(path), "--resolution", "4", "--bounces", "1"]) == 0
+    return path
+
+
+def test_a_textured_scene_is_drawn_with_its_own_texture(checker_scene, renderer):
+    """The checker floor's texture on unit 0 (first UV set), the lightmap on unit 1: the
+    texture mode shows the squares (both albedos), both = texture x lightmap, an untextured
+    wall keeps its colour, and GPU and CPU reference agree in every mode."""
+    from app.compare import compare_case
+    from app.techniques import get, lightmap_scene
+
+    baked = lightmap_scene.load(checker_scene)
+    textured = [part for part in baked.parts if part.texture is not None]
+    assert len(textured) == 1 and len(baked.parts) > 3
+    scene = scenebake.read_scene(checker_scene)
+    stored = next(m for m in scene.materials if m.texture is not None).texture
+    assert np.array_equal(textured[0].texture.pixels[..., :3], stored)  # the bake's bytes
+    technique = get("lightmaps").with_scene(baked)
+    size = (96, 64)
+    pictures = {}
+    for mode in ("texture", "both", "lightmap", "overbright", "dynamic", "density"):
+        case = compare_case(renderer, technique, technique.state({"mode": mode}), size)
+        assert case.metrics.passed, (mode, case.metrics)
+        pictures[mode] = case
+    texture = pictures["texture"].gpu[..., :3].astype(float) / 255
+    dark, light = (np.asarray(c[:3]) / 255.0 for c in models.FLOOR_CHECKER)
+    lower = texture[size[1] * 3 // 4:]  # the floor, seen from the room's open side
+    is_dark = np.abs(lower - dark).max(axis=2) < 0.02
+    is_light = np.abs(lower - light).max(axis=2) < 0.02
+    assert is_dark.mean() > 0.08 and is_light.mean() > 0.08  # both squares, as stored
+    row = np.where(is_dark[len(lower) // 2], 0, np.where(is_light[len(lower) // 2], 1, -1))
+    row = row[row >= 0]
+    assert np.count_nonzero(np.diff(row)) >= 2  # along a row the squares alternate
+    red = np.asarray((0.8, 0.2, 0.15))  # the red wall: its factor, no texture
+    assert (np.abs(texture - red).max(axis=2) < 0.01).sum() > 50
+    exact = {mode: compare_case(renderer, technique, technique.state({"mode": mode}), size,
+                                model="llvmpipe").reference.image[..., :3].astype(float) / 255
+             for mode in ("both", "lightmap", "texture")}
+    product = exact["texture"] * exact["lightmap"]
+    assert np.abs(exact["both"] - product).max() <= 1.01 / 255  # MODULATE: rho H, rounded
+    assert np.abs(pictures["both"].gpu[..., :3] / 255 - product).mean() < 0.5 / 255
+    dynamic = pictures["dynamic"].gpu[..., :3].astype(float)
+    assert (dynamic[..., 0] > dynamic[..., 1] + 40).sum() > 50  # the red wall, lit, is red
+    plain = compare_case(renderer, technique, technique.state({"mode": "texture",
+                                                              "floor": "plain"}), size)
+    assert plain.metrics.passed  # floor=plain: the texture's mean, one colour
+    assert plain.gpu[size[1] * 3 // 4:].std() < pictures["texture"].gpu[size[1] * 3 // 4:].std()
+
+
+def test_compare_passes_every_state_of_a_textured_scene(checker_scene, capsys):
+    """`texlab compare --technique lightmaps --scene`: the whole grid (25 states) of the
+    checker-floored scene, GPU against the CPU reference's intervals. At 160 x 100 the
+    density view's lightmap texels are a few pixels wide; at 96 x 64 (about one pixel) 54%
+    of its pixels lie within the sub-texel bits of a texel edge, over the cap of 50%."""
+    assert main(["compare", "--technique", "lightmaps", "--scene", str(checker_scene),
+                 "--size", "160x100"]) == 0
+    assert "25 of 25 within tolerance" in capsys.readouterr().err

@@ -69,7 +69,8 @@ OPTIONS = (
            used_when=lambda s: s["mode"] in USES_LIGHTMAP),
     Option("floor", ("checker", "plain"), "checker", "g",
            "the floor's texture: the checker, or plain (its mean colour, the albedo the bake "
-           "used), so that colour bleeding and soft shadows show on it",
+           "used), so that colour bleeding and soft shadows show on it; in a scene from a "
+           "file (--scene), every base colour texture as its mean",
            gl=lambda v: "checker texture" if v == "checker" else "one colour: the albedo",
            used_when=lambda s: s["mode"] in SHOWS_SURFACES),
     Option("exposure", EXPOSURES, 1, "x",
