@@ -68,10 +68,19 @@ def load(path: Path) -> ModelFile:
 
 def check_reference(model: ModelFile | None, command: str) -> None:
     """The CPU reference draws at most REFERENCE_TRIANGLES: one line beyond."""
-    if model is not None and model.triangles > REFERENCE_TRIANGLES:
-        raise UsageError(f"{command}: {model.path} has {model.triangles:,} triangles; the CPU "
-                         f"reference draws at most {REFERENCE_TRIANGLES:,} (the window draws "
-                         f"up to {WINDOW_TRIANGLES:,})")
+    refusal = reference_refusal(model, command)
+    if refusal is not None:
+        raise UsageError(refusal)
+
+
+def reference_refusal(model: ModelFile | None, what: str) -> str | None:
+    """The one line that says `what` (compare, probe, the window's reference view or
+    inspector) does not run on `model`, over REFERENCE_TRIANGLES; None where it may."""
+    if model is None or model.triangles <= REFERENCE_TRIANGLES:
+        return None
+    return (f"{what}: {model.path.name} has {model.triangles:,} triangles; the CPU reference "
+            f"draws at most {REFERENCE_TRIANGLES:,} (the window draws up to "
+            f"{WINDOW_TRIANGLES:,})")
 
 
 @dataclass(frozen=True)
@@ -103,8 +112,9 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
     if len(faces) > WINDOW_TRIANGLES:
         raise UsageError(f"{path}: {len(faces):,} triangles, more than the "
                          f"{WINDOW_TRIANGLES:,} texlab draws")
-    faces = _drop_degenerate(path, positions, faces)
-    normals = _normals(parts.normals, positions, faces)
+    faces, cross = _drop_degenerate(path, positions, faces)
+    normals = _normals(parts.normals, positions, faces, cross)
+    del cross
     positions, uv, colors = _fit_unit_sphere(positions), parts.uv, parts.colors
     if uv is None:
         warn(f"{path}: no texture coordinates; box-projected ones generated")
@@ -116,7 +126,7 @@ def _load(path: Path, mtime_ns: int, size: int) -> ModelFile:
         # the handedness from the UVs as read, v up: trimesh turns glTF's v-down around
         stored[:, 3] = mesh.tangents[:, 3]
         stored.setflags(write=False)
-        mesh = replace(mesh, tangents=stored)
+        mesh = replace(mesh, given_tangents=stored)
     material = parts.material
     texture = _texture(f"{path.name}:base", _first(material, "baseColorTexture", "image"))
     normal_map = _texture(f"{path.name}:normal", _first(material, "normalTexture"))
@@ -213,32 +223,43 @@ def read_parts(path: Path) -> _Parts:
 
 
 def _concatenate(placed) -> _Parts:
+    """One set of arrays for the placed geometries; a single untransformed one's arrays are
+    used as trimesh holds them (no copies: a million triangles' worth is 60 MB)."""
     positions, faces, uvs, colors, normals, offset = [], [], [], [], [], 0
     for geometry, transform in placed:
         vertices = np.asarray(geometry.vertices, dtype=np.float64)
-        if not np.array_equal(transform, np.eye(4)):
+        moved = not np.array_equal(transform, np.eye(4))
+        if moved:
             with np.errstate(invalid="ignore", over="ignore"):  # NaN vertices: refused later
                 vertices = vertices @ transform[:3, :3].T + transform[:3, 3]
         positions.append(vertices)
-        faces.append(np.asarray(geometry.faces, dtype=np.int64).reshape(-1, 3) + offset)
+        triangles = np.asarray(geometry.faces, dtype=np.int64).reshape(-1, 3)
+        faces.append(triangles + offset if offset else triangles)
         offset += len(vertices)
         visual = geometry.visual
         uv = getattr(visual, "uv", None)
         uvs.append(np.asarray(uv, dtype=np.float64) if uv is not None
                    and len(uv) == len(vertices) else None)
         colors.append(_vertex_colors(visual, len(vertices)))
-        stored = geometry._cache["vertex_normals"] if "vertex_normals" in geometry._cache \
-            else None  # trimesh keeps a file's own normals in its cache
-        normal_matrix = np.linalg.inv(transform[:3, :3]).T
-        normals.append(None if stored is None or len(stored) != len(vertices)
-                       else np.asarray(stored, dtype=np.float64) @ normal_matrix.T)
-    return _Parts(np.concatenate(positions), np.concatenate(faces), _all_or_none(uvs),
+        # trimesh keeps a file's own normals in its cache; read without its check, which
+        # hashes every array (a quarter of a second for a million triangles)
+        stored = geometry._cache.cache.get("vertex_normals")
+        if stored is not None and len(stored) == len(vertices):
+            stored = np.asarray(stored, dtype=np.float64)
+            normals.append(stored @ np.linalg.inv(transform[:3, :3]) if moved else stored)
+        else:
+            normals.append(None)
+    return _Parts(_joined(positions), _joined(faces), _all_or_none(uvs),
                   _all_or_none(colors), _all_or_none(normals),
                   getattr(placed[0][0].visual, "material", None))
 
 
+def _joined(arrays):
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
+
+
 def _all_or_none(arrays):
-    return None if any(a is None for a in arrays) else np.concatenate(arrays)
+    return None if any(a is None for a in arrays) else _joined(arrays)
 
 
 def _missing_textures(path: Path) -> list[str]:
@@ -268,34 +289,41 @@ def _text(path: Path) -> str:
     return path.read_text(encoding="utf-8", errors="replace")
 
 
-def _drop_degenerate(path: Path, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    a, b, c = (positions[faces[:, k]] for k in range(3))
-    e1, e2 = b - a, c - a
-    twice_area_squared = sum((e1[:, i] * e2[:, j] - e1[:, j] * e2[:, i]) ** 2
-                             for i, j in ((1, 2), (2, 0), (0, 1)))
+def _drop_degenerate(path: Path, positions: np.ndarray, faces: np.ndarray):
+    """(faces, their face_cross) without the degenerate ones: no area (relative to the
+    model's size) or a repeated vertex; a warning where any go."""
+    from app.core.meshmath import face_cross
+
+    cross = face_cross(positions, faces)
     scale = max(float(np.ptp(positions, axis=0).max()), 1e-30)
-    repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | \
-        (faces[:, 0] == faces[:, 2])
-    degenerate = repeated | (twice_area_squared <= (1e-12 * scale * scale) ** 2)
+    limit = (1e-12 * scale * scale) ** 2
+    degenerate = np.empty(len(faces), bool)
+    for start in range(0, len(faces), 1 << 16):
+        part = slice(start, start + (1 << 16))
+        f, c = faces[part], cross[part]
+        degenerate[part] = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | \
+            (f[:, 0] == f[:, 2]) | (c[:, 0] ** 2 + c[:, 1] ** 2 + c[:, 2] ** 2 <= limit)
+    if not degenerate.any():
+        return faces, cross
     if degenerate.all():
         raise UsageError(f"{path}: has no triangles (all {len(faces)} are degenerate)")
-    if degenerate.any():
-        warn(f"{path}: {int(degenerate.sum())} degenerate triangles (no area) dropped")
-    return faces[~degenerate]
+    warn(f"{path}: {int(degenerate.sum())} degenerate triangles (no area) dropped")
+    return faces[~degenerate], cross[~degenerate]
 
 
-def _normals(stored, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def _normals(stored, positions: np.ndarray, faces: np.ndarray, cross=None) -> np.ndarray:
     """The file's vertex normals where it has them; where it has none, or one is not a
-    usable direction, the area-weighted normal of the faces around."""
+    usable direction, the area-weighted normal of the faces around (`cross`: the faces'
+    face_cross, where the caller has it)."""
     from app.core.meshmath import face_normals
 
     if stored is None:
-        return face_normals(positions, faces)
+        return face_normals(positions, faces, cross)
     lengths = np.linalg.norm(stored, axis=1)
     usable = np.isfinite(lengths) & (lengths > 1e-6)
     if usable.all():
         return stored / lengths[:, None]
-    averaged = face_normals(positions, faces)
+    averaged = face_normals(positions, faces, cross)
     return np.where(usable[:, None], stored / np.where(usable, lengths, 1.0)[:, None], averaged)
 
 

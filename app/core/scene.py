@@ -365,7 +365,13 @@ class Mesh(_ByContent):
     """Indexed triangles. Per vertex: position, normal, uv, uv2, primary colour (RGBA float)
     and tangent (xyz, w = handedness of the bitangent). `key` is the digest of those arrays,
     computed once here: caches hold the geometry by it. `label` is for people only (the
-    probe's trace, the comments of `texlab code`); it is not part of the identity."""
+    probe's trace, the comments of `texlab code`); it is not part of the identity.
+
+    Tangents are the mesh's own where it brings them (`given_tangents`), and otherwise
+    derived from positions, normals and UVs (meshmath.tangents_from_uv) the first time
+    something reads `tangents`: only bump-mapping and DOT3 do, and a million-triangle
+    model's take half a second. Derived ones are a function of the other arrays, so the key
+    names them by the word "derived" beside those arrays, without computing them."""
 
     positions: np.ndarray
     indices: np.ndarray
@@ -373,20 +379,28 @@ class Mesh(_ByContent):
     uv: np.ndarray
     uv2: np.ndarray
     colors: np.ndarray
-    tangents: np.ndarray
+    given_tangents: np.ndarray | None = None
     label: str = "mesh"
     key: str = field(init=False, repr=False)
 
     def __post_init__(self):
+        tangents = "derived" if self.given_tangents is None else self.given_tangents
+        uv2 = "uv" if self.uv2 is self.uv else self.uv2  # one array, digested once
         object.__setattr__(self, "key", content_key(self.positions, self.indices, self.normals,
-                                                    self.uv, self.uv2, self.colors,
-                                                    self.tangents))
+                                                    self.uv, uv2, self.colors, tangents))
+
+    @cached_property
+    def tangents(self) -> np.ndarray:
+        if self.given_tangents is not None:
+            return self.given_tangents
+        return _frozen_array(tangents_from_uv(self.positions, self.normals, self.uv,
+                                              self.indices), np.float32, 4, "tangents")
 
     @classmethod
     def build(cls, positions, indices, uv, normals=None, colors=None, uv2=None,
-              label: str = "mesh") -> Mesh:
+              label: str = "mesh", tangents=None) -> Mesh:
         """A mesh from the arrays a technique has; normals (per face, averaged), white
-        colours, uv2 = uv and tangents are derived when not given."""
+        colours, uv2 = uv and (when first read) tangents are derived when not given."""
         positions = _frozen_array(positions, np.float32, 3, "positions")
         indices = _frozen_array(indices, np.uint32, 3, "indices")
         uv = _frozen_array(uv, np.float32, 2, "uv")
@@ -398,12 +412,13 @@ class Mesh(_ByContent):
         if normals is None:
             normals = face_normals(positions, indices)
         normals = _frozen_array(normals, np.float32, 3, "normals")
-        colors = _frozen_array(np.ones((count, 4)) if colors is None else colors,
+        colors = _frozen_array(np.ones((count, 4), np.float32) if colors is None else colors,
                                np.float32, 4, "colors")
         uv2 = uv if uv2 is None else _frozen_array(uv2, np.float32, 2, "uv2")
-        tangents = _frozen_array(tangents_from_uv(positions, normals, uv, indices),
-                                 np.float32, 4, "tangents")
-        for name, array in (("normals", normals), ("uv", uv), ("uv2", uv2), ("colors", colors)):
+        if tangents is not None:
+            tangents = _frozen_array(tangents, np.float32, 4, "tangents")
+        for name, array in (("normals", normals), ("uv", uv), ("uv2", uv2), ("colors", colors),
+                            ("tangents", uv if tangents is None else tangents)):
             if len(array) != count:
                 raise ValueError(f"{name} has {len(array)} rows for {count} vertices")
         return cls(positions, indices, normals, uv, uv2, colors, tangents, label)

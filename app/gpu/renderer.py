@@ -41,8 +41,17 @@ ATTRIBUTES = (("in_position", "positions"), ("in_normal", "normals"), ("in_uv", 
 
 @dataclass
 class _MeshBuffers:
+    """A mesh's index buffer, and a buffer for each attribute some program drawing it reads,
+    uploaded when first needed (a model's tangents are not even computed until a program
+    reads in_tangent; a million triangles' worth of unused attributes is 20 MB)."""
+
     buffers: dict[str, moderngl.Buffer]
     index_buffer: moderngl.Buffer
+
+    def attribute(self, ctx, mesh: Mesh, field: str) -> moderngl.Buffer:
+        if field not in self.buffers:
+            self.buffers[field] = ctx.buffer(getattr(mesh, field))  # the frozen array itself
+        return self.buffers[field]
 
 
 class GpuRenderer:
@@ -206,12 +215,12 @@ class GpuRenderer:
             if max(width, height) > self.max_texture_size:
                 raise UsageError(f"{texture.label}: {width}x{height} is larger than this GPU's "
                                  f"GL_MAX_TEXTURE_SIZE ({self.max_texture_size})")
-            gl_texture = self.ctx.texture((width, height), 4, gl_rows(texture.pixels).tobytes(),
+            gl_texture = self.ctx.texture((width, height), 4, gl_rows(texture.pixels),
                                           alignment=1)
             if texture.mipmaps != "none":
                 gl_texture.build_mipmaps()  # allocates levels 1..q (and fills them)
             for level, pixels in enumerate(texture.levels, start=1):
-                gl_texture.write(gl_rows(pixels).tobytes(), level=level, alignment=1)
+                gl_texture.write(gl_rows(pixels), level=level, alignment=1)
             self._textures[texture.key] = gl_texture
         return self._textures[texture.key]
 
@@ -234,17 +243,15 @@ class GpuRenderer:
         self._last_used[mesh.key] = self._picture
         if key not in self._vaos:
             buffers = self._mesh_buffers(mesh)
-            content = [(buffers.buffers[field], _format(getattr(mesh, field)), name)
-                       for name, field in ATTRIBUTES if name in program]
+            content = [(buffers.attribute(self.ctx, mesh, field), _format(getattr(mesh, field)),
+                        name) for name, field in ATTRIBUTES if name in program]
             self._vaos[key] = self.ctx.vertex_array(program, content, buffers.index_buffer,
                                                     index_element_size=4)
         return self._vaos[key]
 
     def _mesh_buffers(self, mesh: Mesh) -> _MeshBuffers:
         if mesh.key not in self._meshes:
-            buffers = {field: self.ctx.buffer(getattr(mesh, field).tobytes())
-                       for _, field in ATTRIBUTES}
-            self._meshes[mesh.key] = _MeshBuffers(buffers, self.ctx.buffer(mesh.indices.tobytes()))
+            self._meshes[mesh.key] = _MeshBuffers({}, self.ctx.buffer(mesh.indices))
         return self._meshes[mesh.key]
 
     # -- lifetime --------------------------------------------------------------------------
