@@ -1,6 +1,7 @@
 """The real window: `texlab run` under Xvfb, driven by xdotool's key and mouse events.
 Screenshots taken with the screenshot key must equal the headless render of the same state."""
 
+import json
 import os
 import queue
 import shutil
@@ -405,3 +406,68 @@ def test_a_screenshot_carries_the_shot_command_that_draws_it_again(window, tmp_p
     out = tmp_path / "again.png"
     assert main(["shot", *words[2:-1], str(out)]) == 0
     assert np.array_equal(np.asarray(Image.open(out)), np.asarray(Image.open(path)))
+
+
+@pytest.fixture(scope="module")
+def large_model(tmp_path_factory):
+    """A rippled sheet of 199,712 triangles (a GLB with UVs), past the CPU reference's
+    100,000: big enough that Python per triangle would show, small enough to be quick."""
+    from app.tools.models import wavy_sheet, write_glb
+
+    return write_glb(tmp_path_factory.mktemp("large") / "sheet.glb", *wavy_sheet(200_000))
+
+
+def test_a_large_model_in_the_window_draws_and_the_cpu_reference_says_its_limit(
+        display, tmp_path, renderer, large_model):
+    """`texlab run --mesh` with 199,712 triangles: the window draws it as `shot` does, an
+    orbit drag answers, and F3 (reference view) and F2 (the probe) each say in one line
+    that the CPU reference draws at most 100,000 triangles instead of running it."""
+    from app import meshfile
+
+    opened = Window(display, tmp_path / "shots", "--technique", "texture-mapping", "--mesh",
+                    str(large_model))
+    try:
+        technique = get("texture-mapping").with_model(meshfile.load(large_model))
+        expected = renderer.render(technique.frame(technique.state(), Inputs(SIZE)), SIZE)
+        first = opened.screenshot()
+        assert np.array_equal(first, expected[..., :3])
+        limit = "has 199,712 triangles; the CPU reference draws at most 100,000"
+        opened.key("F3")
+        assert limit in opened.expect("reference view: ", timeout=60)
+        opened.key("F2")
+        assert limit in opened.expect("inspector: ", timeout=60)
+        opened.key("F2", "F3")
+        for step in (("mousemove", "--window", opened.id, "100", "100"), ("mousedown", "1"),
+                     ("mousemove", "--window", opened.id, "160", "120"), ("mouseup", "1")):
+            opened.xdotool(*step)
+            time.sleep(0.15)
+        assert not np.array_equal(opened.screenshot(), first)  # the orbit turned it
+        assert opened.process.poll() is None
+    finally:
+        opened.close()
+    assert "Traceback" not in opened.process.stderr.read()
+
+
+def test_the_window_path_of_a_model_runs_no_python_per_triangle(display, tmp_path,
+                                                                  large_model):
+    """The window's path (tests/window_path.py: load, the first frames, an orbit, F2 and F3,
+    the UV layout view) makes as many Python calls for 199,712 triangles as for 1,922, but
+    for a few per chunk of 65,536 (app.core.meshmath): per-triangle Python would add 200,000.
+    The HUD names the model and its triangle count."""
+    from app.tools.models import wavy_sheet, write_glb
+
+    small = write_glb(tmp_path / "small.glb", *wavy_sheet(2_000))
+
+    def path_of(model):
+        done = subprocess.run([sys.executable, str(ROOT / "tests" / "window_path.py"),
+                               str(model)], capture_output=True, text=True, cwd=ROOT,
+                              env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    few, many = path_of(small), path_of(large_model)
+    assert (few["triangles"], many["triangles"]) == (1_922, 199_712)
+    for part, calls in many["calls"].items():
+        assert calls - few["calls"][part] < 1_000, (part, few["calls"][part], calls)
+    model_row = next(row for row in many["hud"] if row.startswith("model sheet.glb"))
+    assert "199,712 triangles" in model_row and "CPU reference: at most 100,000" in model_row

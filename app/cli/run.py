@@ -33,10 +33,13 @@ def arguments(run) -> None:
 
 
 def run(args) -> int:
-    from app import techniques
+    from app import phases, techniques
 
+    phases.mark("import")
     technique = techniques.get(args.technique) if args.technique else techniques.TECHNIQUES[0]
     technique = technique_with_mesh(technique, args.mesh, "run", args.scene)
+    if args.mesh is not None:
+        phases.mark("mesh")  # read, checked, made a Mesh (app.meshfile)
     user_texture = load_user_texture(args.texture)
     state = chosen_state(technique, args.settings, user_texture)
     def open_window():

@@ -42,6 +42,8 @@ def run(args) -> int:
     phases.mark("import")  # texlab's modules, numpy, Pillow, pyglm
     technique = technique_with_mesh(techniques.get(args.technique), args.mesh, "shot",
                                     args.scene)
+    if args.mesh is not None:
+        phases.mark("mesh")  # read, checked, made a Mesh (app.meshfile)
     user_texture = load_user_texture(args.texture)
     state = chosen_state(technique, args.settings, user_texture)
     suffix = args.output.suffix.lower()
@@ -76,7 +78,7 @@ def run(args) -> int:
                                          right, args.size)
                 pictures.append(renderer.render_split(*halves, args.size))
             if n == 0:
-                phases.mark("first frame")
+                phases.first_frame()
     if suffix == ".png":
         outputs.write(write_picture, args.output, pictures[0])
     else:

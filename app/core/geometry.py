@@ -47,18 +47,20 @@ def cube() -> Mesh:
 
 def strokes(segments, width: float, color, z: float = 0.0) -> Mesh:
     """Line segments ((x0, y0), (x1, y1)) drawn as quads `width` wide in the plane z: lines as
-    triangles, so both renderers rasterise them by the same triangle rules."""
-    positions, indices = [], []
-    for (x0, y0), (x1, y1) in segments:
-        direction = np.array([x1 - x0, y1 - y0], dtype=np.float64)
-        length = np.hypot(*direction)
-        if length == 0:
-            continue
-        side = np.array([-direction[1], direction[0]]) / length * (width / 2)
-        base = len(positions)
-        for point in ((x0, y0) - side, (x1, y1) - side, (x1, y1) + side, (x0, y0) + side):
-            positions.append((point[0], point[1], z))
-        indices += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    triangles, so both renderers rasterise them by the same triangle rules. `segments` may be
+    an S x 2 x 2 array (a model's UV layout: tens of thousands, no Python per segment)."""
+    ends = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
+    start, end = ends[:, 0], ends[:, 1]
+    direction = end - start
+    length = np.hypot(direction[:, 0], direction[:, 1])
+    keep = length != 0
+    start, end, direction, length = start[keep], end[keep], direction[keep], length[keep]
+    side = np.stack([-direction[:, 1], direction[:, 0]], axis=1) / length[:, None] * (width / 2)
+    corners = np.stack([start - side, end - side, end + side, start + side], axis=1)
+    positions = np.concatenate([corners.reshape(-1, 2), np.full((len(corners) * 4, 1), z)],
+                               axis=1)
+    base = np.arange(len(corners))[:, None] * 4
+    indices = (base[:, None, :] + np.array([[0, 1, 2], [0, 2, 3]])[None]).reshape(-1, 3)
     colors = np.tile(np.asarray(color, dtype=np.float32), (len(positions), 1))
     uv = np.zeros((len(positions), 2))
     return Mesh.build(positions, indices, uv, colors=colors, label="strokes")

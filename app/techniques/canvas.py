@@ -58,7 +58,12 @@ class Canvas:
         go either way."""
         segments = tuple(tuple(map(tuple, segment)) for segment in segments)
         width = width_pixels * self.units_per_pixel
-        return Draw(_stroke_mesh(segments, width, tuple(color), 0.05 * layer), Material())
+        return Draw(_stroke_mesh(segments, width, tuple(color), self.depth(layer)), Material())
+
+    @staticmethod
+    def depth(layer: int) -> float:
+        """The z of a line layer (1 to 9)."""
+        return 0.05 * layer
 
     def dots(self, centres, color, size_pixels: float = 3.0, layer: int = 5) -> Draw:
         """Squares `size_pixels` wide at world positions (sample points, texel centres)."""

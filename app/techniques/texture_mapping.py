@@ -16,7 +16,7 @@ import numpy as np
 from pyglm import glm
 
 from app import textures
-from app.core.geometry import cube, quad, rectangle
+from app.core.geometry import cube, quad, rectangle, strokes
 from app.core.memo import memo
 from app.core.scene import (
     IDENTITY,
@@ -292,8 +292,9 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
         canvas.lines([((0, inner_bottom), (0, inner_top))], AXIS_V, layer=2),
         canvas.lines(_outline(((0, 0), (1, 0), (1, 1), (0, 1))), BORDER, layer=3),
         canvas.lines(_outline(corners) + [(corners[0], corners[2])], POLYGON, 3.0, layer=4)
-        if model is None else canvas.lines(uv_layout(model.mesh, texture_matrix(state)),
-                                            POLYGON, 1.0, layer=4),
+        if model is None else Draw(_layout_strokes(
+            model.mesh, _matrix_key(texture_matrix(state)), canvas.units_per_pixel,
+            canvas.depth(4)), Material()),
         canvas.label("u", (right, 0), (-6, 4), label_scale),
         canvas.label("v", (0, top), (4, -6), label_scale),
         canvas.label("(0,0)", (0, 0), (-4, -4), label_scale),
@@ -309,24 +310,25 @@ def texture_space(state: State, unit: TextureUnit, size, model=None) -> Frame:
 LAYOUT_TRIANGLES = 20_000  # drawn in the UV layout view; more would be a solid blot
 
 
-@memo(size=8)
-def _layout_edges(mesh, matrix: tuple) -> tuple:
-    return tuple(_uv_edges(mesh, np.array(matrix)))
+def _matrix_key(matrix: np.ndarray) -> tuple:
+    return tuple(map(tuple, matrix))
 
 
-def uv_layout(mesh, matrix: np.ndarray) -> tuple:
+@memo(size=8)  # a model's layout, per texture matrix and window size
+def _layout_strokes(mesh, matrix: tuple, units_per_pixel: float, depth: float):
+    """The UV layout's edges as 1-pixel strokes (Canvas.lines' meshes, built from arrays)."""
+    return strokes(uv_layout(mesh, np.array(matrix)), units_per_pixel, POLYGON, z=depth)
+
+
+def uv_layout(mesh, matrix: np.ndarray) -> np.ndarray:
     """The edges of a mesh's triangles at their (u, v) after the texture matrix (each edge
-    once), at most LAYOUT_TRIANGLES triangles' worth (an even sample of a larger mesh);
-    built once per mesh and matrix."""
-    return _layout_edges(mesh, tuple(map(tuple, matrix)))
-
-
-def _uv_edges(mesh, matrix: np.ndarray):
-    faces = mesh.indices[::max(1, len(mesh.indices) // LAYOUT_TRIANGLES)]
+    once), at most LAYOUT_TRIANGLES triangles' worth (an even sample of a larger mesh), as
+    an E x 2 x 2 array of (start, end): numpy throughout, no Python per edge."""
+    faces = mesh.indices[::max(1, len(mesh.indices) // LAYOUT_TRIANGLES)].astype(np.int64)
     edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), 1)
-    edges = np.unique(edges, axis=0)
+    edges = np.unique(edges[:, 0] * len(mesh.uv) + edges[:, 1])  # each edge once, in order
     uv = _transformed(mesh.uv.astype(np.float64), matrix)
-    return [(tuple(uv[a]), tuple(uv[b])) for a, b in edges]
+    return np.stack([uv[edges // len(mesh.uv)], uv[edges % len(mesh.uv)]], axis=1)
 
 
 def uv_canvas(state: State, size) -> Canvas:

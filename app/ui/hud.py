@@ -67,6 +67,8 @@ def hud_rows(technique: Technique, state: State, frame_ms: float, renderer: str,
     rows = [Row(f"{number}  {technique.title}", kind=Kind.TITLE)]
     rows += option_rows(technique, state)
     rows += [Row(note, kind=Kind.NOTE) for note in technique.notes(state)]
+    if technique.model is not None:  # --mesh FILE
+        rows.append(model_row(technique.model))
     if split_left is not None:
         changed = [f"{k}={v}" for k, v in split_left.items() if v != state[k]]
         rows.append(Row("split", (f"left: {', '.join(changed)}", "right: as above (Tab: off)"),
@@ -78,6 +80,17 @@ def hud_rows(technique: Technique, state: State, frame_ms: float, renderer: str,
     if message is not None:
         rows.append(message)
     return rows
+
+
+def model_row(model) -> Row:
+    """The model from a file the technique draws (--mesh): its name and triangle count, and
+    where it is past the CPU reference's limit, that the reference does not draw it."""
+    from app.meshfile import REFERENCE_TRIANGLES
+
+    values = (f"{model.triangles:,} triangles, {len(model.mesh.positions):,} vertices",)
+    if model.triangles > REFERENCE_TRIANGLES:
+        values += (f"CPU reference: at most {REFERENCE_TRIANGLES:,}",)
+    return Row(f"model {model.path.name}", values, Kind.NOTE)
 
 
 def option_rows(technique: Technique, state: State) -> list[Row]:

@@ -7,7 +7,10 @@ window with the footprint inset in it; without, the same steps are drawn as text
 draws the footprint of the pixel in texel space: the derivative parallelogram, the texels read
 with their weights as dot sizes, and the anisotropic probes. In texture-mapping's
 texture-space view the last scene pixel's footprint is drawn on the (u, v) plane itself. F3
-shows GPU | reference | difference for the current state (app.ui.reference_view).
+shows GPU | reference | difference for the current state (app.ui.reference_view). Neither
+runs the CPU reference on a model from a file of more than meshfile.REFERENCE_TRIANGLES
+triangles: the panel and the reference view each say so in one line instead (the window
+draws it all).
 
 The crosshair, the plane's footprint and the reference view (and, without ImGui, the text
 panel and the inset) are drawn with Pillow into one overlay picture over the scene (after the
@@ -29,6 +32,7 @@ import time
 import numpy as np
 from PIL import Image, ImageDraw
 
+from app import meshfile
 from app.compare import arithmetic_of, hardware_mipmapped
 from app.core.scene import ImageTexture, gl_rows
 from app.cpu import renderer as cpu
@@ -143,6 +147,7 @@ class Inspector:
         self.scene_footprint = None  # texture-mapping's last scene footprint, for its (u, v) view
         self.frame = None
         self.texture_space = False
+        self.refusal = None  # the line saying the model is too big for the CPU reference
 
     # -- input -------------------------------------------------------------------------------
 
@@ -185,7 +190,11 @@ class Inspector:
         if split is not None and self.pixel is not None and self.pixel[0] < size[0] // 2:
             traced_frame, traced_state = split  # renderer.draw_split's left half
         self.frame = traced_frame
-        if self.on and self.traced != (shown, self.pixel):
+        self.refusal = refusal = meshfile.reference_refusal(technique.model,
+                                                            "probe and reference view")
+        if refusal is not None:
+            self._refuse(refusal, shown)
+        elif self.on and self.traced != (shown, self.pixel):
             said = self.traced is not None and _timeless(self.traced[0]) == _timeless(shown) \
                 and self.traced[1] == self.pixel  # the same but for the animation's time
             gpu = read_rgba(target, size)
@@ -204,7 +213,8 @@ class Inspector:
             if not said:  # what the panel shows, for scripts (once, not every animated frame)
                 print("inspector: " + json.dumps({"pixel": list(self.pixel), "steps": [
                     [step.title, *step.lines] for step in self.trace.steps]}), flush=True)
-        if self.reference_on and self.referenced != shown and not self._reference_fresh(shown):
+        if refusal is None and self.reference_on and self.referenced != shown \
+                and not self._reference_fresh(shown):
             self.reference = reference_view(renderer, technique, state, frame_at,
                                             reduced_size(size), self.reference_textures)
             self.referenced, self.referenced_at = shown, time.perf_counter()
@@ -212,6 +222,22 @@ class Inspector:
         renderer.ctx.screen.use()
         self.texture_space = technique.name == "texture-mapping" and \
             state.get("view") == "texture-space"
+
+    def _refuse(self, refusal: str, shown) -> None:
+        """A model too big for the CPU reference: the trace and the reference view are its
+        one line, said once on stdout (where their results would be) when first asked."""
+        still = _timeless(shown)  # an animation's time changes nothing here
+        if self.on and (self.traced is None or self.trace is not None
+                        or (_timeless(self.traced[0]), self.traced[1]) != (still, self.pixel)):
+            if self.traced is None or self.trace is not None \
+                    or _timeless(self.traced[0]) != still:
+                print(f"inspector: {refusal}", flush=True)
+            self.trace, self.traced = None, (shown, self.pixel)
+        if self.reference_on and (self.referenced is None or self.reference[1] != refusal
+                                  or _timeless(self.referenced) != still):
+            print(f"reference view: {refusal}", flush=True)
+            self.reference = (caption_sheet(refusal), refusal)
+            self.referenced, self.referenced_at = shown, time.perf_counter()
 
     def _reference_fresh(self, shown) -> bool:
         """While only the animation's time moves on, the reference view is made again at most
@@ -244,6 +270,9 @@ class Inspector:
             draw_crosshair(draw, self.pixel)
             if self.texture_space and self.scene_footprint is not None:
                 self.footprint_on_plane(draw, self.scene_footprint, size)
+            if self.trace is None and self.refusal is not None:  # the model is too big
+                panel = Image.fromarray(render_text(((self.refusal, YELLOW),)))
+                sheet.alpha_composite(panel, (MARGIN, MARGIN))
             if self.trace is not None and not self.imgui:  # else the ImGui panel has them
                 columns = max(40, int(width * PANEL_SHARE / PIXELS_PER_CHARACTER))
                 panel = Image.fromarray(render_text(tuple(panel_lines(
@@ -304,6 +333,16 @@ class Inspector:
                      outline=TEXEL_DOT)
         draw.ellipse([centre[0] - 1, centre[1] - 1, centre[0] + 1, centre[1] + 1],
                      fill=CROSSHAIR)
+
+
+def caption_sheet(caption: str) -> np.ndarray:
+    """The reference view's place when it does not run: its caption line alone (RGBA)."""
+    from app.ui.reference_view import CAPTION_HEIGHT
+
+    width = 8 + int(len(caption) * PIXELS_PER_CHARACTER)
+    sheet = Image.new("RGBA", (width, CAPTION_HEIGHT), (12, 12, 16, 230))
+    ImageDraw.Draw(sheet).text((4, 3), caption, fill=YELLOW + (255,))
+    return np.asarray(sheet)
 
 
 def _timeless(shown):

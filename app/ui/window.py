@@ -17,6 +17,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from app import phases
 from app.errors import EXIT_OK, ShaderError, TexlabError, UsageError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
@@ -37,7 +38,9 @@ class WindowUnavailable(Exception):
 def run_window(technique, state, args, user_texture, make_app=None) -> int:
     """The window until it closes; `make_app` (default App) builds what runs in it."""
     with glfw_window(args.size, technique.title) as (glfw, window):
+        phases.mark("window")  # glfw, the window and its OpenGL context
         app = (make_app or App)(glfw, window, technique, state, args, user_texture)
+        phases.mark("session")  # the renderer, HUD, inspector, panel and session
         try:
             app.loop()
         finally:
@@ -125,6 +128,7 @@ class App:
         self.shots_dir = Path(args.shots_dir)
         self.frame_ms, self.hud_updated, self.last_frame = 0.0, 0.0, time.perf_counter()
         self.ready_said = False
+        self.presented = False  # the first frame swapped to the screen
         self.broken = None  # the shader error that stops the scene from drawing, if any
         glfw.set_key_callback(window, self.on_key)
         glfw.set_mouse_button_callback(window, self.on_mouse_button)
@@ -159,6 +163,10 @@ class App:
                 self.broken = str(error)  # e.g. after switching: shown until R fixes it
                 self.session.say(f"shader error: {error}", Kind.ERROR)
             glfw.swap_buffers(self.window)
+            if not self.presented:
+                self.gl.ctx.finish()
+                self.presented = True
+                phases.first_frame()  # the upload, shaders, the draw and the swap
 
     def draw(self, size) -> None:
         session = self.session
