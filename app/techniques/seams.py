@@ -336,22 +336,37 @@ def _charted_texture(mesh: Mesh, source: ImageTexture, gutter: bool) -> ImageTex
 
 def uv_seams(mesh: Mesh) -> np.ndarray:
     """The mesh's UV seams: edges (E x 2 vertex indices) whose two ends, as points in space,
-    carry different UVs on the faces either side (the corners are split vertices)."""
-    welded = np.round(mesh.positions.astype(np.float64), 5)  # the same point, written twice
-    _, point = np.unique(welded, axis=0, return_inverse=True)
-    point = point.ravel()
+    carry different UVs on the faces either side (the corners are split vertices). Points
+    are the same to 5 decimals, UVs to 6. Integer keys and one sort, no np.unique over rows
+    (a million triangles' three million edges: seconds that way, a fraction of one here)."""
+    point = _welded(mesh.positions)
     faces = mesh.indices.astype(np.int64)
     edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     flip = point[edges[:, 0]] > point[edges[:, 1]]
     edges[flip] = edges[flip][:, ::-1]  # each edge from its lower point to its higher
-    uv = np.round(mesh.uv.astype(np.float64), 6)
-    rows = np.concatenate([point[edges], uv[edges[:, 0]], uv[edges[:, 1]]], axis=1)
-    distinct, first = np.unique(rows, axis=0, return_index=True)
-    _, uses = np.unique(distinct[:, :2], axis=0, return_counts=True)
-    pair_of = np.unique(distinct[:, :2], axis=0, return_inverse=True)[1].ravel()
-    seam = np.nonzero(uses[pair_of] > 1)[0]
-    _, once = np.unique(pair_of[seam], return_index=True)  # each seam once, not per side
-    return edges[first[seam[once]]]
+    pair = point[edges[:, 0]] * (int(point.max()) + 1) + point[edges[:, 1]]
+    uv = np.rint(mesh.uv.astype(np.float64) * 1e6).astype(np.int64)
+    order = np.argsort(pair, kind="stable")
+    starts = np.flatnonzero(np.diff(pair[order], prepend=-1))  # each pair's first edge
+    group = np.cumsum(np.diff(pair[order], prepend=-1) != 0) - 1
+    ends = edges[order]
+    first = ends[starts][group]  # the edge each one is compared with: its pair's first
+    differs = np.any(uv[ends[:, 0]] != uv[first[:, 0]], axis=1) | \
+        np.any(uv[ends[:, 1]] != uv[first[:, 1]], axis=1)
+    seam = np.bincount(group, differs, minlength=len(starts)) > 0
+    return ends[starts[seam]]
+
+
+def _welded(positions: np.ndarray) -> np.ndarray:
+    """Per vertex, the index of its point: vertices at the same place to 5 decimals share
+    one (a point written twice, once per UV it carries)."""
+    steps = np.rint(positions.astype(np.float64) * 1e5).astype(np.int64)
+    steps -= steps.min(axis=0) if len(steps) else 0
+    sides = steps.max(axis=0) + 1 if len(steps) else np.ones(3, np.int64)
+    if float(sides[0]) * float(sides[1]) * float(sides[2]) < 2.0 ** 62:  # one int64 key
+        key = (steps[:, 0] * sides[1] + steps[:, 1]) * sides[2] + steps[:, 2]
+        return np.unique(key, return_inverse=True)[1].ravel()
+    return np.unique(steps, axis=0, return_inverse=True)[1].ravel()
 
 
 @memo(size=1)  # one model at a time, seen from one eye
