@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from app.bench import ITEMS, markdown, soak, window
+from app.bench import ITEMS, markdown, meshload, soak, window
 from app.cli import main
 from app.techniques import TECHNIQUES
 
@@ -86,6 +86,30 @@ def test_the_window_item_times_every_showcase_state_in_the_real_window(renderer,
         assert len(states) == len(_drawable(technique, renderer))
         assert all(s["window_ms"] > 0 for s in states)
     assert "| window, minification at 64x48 | slowest" in "\n".join(window.rows(report))
+
+
+@pytest.mark.skipif(not shutil.which("Xvfb"), reason="the meshload item's window needs Xvfb")
+def test_the_meshload_item_times_shot_and_the_window_from_process_start(monkeypatch):
+    """Both fresh processes say their first frame with its phases, the window its next
+    frames too; the item times each from just before it starts (a small sheet here)."""
+    monkeypatch.delenv("DISPLAY", raising=False)  # the item starts its own Xvfb
+    monkeypatch.setattr(meshload, "TRIANGLES", 2_000)
+    monkeypatch.setattr(meshload, "RUNS", 1)
+    monkeypatch.setattr(meshload, "SIZE", "64x48")
+    report = meshload.meshload()
+    assert report["triangles"] == 1_922
+    shot, window_run = report["shot"], report["window"]
+    assert list(shot["phases_s"]) == ["import", "mesh", "context", "shaders", "first frame"]
+    assert list(window_run["phases_s"]) == ["import", "mesh", "window", "session",
+                                            "first frame"]
+    for figures in (shot, window_run):
+        assert figures["first_frame_s"] >= sum(figures["phases_s"].values()) > 0
+        assert figures["cpu_s"] > 0 and figures["peak_rss_mb"] > 0
+    assert shot["frame_ms"] is None and window_run["frame_ms"] > 0
+    shot_row, window_row = meshload.rows(report)
+    assert "from process start to the first frame, texlab shot, 64x48 | target <= 3 s" in \
+        shot_row
+    assert "ms per frame (median of the next 10)" in window_row
 
 
 def test_a_panel_slider_drag_is_drawn_in_the_next_frame(renderer):

@@ -167,6 +167,7 @@ class App:
                 self.gl.ctx.finish()
                 self.presented = True
                 phases.first_frame()  # the upload, shaders, the draw and the swap
+            phases.frame()
 
     def draw(self, size) -> None:
         session = self.session
