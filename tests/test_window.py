@@ -471,3 +471,26 @@ def test_the_window_path_of_a_model_runs_no_python_per_triangle(display, tmp_pat
         assert calls - few["calls"][part] < 1_000, (part, few["calls"][part], calls)
     model_row = next(row for row in many["hud"] if row.startswith("model sheet.glb"))
     assert "199,712 triangles" in model_row and "CPU reference: at most 100,000" in model_row
+
+
+def test_an_orbit_drag_draws_a_sample_of_a_big_mesh(large_model):
+    """While an orbit drag is under way a mesh of more than ORBIT_TRIANGLES draws an even
+    sample of them (the model keeps up with the pointer); small meshes are as they were."""
+    from app import meshfile
+    from app.ui.window import ORBIT_TRIANGLES, while_orbiting
+
+    technique = get("texture-mapping").with_model(meshfile.load(large_model))
+    frame = technique.frame(technique.state(), Inputs(SIZE))
+    orbiting = while_orbiting(frame)
+    big = [d for d in frame.draws if len(d.mesh.indices) > ORBIT_TRIANGLES]
+    assert len(big) == 1
+    for draw, drawn in zip(frame.draws, orbiting.draws, strict=True):
+        if draw in big:
+            assert len(drawn.mesh.indices) <= ORBIT_TRIANGLES
+            assert drawn.mesh.positions is draw.mesh.positions  # the same vertex arrays
+            assert drawn.material == draw.material and drawn.model == draw.model
+        else:
+            assert drawn is draw
+    small = get("texture-mapping")
+    plain = small.frame(small.state(), Inputs(SIZE))
+    assert while_orbiting(plain) is plain

@@ -234,3 +234,19 @@ def facing_strips(starts, ends, width: float, colour, eye) -> Mesh:
     colours = np.tile(colour, (count * 4, 1))
     return Mesh.build(corners.reshape(-1, 3), indices.reshape(-1, 3),
                       np.zeros((count * 4, 2)), colors=colours, label="strips")
+
+
+@memo(size=2)  # the model being orbited
+def sampled(mesh: Mesh, triangles: int) -> Mesh:
+    """Every k-th triangle of `mesh`, at most `triangles` of them, over the same vertex
+    arrays (the window draws this while an orbit drag of a big model is under way)."""
+    from dataclasses import replace
+
+    step = -(-len(mesh.indices) // triangles)
+    indices = np.ascontiguousarray(mesh.indices[::step])
+    indices.setflags(write=False)
+    # the whole mesh's tangents where they were derived already (its first frame did, when
+    # its program reads them): the sample's own would be derived from fewer triangles
+    tangents = mesh.__dict__.get("tangents", mesh.given_tangents)
+    return replace(mesh, indices=indices, given_tangents=tangents,
+                   label=f"{mesh.label} (1 in {step})")

@@ -27,6 +27,7 @@ from app.ui.inspector import Inspector
 from app.ui.present import Presenter
 from app.ui.session import QUIT, RELOAD, SCREENSHOT, Session
 
+ORBIT_TRIANGLES = 100_000  # a mesh bigger than this draws a sample of them while orbiting
 HUD_REFRESH_S = 0.25  # the frame time shown changes 4 times a second, not every frame
 PANEL_MIN_SIDE = 100  # pixels: a window dragged smaller than this shows no panel
 
@@ -81,6 +82,19 @@ def _open(glfw, size, title):
     glfw.make_context_current(window)
     glfw.swap_interval(1)
     return window
+
+
+def while_orbiting(frame):
+    """The frame drawn while an orbit drag is under way: a mesh of more than ORBIT_TRIANGLES
+    (a model from a file) as an even sample of them (geometry.sampled), so that the model
+    follows the pointer at several frames a second on llvmpipe; the release draws it all."""
+    from dataclasses import replace
+
+    from app.core.geometry import sampled
+
+    draws = tuple(replace(draw, mesh=sampled(draw.mesh, ORBIT_TRIANGLES))
+                  if len(draw.mesh.indices) > ORBIT_TRIANGLES else draw for draw in frame.draws)
+    return frame if draws == frame.draws else replace(frame, draws=draws)
 
 
 # glfw's key codes by the names the key tables use (letters and digits are ranges)
@@ -223,8 +237,11 @@ class App:
         session = self.session
         view = session.view(size)
         target = self.presenter.target(size)
+        shooting = SCREENSHOT in session.pending  # a screenshot is the whole picture
         if view.left is None:
-            self.renderer.draw(view.frame, target, size)
+            orbiting = session.drag_from is not None and session.dragged_corner is None
+            frame = while_orbiting(view.frame) if orbiting and not shooting else view.frame
+            self.renderer.draw(frame, target, size)
         else:
             self.renderer.draw_split(*view.halves(session.technique, size), target, size)
         if session.take(SCREENSHOT):
