@@ -216,6 +216,11 @@ def test_the_cpu_reference_and_the_window_have_triangle_limits(tmp_path, capsys,
     assert main(COMMANDS["compare"](path, tmp_path)) == 2
     line, = [s for s in _lines(capsys) if "warning" not in s]
     assert "has 16 triangles; the CPU reference draws at most 10" in line
+    assert main(["probe", "--technique", "texture-mapping", "--mesh", str(path), "--size",
+                 "64x40", "--pixel", "32,20"]) == 2
+    line, = [s for s in _lines(capsys) if "warning" not in s]
+    assert line.startswith("texlab: probe: grid.ply has 16 triangles; the CPU reference draws "
+                           "at most 10 (the window draws up to 1,000,000)"), line
     monkeypatch.setattr(meshfile, "WINDOW_TRIANGLES", 10)
     meshfile._load.cache_clear()
     assert main(COMMANDS["run"](path, tmp_path)) == 2

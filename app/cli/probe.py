@@ -8,7 +8,7 @@ from pathlib import Path
 
 from app.cli.options import output_options, technique_options
 from app.cli.output import Outputs
-from app.cli.steps import chosen_state, load_user_texture, open_renderer
+from app.cli.steps import chosen_state, load_user_texture, open_renderer, technique_with_mesh
 from app.cli.types import pixel_type, size_type
 from app.errors import EXIT_OK, UsageError
 from app.textures import fitted
@@ -49,7 +49,8 @@ def run(args) -> int:
     from app.probe import check_pixel, probe_frame
     from app.techniques import Inputs
 
-    technique = techniques.get(args.technique)
+    technique = technique_with_mesh(techniques.get(args.technique), args.mesh, "probe",
+                                    args.scene)  # the CPU reference's triangle limit too
     user_texture = load_user_texture(args.texture)
     state = chosen_state(technique, args.settings, user_texture)
     check_pixel(args.pixel, args.size)
