@@ -17,7 +17,7 @@ normalmap  `texlab normalmap`'s CPU and GPU paths
 studio     the studio's slider to updated preview, on each path (app.bench.studio)
 bake       the lightmap bake of the default room (app.bench.bake)
 pathtrace  the bake's irradiance against Mitsuba 3's path tracer (app.bench.pathtrace)
-meshload   a 1M-triangle glTF from the file to its first frame (app.bench.meshload)
+meshload   a 1M-triangle GLB from process start to its first frame, shot and window
 scenebake  `texlab bake --scene` on a 57k-triangle glTF (app.bench.scenebake)
 memory     peak RSS of `texlab gallery` (app.bench.processes)
 suite      the test suite's wall time

@@ -124,7 +124,9 @@ def rows(result: dict) -> list[str]:
             f"wall; phases (s): {phases} | {figures['min_s']:.2f} / "
             f"{figures['first_frame_s']:.2f} / {figures['max_s']:.2f} s wall (min / median / "
             f"max of {result['runs']}) at load average {result['load_average']}, "
-            f"{figures['cpu_s']:.2f} s CPU, {figures['peak_rss_mb']:.0f} MB peak"
+            f"{figures['cpu_s']:.2f} s CPU"
+            + ("" if figures["frame_ms"] is None else f" (with the {FRAME_SAMPLES} frames after)")
+            + f", {figures['peak_rss_mb']:.0f} MB peak"
             + ("" if figures["frame_ms"] is None else
                f"; then {figures['frame_ms']:.0f} ms per frame (median of the next "
                f"{FRAME_SAMPLES})") + " |")
