@@ -34,23 +34,6 @@ def first_frame() -> None:
               file=sys.stderr, flush=True)
 
 
-FRAME_SAMPLES = 10  # frames after the first whose intervals the window says
-_frames: list[float] = []
-
-
-def frame() -> None:
-    """A frame after the first is presented (the window): with TEXLAB_PHASES=1, once
-    FRAME_SAMPLES have been, one JSON line on stderr gives their intervals in ms (the
-    interaction's pace: orbiting a big model redraws it every frame)."""
-    if not ENABLED or len(_frames) > FRAME_SAMPLES:
-        return
-    _frames.append(time.perf_counter())
-    if len(_frames) == FRAME_SAMPLES + 1:
-        intervals = [round((b - a) * 1000.0, 1) for a, b in
-                     zip(_frames[:-1], _frames[1:], strict=True)]
-        print(json.dumps({"texlab_frames_ms": intervals}), file=sys.stderr, flush=True)
-
-
 def report() -> None:
     if not ENABLED:
         return

@@ -90,8 +90,8 @@ def test_the_window_item_times_every_showcase_state_in_the_real_window(renderer,
 
 @pytest.mark.skipif(not shutil.which("Xvfb"), reason="the meshload item's window needs Xvfb")
 def test_the_meshload_item_times_shot_and_the_window_from_process_start(monkeypatch):
-    """Both fresh processes say their first frame with its phases, the window its next
-    frames too; the item times each from just before it starts (a small sheet here)."""
+    """Both fresh processes say their first frame with its phases; the item times each from
+    just before it starts, then the window's pace still and orbiting (a small sheet here)."""
     monkeypatch.delenv("DISPLAY", raising=False)  # the item starts its own Xvfb
     monkeypatch.setattr(meshload, "TRIANGLES", 2_000)
     monkeypatch.setattr(meshload, "RUNS", 1)
@@ -105,11 +105,12 @@ def test_the_meshload_item_times_shot_and_the_window_from_process_start(monkeypa
     for figures in (shot, window_run):
         assert figures["first_frame_s"] >= sum(figures["phases_s"].values()) > 0
         assert figures["cpu_s"] > 0 and figures["peak_rss_mb"] > 0
-    assert shot["frame_ms"] is None and window_run["frame_ms"] > 0
-    shot_row, window_row = meshload.rows(report)
+    assert report["pace"]["still_ms"] > 0 and report["pace"]["orbit_ms"] > 0
+    shot_row, window_row, pace_row = meshload.rows(report)
     assert "from process start to the first frame, texlab shot, 64x48 | target <= 3 s" in \
         shot_row
-    assert "ms per frame (median of the next 10)" in window_row
+    assert "texlab run (the window), 64x48" in window_row
+    assert "ms still" in pace_row and "ms orbiting" in pace_row
 
 
 def test_a_panel_slider_drag_is_drawn_in_the_next_frame(renderer):

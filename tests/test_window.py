@@ -453,7 +453,8 @@ def test_the_window_path_of_a_model_runs_no_python_per_triangle(display, tmp_pat
     """The window's path (tests/window_path.py: load, the first frames, an orbit, F2 and F3,
     the UV layout view) makes as many Python calls for 199,712 triangles as for 1,922, but
     for a few per chunk of 65,536 (app.core.meshmath): per-triangle Python would add 200,000.
-    The HUD names the model and its triangle count."""
+    The big model is drawn only when its picture changes. The HUD names the model and its
+    triangle count."""
     from app.tools.models import wavy_sheet, write_glb
 
     small = write_glb(tmp_path / "small.glb", *wavy_sheet(2_000))
@@ -469,6 +470,9 @@ def test_the_window_path_of_a_model_runs_no_python_per_triangle(display, tmp_pat
     assert (few["triangles"], many["triangles"]) == (1_922, 199_712)
     for part, calls in many["calls"].items():
         assert calls - few["calls"][part] < 1_000, (part, few["calls"][part], calls)
+    # a big model's unchanged picture is shown again, not drawn again: two frames, one draw
+    assert (few["draws"]["first frames"], many["draws"]["first frames"]) == (2, 1)
+    assert many["draws"]["orbit"] == 6  # five moves (a sample each) and the release
     model_row = next(row for row in many["hud"] if row.startswith("model sheet.glb"))
     assert "199,712 triangles" in model_row and "CPU reference: at most 100,000" in model_row
 

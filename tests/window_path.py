@@ -4,7 +4,7 @@ Loads the model, opens the window (glfw, the App), and draws frames while the ke
 pointer do what a user does: orbit (a drag), the UV layout view, the inspector (F2) and the
 reference view (F3). Prints one JSON line: the Python function calls each part made
 (sys.setprofile's "call" events: numpy's C functions are not counted, its Python wrappers
-are), the triangle count, and the HUD's rows.
+are), the scene's draws each part made, the triangle count, and the HUD's rows.
 
     python tests/window_path.py MODEL_FILE
 """
@@ -59,6 +59,14 @@ def main(path: Path) -> dict:
     args = SimpleNamespace(texture=None, shots_dir="shots", time=0.0, paused=True)
     shell = App(glfw, window, technique, technique.state(), args, None)
     session = shell.session
+    draws = {}
+    draw = shell.renderer.draw
+
+    def counted(*args, **kwargs):  # the scene's draws, per part
+        draws[calls.name] = draws.get(calls.name, 0) + 1
+        return draw(*args, **kwargs)
+
+    shell.renderer.draw = counted
 
     def frames(count=2):
         for _ in range(count):
@@ -93,7 +101,7 @@ def main(path: Path) -> dict:
                                           None)]
     shell.release()
     glfw.terminate()
-    return {"calls": calls.counts, "triangles": model.triangles, "hud": rows}
+    return {"calls": calls.counts, "draws": draws, "triangles": model.triangles, "hud": rows}
 
 
 if __name__ == "__main__":

@@ -12,8 +12,10 @@ stderr says the first frame is presented (TEXLAB_PHASES=1, app.phases.first_fram
 also gives its phases (import, mesh: trimesh's read, the checks, normals and the Mesh with
 its digest; context or window and session; shaders; first frame: the upload and the draw).
 Beside it, the CPU seconds of the whole process (the machine is shared: wall time on a
-loaded machine is mostly waiting) and its peak memory, and for the window the median
-interval of the next frames (it redraws every frame: what orbiting the model feels like)."""
+loaded machine is mostly waiting) and its peak memory. Then, once, the window's pace with
+the model (`python -m app.bench.meshload FILE W H`, the real window in a child process): a
+frame while nothing changes (the picture is shown again, not drawn again) and while an orbit
+drag moves the camera (a sample of the triangles, app.ui.window.while_orbiting)."""
 
 from __future__ import annotations
 
@@ -27,11 +29,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from app.phases import FRAME_SAMPLES
-
 FIRST_FRAME_TARGET_S = 3.0
 TRIANGLES = 1_000_000
 RUNS = 3
+PACE_FRAMES = 8
 SIZE = "1280x720"
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -53,9 +54,10 @@ def meshload(renderer=None, options=None) -> dict:
             found["shot"].append(first_frame(shot))
             if display is not None:
                 found["window"].append(first_frame(window, {"DISPLAY": display}))
+        pace = window_pace(path, display)
     report = {"triangles": _triangles(TRIANGLES), "size": SIZE, "runs": RUNS,
               "load_average": round(os.getloadavg()[0], 1),
-              "targets": {"first_frame_s": FIRST_FRAME_TARGET_S}}
+              "pace": pace, "targets": {"first_frame_s": FIRST_FRAME_TARGET_S}}
     for name, runs in found.items():
         if not runs:
             report[name] = {"skipped": "no display and no Xvfb (apt-get install xvfb)"}
@@ -65,8 +67,7 @@ def meshload(renderer=None, options=None) -> dict:
         report[name] = {"first_frame_s": statistics.median(walls), "min_s": min(walls),
                         "max_s": max(walls), "cpu_s": statistics.median(r["cpu_s"] for r in runs),
                         "peak_rss_mb": median_run["peak_rss_mb"],
-                        "phases_s": median_run["phases"],
-                        "frame_ms": median_run["frame_ms"]}
+                        "phases_s": median_run["phases"]}
     return report
 
 
@@ -88,19 +89,76 @@ def first_frame(command: list[str], env: dict | None = None) -> dict:
     if said is None:
         process.wait()
         raise RuntimeError(f"{command[3]} showed no first frame: {''.join(lines)[-300:]}")
-    frames_ms = None
     if command[3] == "run":
-        for line in process.stderr:  # the frames after the first: the window's pace
-            if line.startswith('{"texlab_frames_ms"'):
-                frames_ms = json.loads(line)["texlab_frames_ms"]
-                break
         process.terminate()
     process.communicate(timeout=120)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return {"first_frame_s": round(wall, 3), "cpu_s": round(cpu, 3),
-            "peak_rss_mb": round(said["peak_rss_mb"] or 0.0), "phases": said["phases"],
-            "frame_ms": None if frames_ms is None else statistics.median(frames_ms)}
+            "peak_rss_mb": round(said["peak_rss_mb"] or 0.0), "phases": said["phases"]}
+
+
+def window_pace(path: Path, display: str | None) -> dict:
+    """The window's frame with the model, in a child process (the window loop's body, as the
+    window item times it): while nothing changes, and while an orbit drag moves the camera
+    every frame."""
+    if display is None:
+        return {"skipped": "no display and no Xvfb"}
+    width, height = SIZE.split("x")
+    done = subprocess.run([sys.executable, "-m", "app.bench.meshload", str(path), width,
+                           height], capture_output=True, text=True, cwd=ROOT, timeout=600,
+                          env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
+    if done.returncode != 0:
+        return {"skipped": f"the window did not run: {done.stderr.strip()[-300:]}"}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def measure_pace(path: Path, size: tuple[int, int]) -> dict:
+    """In the child: texture-mapping with the model in the real window, PACE_FRAMES frames
+    still and PACE_FRAMES orbiting, each timed from poll to a finished swap."""
+    from types import SimpleNamespace
+
+    import glfw
+
+    from app import meshfile
+    from app.techniques import get
+    from app.ui.window import ORBIT_TRIANGLES, App, _open
+
+    if not glfw.init():
+        raise SystemExit("glfw could not initialise")
+    try:
+        window = _open(glfw, size, "bench")
+        glfw.swap_interval(0)  # the frame's own cost, not the display's refresh
+        technique = get("texture-mapping").with_model(meshfile.load(path))
+        args = SimpleNamespace(texture=None, shots_dir="shots", time=0.0, paused=True)
+        shell = App(glfw, window, technique, technique.state(), args, None)
+
+        def frames(count, moving=False):
+            times = []
+            for step in range(count):
+                if moving:
+                    shell.session.pointer_moved(100 + 6 * step, 100 + 2 * step)
+                start = time.perf_counter()
+                glfw.poll_events()
+                shell.draw(size)
+                glfw.swap_buffers(window)
+                shell.gl.ctx.finish()
+                times.append((time.perf_counter() - start) * 1000.0)
+            return statistics.median(times)
+
+        try:
+            frames(2)  # the first frame and its upload
+            still = frames(PACE_FRAMES)
+            shell.session.pointer_down(100, 100)
+            frames(1, moving=True)  # the sample's upload
+            orbit = frames(PACE_FRAMES, moving=True)
+            shell.session.pointer_up(400, 200)
+        finally:
+            shell.release()
+        return {"still_ms": still, "orbit_ms": orbit, "frames": PACE_FRAMES,
+                "orbit_triangles": ORBIT_TRIANGLES}
+    finally:
+        glfw.terminate()
 
 
 def _triangles(triangles: int) -> int:
@@ -124,10 +182,16 @@ def rows(result: dict) -> list[str]:
             f"wall; phases (s): {phases} | {figures['min_s']:.2f} / "
             f"{figures['first_frame_s']:.2f} / {figures['max_s']:.2f} s wall (min / median / "
             f"max of {result['runs']}) at load average {result['load_average']}, "
-            f"{figures['cpu_s']:.2f} s CPU"
-            + ("" if figures["frame_ms"] is None else f" (with the {FRAME_SAMPLES} frames after)")
-            + f", {figures['peak_rss_mb']:.0f} MB peak"
-            + ("" if figures["frame_ms"] is None else
-               f"; then {figures['frame_ms']:.0f} ms per frame (median of the next "
-               f"{FRAME_SAMPLES})") + " |")
+            f"{figures['cpu_s']:.2f} s CPU, {figures['peak_rss_mb']:.0f} MB peak |")
+    pace = result.get("pace")
+    if pace is not None and "skipped" not in pace:
+        found.append(
+            f"| the window with that model, {result['size']}: a frame while nothing changes "
+            f"(shown again), and while orbiting (a sample of {pace['orbit_triangles']:,} "
+            f"triangles) | | {pace['still_ms']:.0f} ms still, {pace['orbit_ms']:.0f} ms "
+            f"orbiting (medians of {pace['frames']}) |")
     return found
+
+
+if __name__ == "__main__":
+    print(json.dumps(measure_pace(Path(sys.argv[1]), (int(sys.argv[2]), int(sys.argv[3])))))

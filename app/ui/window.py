@@ -84,6 +84,10 @@ def _open(glfw, size, title):
     return window
 
 
+def _big(frame) -> bool:
+    return any(len(draw.mesh.indices) > ORBIT_TRIANGLES for draw in frame.draws)
+
+
 def while_orbiting(frame):
     """The frame drawn while an orbit drag is under way: a mesh of more than ORBIT_TRIANGLES
     (a model from a file) as an even sample of them (geometry.sampled), so that the model
@@ -143,6 +147,10 @@ class App:
         self.frame_ms, self.hud_updated, self.last_frame = 0.0, 0.0, time.perf_counter()
         self.ready_said = False
         self.presented = False  # the first frame swapped to the screen
+        # (frame, size) in the offscreen target where the frame holds a big model (more than
+        # ORBIT_TRIANGLES): while nothing changes it is shown again, not drawn again, so a
+        # key or a drag waits for at most one copy, not one million-triangle draw
+        self.drawn = None
         self.broken = None  # the shader error that stops the scene from drawing, if any
         glfw.set_key_callback(window, self.on_key)
         glfw.set_mouse_button_callback(window, self.on_mouse_button)
@@ -181,7 +189,6 @@ class App:
                 self.gl.ctx.finish()
                 self.presented = True
                 phases.first_frame()  # the upload, shaders, the draw and the swap
-            phases.frame()
 
     def draw(self, size) -> None:
         session = self.session
@@ -224,6 +231,7 @@ class App:
         technique, title = self.session.technique, self.session.title
         if technique is not self.shown[0]:
             self.renderer.release_all()
+            self.drawn = None
         if title != self.shown[1]:
             self.glfw.set_window_title(self.window, title)
         self.shown = (technique, title)
@@ -241,8 +249,11 @@ class App:
         if view.left is None:
             orbiting = session.drag_from is not None and session.dragged_corner is None
             frame = while_orbiting(view.frame) if orbiting and not shooting else view.frame
-            self.renderer.draw(frame, target, size)
+            if self.drawn != (frame, size):  # a big model's still picture is drawn once
+                self.renderer.draw(frame, target, size)
+            self.drawn = (frame, size) if frame is not view.frame or _big(frame) else None
         else:
+            self.drawn = None
             self.renderer.draw_split(*view.halves(session.technique, size), target, size)
         if session.take(SCREENSHOT):
             self.save_screenshot(read_rgba(target, size), size)
@@ -309,6 +320,7 @@ class App:
 
     def reload_shaders(self) -> None:
         session = self.session
+        self.drawn = None  # the same frame, other programs: drawn again
         if self.broken is not None:  # nothing good to keep: compile afresh on the next frame
             self.broken = None
             self.renderer.release_all()
