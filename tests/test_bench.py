@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from app.bench import ITEMS, markdown, soak, window
+from app.bench import ITEMS, markdown, meshload, soak, window
 from app.cli import main
 from app.techniques import TECHNIQUES
 
@@ -132,6 +132,31 @@ def test_the_window_item_judges_each_state_against_60_fps_and_names_slow_floors(
     assert "1 of 3 states at 60 fps or more" in row
     assert "FAIL: tunnel 20.0 ms (draw 1.0, floor 4.0)" in row
     assert "aniso16 164.0 ms (floor 146.0)" in row and "the HUD agrees in 3 of 3" in row
+
+
+@pytest.mark.skipif(not shutil.which("Xvfb"), reason="the meshload item's window needs Xvfb")
+def test_the_meshload_item_times_shot_and_the_window_from_process_start(monkeypatch):
+    """Both fresh processes say their first frame with its phases; the item times each from
+    just before it starts, then the window's pace still and orbiting (a small sheet here)."""
+    monkeypatch.delenv("DISPLAY", raising=False)  # the item starts its own Xvfb
+    monkeypatch.setattr(meshload, "TRIANGLES", 2_000)
+    monkeypatch.setattr(meshload, "RUNS", 1)
+    monkeypatch.setattr(meshload, "SIZE", "64x48")
+    report = meshload.meshload()
+    assert report["triangles"] == 1_922
+    shot, window_run = report["shot"], report["window"]
+    assert list(shot["phases_s"]) == ["import", "mesh", "context", "shaders", "first frame"]
+    assert list(window_run["phases_s"]) == ["import", "mesh", "window", "session",
+                                            "first frame"]
+    for figures in (shot, window_run):
+        assert figures["first_frame_s"] >= sum(figures["phases_s"].values()) > 0
+        assert figures["cpu_s"] > 0 and figures["peak_rss_mb"] > 0
+    assert report["pace"]["still_ms"] > 0 and report["pace"]["orbit_ms"] > 0
+    shot_row, window_row, pace_row = meshload.rows(report)
+    assert "from process start to the first frame, texlab shot, 64x48 | target <= 3 s" in \
+        shot_row
+    assert "texlab run (the window), 64x48" in window_row
+    assert "ms still" in pace_row and "ms orbiting" in pace_row
 
 
 def test_a_panel_slider_drag_is_drawn_in_the_next_frame(renderer):

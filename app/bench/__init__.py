@@ -19,7 +19,7 @@ studio     the studio's slider to updated preview, on each path (app.bench.studi
 bake       the lightmap bake of the default room (app.bench.bake)
 pathtrace  the bake's irradiance against Mitsuba 3's path tracer (app.bench.pathtrace)
 gather     the indirect gather by Embree rays against GPU hemicubes (app.bench.gather)
-meshload   a 1M-triangle glTF from the file to its first frame (app.bench.meshload)
+meshload   a 1M-triangle GLB from process start to its first frame, shot and window
 scenebake  `texlab bake --scene` on a 57k-triangle glTF (app.bench.scenebake)
 memory     peak RSS of `texlab gallery` (app.bench.processes)
 suite      the test suite's wall time

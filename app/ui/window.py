@@ -17,6 +17,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from app import phases
 from app.errors import EXIT_OK, ShaderError, TexlabError, UsageError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
@@ -26,6 +27,7 @@ from app.ui.inspector import Inspector
 from app.ui.present import Presenter
 from app.ui.session import QUIT, RELOAD, SCREENSHOT, Session
 
+ORBIT_TRIANGLES = 100_000  # a mesh bigger than this draws a sample of them while orbiting
 PANEL_MIN_SIDE = 100  # pixels: a window dragged smaller than this shows no panel
 
 
@@ -36,7 +38,9 @@ class WindowUnavailable(Exception):
 def run_window(technique, state, args, user_texture, make_app=None) -> int:
     """The window until it closes; `make_app` (default App) builds what runs in it."""
     with glfw_window(args.size, technique.title) as (glfw, window):
+        phases.mark("window")  # glfw, the window and its OpenGL context
         app = (make_app or App)(glfw, window, technique, state, args, user_texture)
+        phases.mark("session")  # the renderer, HUD, inspector, panel and session
         try:
             app.loop()
         finally:
@@ -77,6 +81,23 @@ def _open(glfw, size, title):
     glfw.make_context_current(window)
     glfw.swap_interval(1)
     return window
+
+
+def _big(frame) -> bool:
+    return any(len(draw.mesh.indices) > ORBIT_TRIANGLES for draw in frame.draws)
+
+
+def while_orbiting(frame):
+    """The frame drawn while an orbit drag is under way: a mesh of more than ORBIT_TRIANGLES
+    (a model from a file) as an even sample of them (geometry.sampled), so that the model
+    follows the pointer at several frames a second on llvmpipe; the release draws it all."""
+    from dataclasses import replace
+
+    from app.core.geometry import sampled
+
+    draws = tuple(replace(draw, mesh=sampled(draw.mesh, ORBIT_TRIANGLES))
+                  if len(draw.mesh.indices) > ORBIT_TRIANGLES else draw for draw in frame.draws)
+    return frame if draws == frame.draws else replace(frame, draws=draws)
 
 
 # glfw's key codes by the names the key tables use (letters and digits are ranges)
@@ -124,6 +145,11 @@ class App:
         self.shots_dir = Path(args.shots_dir)
         self.last_frame = time.perf_counter()  # the start of the last frame drawn
         self.ready_said = False
+        self.presented = False  # the first frame swapped to the screen
+        # (frame, size) in the offscreen target where the frame holds a big model (more than
+        # ORBIT_TRIANGLES): while nothing changes it is shown again, not drawn again, so a
+        # key or a drag waits for at most one copy, not one million-triangle draw
+        self.drawn = None
         self.broken = None  # the shader error that stops the scene from drawing, if any
         glfw.set_key_callback(window, self.on_key)
         glfw.set_mouse_button_callback(window, self.on_mouse_button)
@@ -162,6 +188,10 @@ class App:
             self.broken = str(error)  # e.g. after switching: shown until R fixes it
             self.session.say(f"shader error: {error}", Kind.ERROR)
         glfw.swap_buffers(self.window)
+        if not self.presented:
+            self.gl.ctx.finish()
+            self.presented = True
+            phases.first_frame()  # the upload, shaders, the draw and the swap
 
     def draw(self, size) -> None:
         session = self.session
@@ -202,6 +232,7 @@ class App:
         technique, title = self.session.technique, self.session.title
         if technique is not self.shown[0]:
             self.renderer.release_all()
+            self.drawn = None
         if title != self.shown[1]:
             self.glfw.set_window_title(self.window, title)
         self.shown = (technique, title)
@@ -215,9 +246,15 @@ class App:
         session = self.session
         view = session.view(size)
         target = self.presenter.target(size)
+        shooting = SCREENSHOT in session.pending  # a screenshot is the whole picture
         if view.left is None:
-            self.renderer.draw(view.frame, target, size)
+            orbiting = session.drag_from is not None and session.dragged_corner is None
+            frame = while_orbiting(view.frame) if orbiting and not shooting else view.frame
+            if self.drawn != (frame, size):  # a big model's still picture is drawn once
+                self.renderer.draw(frame, target, size)
+            self.drawn = (frame, size) if frame is not view.frame or _big(frame) else None
         else:
+            self.drawn = None
             self.renderer.draw_split(*view.halves(session.technique, size), target, size)
         if session.take(SCREENSHOT):
             self.save_screenshot(read_rgba(target, size), size)
@@ -284,6 +321,7 @@ class App:
 
     def reload_shaders(self) -> None:
         session = self.session
+        self.drawn = None  # the same frame, other programs: drawn again
         if self.broken is not None:  # nothing good to keep: compile afresh on the next frame
             self.broken = None
             self.renderer.release_all()
