@@ -25,7 +25,6 @@ from app.cpu.sampling import (
     MAX_TEXTURE_LOD_BIAS,
     Footprint,
     Levels,
-    _bilinear_corners,
     _border,
     _incomplete,
     _level_filter,
@@ -222,9 +221,10 @@ def _block_range(texels, u, v, reach_u, reach_v, sampler):
             inside = np.flatnonzero((i <= last_i) & (j <= last_j))
             if not len(inside):
                 continue
-            texel = texels.gather(wrap(i[inside].astype(np.intp), texels.width, sampler.wrap_s),
-                                  wrap(j[inside].astype(np.intp), texels.height,
-                                       sampler.wrap_t), border)
+            texel = texels.gather64(wrap(i[inside].astype(np.intp), texels.width,
+                                         sampler.wrap_s),
+                                    wrap(j[inside].astype(np.intp), texels.height,
+                                         sampler.wrap_t), border)
             lo[:, inside] = np.minimum(lo[:, inside], texel)
             hi[:, inside] = np.maximum(hi[:, inside], texel)
     far = (reach_u > BLOCK_REACH) | (reach_v > BLOCK_REACH)
@@ -253,11 +253,11 @@ def _nearest_range(texels, u, v, slack_u, slack_v, sampler):
                for d in (-slack_u, slack_u)]
     rows = [wrap(np.floor(v + d).astype(np.intp), texels.height, sampler.wrap_t)
             for d in (-slack_v, slack_v)]
-    lo = hi = texels.gather(columns[0], rows[0], border).astype(np.float64)
+    lo = hi = texels.gather64(columns[0], rows[0], border)
     for i, j in ((columns[1], rows[0]), (columns[0], rows[1]), (columns[1], rows[1])):
         other = np.flatnonzero((i != columns[0]) | (j != rows[0]))
         if len(other):
-            texel = texels.gather(i[other], j[other], border)
+            texel = texels.gather64(i[other], j[other], border)
             lo, hi = lo.copy(), hi.copy()
             lo[:, other] = np.minimum(lo[:, other], texel)
             hi[:, other] = np.maximum(hi[:, other], texel)
@@ -269,14 +269,19 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
     (u, v) +- slack. Inside one cell of four texels the surface is bilinear, so its extremes
     are at the box's corners (clamped to the cell); a box that crosses a texel centre is
     evaluated afresh on the 3 x 3 points of its corners, edge midlines and that centre."""
-    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
-    t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
-    values = []
+    (t00, t10, t01, t11), alpha, beta = _corners64(texels, _axis(u, texels.width,
+                                                                  sampler.wrap_s),
+                                                   _axis(v, texels.height, sampler.wrap_t),
+                                                   sampler)
+    across_bottom, across_top = t10 - t00, t11 - t01
+    lo = hi = None
     for a in (np.clip(alpha - slack_u, 0, 1), np.clip(alpha + slack_u, 0, 1)):
-        bottom, top = t00 + (t10 - t00) * a, t01 + (t11 - t01) * a
+        bottom, top = t00 + across_bottom * a, t01 + across_top * a
+        up = top - bottom
         for b in (np.clip(beta - slack_v, 0, 1), np.clip(beta + slack_v, 0, 1)):
-            values.append(bottom + (top - bottom) * b)
-    lo, hi = np.minimum.reduce(values), np.maximum.reduce(values)
+            value = bottom + up * b
+            lo, hi = (value, value) if lo is None else (np.minimum(lo, value),
+                                                       np.maximum(hi, value))
     crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
                               | (beta < slack_v) | (beta + slack_v > 1))
     if len(crossing):
@@ -284,18 +289,43 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
         su, sv = slack_u[crossing], slack_v[crossing]
         knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
         knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
-        points_u = np.concatenate([cu + d for d in (-su, knot_u, su) for _ in range(3)])
-        points_v = np.concatenate([cv + d for _ in range(3) for d in (-sv, knot_v, sv)])
-        sampled = _bilinear_at(texels, points_u, points_v, sampler).reshape(
-            texels.channels, 9, len(crossing))
-        lo[:, crossing] = np.minimum(lo[:, crossing], sampled.min(axis=1))
-        hi[:, crossing] = np.maximum(hi[:, crossing], sampled.max(axis=1))
+        # The 3 x 3 points are three columns by three rows: each column's (and row's) texel
+        # indices and weight are found once, and each point is the bilinear surface of its
+        # own cell there, as `_bilinear_at` evaluates it.
+        columns = [_axis(cu + d, texels.width, sampler.wrap_s) for d in (-su, knot_u, su)]
+        rows = [_axis(cv + d, texels.height, sampler.wrap_t) for d in (-sv, knot_v, sv)]
+        least = greatest = None
+        for column in columns:
+            for row in rows:
+                value = _bilinear_on(texels, column, row, sampler)
+                least, greatest = (value, value) if least is None else (
+                    np.minimum(least, value), np.maximum(greatest, value))
+        lo[:, crossing] = np.minimum(lo[:, crossing], least)
+        hi[:, crossing] = np.maximum(hi[:, crossing], greatest)
     return lo, hi
 
 
-def _bilinear_at(texels, u, v, sampler):
-    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
-    t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
+def _axis(u, size: int, mode: str):
+    """Along one axis, what `_bilinear_corners` finds for (u, v) - 1/2: the two texel
+    indices, wrapped, and the weight frac(u - 1/2)."""
+    x = u - 0.5
+    x0 = np.floor(x)
+    first = x0.astype(np.intp)
+    return wrap(first, size, mode), wrap(first + 1, size, mode), x - x0
+
+
+def _corners64(texels, column, row, sampler):
+    """The four texels of a cell in float64 planes, and the weights (as
+    `_bilinear_corners`)."""
+    (i0, i1, alpha), (j0, j1, beta) = column, row
+    border = _border(sampler)
+    return ([texels.gather64(i, j, border) for i, j in ((i0, j0), (i1, j0), (i0, j1),
+                                                         (i1, j1))], alpha, beta)
+
+
+def _bilinear_on(texels, column, row, sampler):
+    """The bilinear surface (float64, 0..255) at the points of one column and one row."""
+    (t00, t10, t01, t11), alpha, beta = _corners64(texels, column, row, sampler)
     bottom, top = t00 + (t10 - t00) * alpha, t01 + (t11 - t01) * alpha
     return bottom + (top - bottom) * beta
 

@@ -101,10 +101,12 @@ def _render_rows(frame, size, device, textures, box):
         colour = Span(colour)
     ties = np.zeros((box_height, box_width), dtype=bool)
     layers, blended = [], []
+    hidden = _hidden_fragments(frame, size, device, box) if device.precision is not None \
+        else None
     for index, draw in frame.drawing_order:
         with trace.within(draw=index):
             fragments, layer = _draw_fragments(frame, draw, index, size, device, textures,
-                                               box)
+                                               box, hidden)
         tie_x, tie_y = fragments.tie_pixels
         ties[tie_y - y0, tie_x - x0] = True
         if layer is not None and draw.material.blend:
@@ -150,23 +152,25 @@ def _overlap(a, b):
 
 
 def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, textures,
-                    box):
+                    box, hidden=None):
     """Rasterise and shade one draw within the scissor `box`: its fragments, and (pixel
     index in the box, depth, order, colour, ties) of those that survive the alpha test, or
-    None when there are none."""
-    mesh, material = draw.mesh, draw.material
+    None when there are none. `hidden` (the conformance model): the draws' fragments
+    rasterised already (`_hidden_fragments`), and which of them no pixel can show."""
+    material = draw.material
     model = material.model  # its vertex and fragment stages (app.shading)
-    mvp = np.array(frame.mvp(draw, size), dtype=np.float64)
-    positions = np.concatenate([mesh.positions, np.ones((len(mesh.positions), 1))], axis=1)
-    clip = positions.astype(np.float64) @ mvp.T
     precision = device.precision
-    band = 0.0 if precision is None else coverage_band(precision)
-    fragments = rasterize(clip, _varyings(frame, draw, model), mesh.indices, size,
-                          perspective=material.interpolation == "perspective",
-                          cull_back_faces=material.cull_back_faces, scissor=box, band=band)
+    if hidden is None:
+        fragments = _rasterized(frame, draw, size, device, box)
+    else:
+        fragments = hidden.fragments[draw_index]
     if not len(fragments):
         return fragments, None
     if precision is not None:
+        if hidden is not None and hidden.unseen[draw_index].any():
+            fragments = fragments.select(~hidden.unseen[draw_index])  # tie pixels kept
+            if not len(fragments):
+                return fragments, None
         colour = model.span(material, fragments, device, textures, frame)
         certain, keep = fragments.certain.copy(), np.ones(len(fragments), dtype=bool)
         if material.alpha_test is not None:  # kept where it may pass, certain where it must
@@ -192,6 +196,57 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, tex
     pixel = (fragments.y - box[1]) * box[2] + (fragments.x - box[0])
     order = draw_index * (1 << 32) + fragments.primitive
     return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order, colour, ties))
+
+
+def _rasterized(frame: Frame, draw: Draw, size, device, box):
+    """One draw's fragments within the scissor `box` (with the conformance model's coverage
+    band where the device has its precision)."""
+    mesh, material = draw.mesh, draw.material
+    mvp = np.array(frame.mvp(draw, size), dtype=np.float64)
+    positions = np.concatenate([mesh.positions, np.ones((len(mesh.positions), 1))], axis=1)
+    clip = positions.astype(np.float64) @ mvp.T
+    band = 0.0 if device.precision is None else coverage_band(device.precision)
+    return rasterize(clip, _varyings(frame, draw, material.model), mesh.indices, size,
+                     perspective=material.interpolation == "perspective",
+                     cull_back_faces=material.cull_back_faces, scissor=box, band=band)
+
+
+@dataclass
+class _Hidden:
+    """Every draw's fragments (draw index -> Fragments) and per draw a mask of those no
+    pixel can show (`_hidden_fragments`)."""
+
+    fragments: dict
+    unseen: dict
+
+
+def _hidden_fragments(frame: Frame, size, device, box) -> _Hidden:
+    """The depth test before the fragment stage, on ranges (an early depth test that
+    changes nothing the reference draws): every draw rasterised first, and per pixel the
+    nearest depth of a fragment certain to be drawn whatever its colour (certain coverage,
+    not blended, no alpha test, passing GL_LESS against the cleared 1.0). A fragment
+    farther than that by more than DEPTH_TIE is no candidate of `_resolve_depth_spans`
+    (the nearest certain fragment it finds is at least as near), and a blended one cannot
+    pass (the depth a pixel may hold is at most that); a fragment of a draw neither blended
+    nor alpha-tested at depth 1.0 or more fails GL_LESS. Neither needs its colour."""
+    fragments = {index: _rasterized(frame, draw, size, device, box)
+                 for index, draw in frame.drawing_order}
+    nearest = np.full(box[2] * box[3], np.inf)
+    for index, draw in frame.drawing_order:
+        part = fragments[index]
+        if draw.material.blend or draw.material.alpha_test is not None or not len(part):
+            continue
+        sure = part.certain & (part.depth < 1.0)
+        pixel = (part.y - box[1]) * box[2] + (part.x - box[0])
+        np.minimum.at(nearest, pixel[sure], part.depth[sure])
+    unseen = {}
+    for index, draw in frame.drawing_order:
+        part = fragments[index]
+        pixel = (part.y - box[1]) * box[2] + (part.x - box[0])
+        unseen[index] = part.depth > nearest[pixel] + DEPTH_TIE
+        if not (draw.material.blend or draw.material.alpha_test is not None):
+            unseen[index] |= part.depth >= 1.0
+    return _Hidden(fragments, unseen)
 
 
 def _shaded_one_by_one(shade, material, fragments, device, textures, frame):

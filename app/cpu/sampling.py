@@ -122,6 +122,27 @@ class Texels:
             planes = np.where(outside, border, planes)
         return planes
 
+    def gather64(self, i: np.ndarray, j: np.ndarray, border=None) -> np.ndarray:
+        """`gather` in float64 (the same 0..255 values), taken from the level's float64
+        channel planes, made the first time and kept with the level: the conformance
+        model's intervals read float64 texels, and a texture's levels outlive one render
+        (TextureStore), so the conversion is done once per level, not once per gather."""
+        planes = self.__dict__.get("_planes64")  # texels x 4
+        if planes is None:  # all four channels: first_channels' copies share them
+            planes = self.words.view(np.uint8).reshape(-1, 4).astype(np.float64)
+            self._planes64 = planes
+        if border is None:
+            index = j * self.width + i
+        else:
+            outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
+            index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
+        # texel by texel (a row of four channels is one read), then as channel planes
+        gathered = np.take(planes, index, axis=0)[:, :self.channels].T
+        if border is not None and outside.any():
+            border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
+            gathered = np.where(outside, border, gathered)
+        return gathered
+
 
 class Levels:
     """A texture's mipmap levels as the sampler reads them: `Texels` indexed [j, i] with
