@@ -138,16 +138,15 @@ def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precisi
                  np.full((count, levels.channels), -np.inf))
     first, last = np.floor(a).astype(int), np.minimum(np.floor(b).astype(int) + 1, q)
     for level in range(first.min(), last.max() + 1):
-        where = (first <= level) & (level <= last)
-        if not where.any():
+        index = np.flatnonzero((first <= level) & (level <= last))
+        if not len(index):
             continue
-        texel = _filter_span(levels, level, within, sampler, coordinates[where], precision)
+        texel = _filter_span(levels, level, within, sampler, coordinates[index], precision)
         for end in ends:
-            end.add(level, where, texel)
-        inner = (a[where] < level) & (level < b[where])
+            end.add(level, index, texel)
+        inner = (a[index] < level) & (level < b[index])
         if inner.any():
-            index = np.flatnonzero(where)[inner]
-            _hull_into(knots, index, texel[inner])
+            _hull_into(knots, index[inner], texel[inner])
     return ends[0].span.hull(ends[1].span).hull(_finite(knots, ends[0].span))
 
 
@@ -168,12 +167,23 @@ class _Blend:
         self.fraction = np.where(self.base >= q, 0.0, lam - self.base)[:, None]
         self.span = Span(np.zeros((count, channels)), np.zeros((count, channels)))
 
-    def add(self, level, where, texel: Span) -> None:
-        base, fraction = self.base[where][:, None], self.fraction[where]
-        weight = np.where(base == level, 1.0 - fraction, 0.0) + \
-            np.where(base + 1 == level, fraction, 0.0)
-        self.span.lo[where] += weight * texel.lo
-        self.span.hi[where] += weight * texel.hi
+    def add(self, level, index, texel: Span) -> None:
+        """Level `level`'s texels of the samples `index` (in their order), for those whose d
+        or d + 1 it is (every other sample's weight for it is 0). Levels come in increasing
+        order, so a sample's d comes first, onto its sum of 0: it is set, not added."""
+        base = self.base[index]
+        at = base == level
+        if at.any():
+            rows = index[at]
+            weight = 1.0 - self.fraction[rows]
+            self.span.lo[rows] = weight * texel.lo[at]
+            self.span.hi[rows] = weight * texel.hi[at]
+        above = base + 1 == level
+        if above.any():
+            rows = index[above]
+            weight = self.fraction[rows]
+            self.span.lo[rows] += weight * texel.lo[above]
+            self.span.hi[rows] += weight * texel.hi[above]
 
 
 def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Footprint,
