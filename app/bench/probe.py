@@ -1,6 +1,9 @@
 """Bench items of the pixel inspector: one probe warm in process, a cold `texlab probe`
 against a cold `texlab shot` of the same state (interleaved, in fresh processes), and the
-window's reference view at 320 x 200 per update, every technique's default state."""
+window's reference view at 320 x 200 per update, every technique's default state and each
+of its showcase states, as the window makes it: the textures' levels kept, and the size its
+Budget gives the technique (below 320 x 200 only where an update at it took over the
+target; the row says so)."""
 
 from __future__ import annotations
 
@@ -16,11 +19,17 @@ from app.cpu import renderer as cpu
 from app.cpu.sampling import TextureStore
 from app.probe import probe_frame
 from app.techniques import TECHNIQUES, Inputs, get
-from app.ui.reference_view import MODEL, REFERENCE_VIEW_SIZE, reference_view
+from app.ui.reference_view import (
+    MODEL,
+    REFERENCE_VIEW_SIZE,
+    UPDATE_TARGET_MS,
+    Budget,
+    reference_view,
+)
 
 WARM_TARGET_MS = 50.0
 COLD_TARGET_RATIO = 1.3
-VIEW_TARGET_MS = 150.0
+VIEW_TARGET_MS = UPDATE_TARGET_MS
 COLD_RUNS = 3
 # A minified, trilinear pixel: the longest story but for anisotropy.
 TECHNIQUE, SETTINGS = "minification", ("filter=LINEAR_MIPMAP_LINEAR",)
@@ -39,10 +48,18 @@ def probe(renderer, options=None) -> dict:
     warm = timings(lambda: probe_frame(frame, size, pixel, device, technique.name, state,
                                        MODEL, 0.0, gpu, textures))
     cold = _cold(size, pixel)
-    views = {t.name: timings(partial(_view, renderer, t, TextureStore()),  # one store each
-                             repeats=3)["median_ms"] for t in TECHNIQUES}
+    views, sizes, showcase = {}, {}, {}
+    for t in TECHNIQUES:  # a store and a budget each, as the window keeps them
+        textures, budget = TextureStore(), Budget()
+        views[t.name] = timings(partial(_view, renderer, t, t.state(), textures, budget),
+                                repeats=3)["median_ms"]
+        sizes[t.name] = list(budget.drawn[t.name])  # the timed updates' last
+        showcase[t.name] = max(_showcase_ms(renderer, t, state, textures, budget)
+                               for state in t.showcase_states())
     return {"size": list(size), "pixel": list(pixel), "warm": warm, **cold,
-            "reference_view_ms": views, "reference_view_size": list(REFERENCE_VIEW_SIZE),
+            "reference_view_ms": views, "reference_view_sizes": sizes,
+            "reference_view_showcase_ms": showcase,
+            "reference_view_size": list(REFERENCE_VIEW_SIZE),
             "targets": {"warm_median_ms": WARM_TARGET_MS, "cold_ratio": COLD_TARGET_RATIO,
                         "reference_view_ms": VIEW_TARGET_MS}}
 
@@ -62,12 +79,18 @@ def _cold(size, pixel) -> dict:
             "cold_ratio": cold_probe["median_ms"] / cold_shot["median_ms"]}
 
 
-def _view(renderer, technique, textures):
-    """One update of the reference view, the textures' levels kept as the window keeps them."""
-    state = technique.state()
+def _view(renderer, technique, state, textures, budget):
+    """One update of the reference view, the textures' levels kept as the window keeps them
+    and at the size the window's budget gives."""
     return reference_view(renderer, technique, state,
                           lambda at: technique.frame(state, Inputs(at, 0.0, None)),
-                          REFERENCE_VIEW_SIZE, textures)
+                          REFERENCE_VIEW_SIZE, textures, budget)
+
+
+def _showcase_ms(renderer, technique, state, textures, budget) -> float:
+    """A showcase state's update after one to warm it (its textures read back), once."""
+    return timings(partial(_view, renderer, technique, state, textures, budget),
+                   repeats=1)["median_ms"]
 
 
 def rows(figures: dict) -> list[str]:
@@ -75,6 +98,10 @@ def rows(figures: dict) -> list[str]:
     views = figures["reference_view_ms"]
     worst = max(views, key=views.get)
     view_size = "x".join(map(str, figures["reference_view_size"]))
+    sizes = {name: "x".join(map(str, at)) for name, at in figures["reference_view_sizes"].items()}
+    reduced = [f"{name} at {at}" for name, at in sizes.items() if at != view_size]
+    showcase = figures["reference_view_showcase_ms"]
+    worst_showcase = max(showcase, key=showcase.get)
     return [f"| probe: one pixel traced, warm, in process ({TECHNIQUE} trilinear, {size}) | "
             f"median {figures['warm']['median_ms']:.1f} ms (target <= {WARM_TARGET_MS:.0f} ms) "
             f"| {milliseconds(figures['warm'])} |",
@@ -82,5 +109,10 @@ def rows(figures: dict) -> list[str]:
             f"{figures['cold_ratio']:.2f}x (target <= {COLD_TARGET_RATIO}x) | probe "
             f"{milliseconds(figures['cold_probe'])}, shot {milliseconds(figures['cold_shot'])} |",
             f"| reference view at {view_size}, per update (every technique's default) | "
-            f"worst {views[worst]:.0f} ms, {worst} (target <= {VIEW_TARGET_MS:.0f} ms) | "
-            + ", ".join(f"{name} {ms:.0f}" for name, ms in views.items()) + " ms |"]
+            f"worst {views[worst]:.0f} ms, {worst} (target <= {VIEW_TARGET_MS:.0f} ms); "
+            + (f"reduced: {', '.join(reduced)}" if reduced else "none reduced") + " | "
+            + ", ".join(f"{name} {ms:.0f}" for name, ms in views.items()) + " ms |",
+            f"| reference view, per update (each technique's showcase states, the worst) | "
+            f"worst {showcase[worst_showcase]:.0f} ms, {worst_showcase} "
+            f"(target <= {VIEW_TARGET_MS:.0f} ms) | "
+            + ", ".join(f"{name} {ms:.0f}" for name, ms in showcase.items()) + " ms |"]

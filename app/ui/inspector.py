@@ -37,7 +37,7 @@ from app.gpu.renderer import read_rgba
 from app.probe import Trace, probe_frame
 from app.ui.hud import GREY, MARGIN, WHITE, YELLOW, Hud, render_text
 from app.ui.keys import Binding, Layer
-from app.ui.reference_view import MODEL, reduced_size, reference_view
+from app.ui.reference_view import MODEL, Budget, reduced_size, reference_view
 
 INSET = 168  # the footprint inset's side in pixels
 CROSSHAIR = (255, 64, 200, 255)
@@ -140,6 +140,7 @@ class Inspector:
         self.reference = None  # (picture, caption)
         self.referenced, self.referenced_at = None, 0.0
         self.reference_textures = TextureStore()  # the reference view's textures, kept
+        self.reference_budget = Budget()  # its size per technique, to keep to its target
         self.scene_footprint = None  # texture-mapping's last scene footprint, for its (u, v) view
         self.frame = None
         self.texture_space = False
@@ -206,7 +207,8 @@ class Inspector:
                     [step.title, *step.lines] for step in self.trace.steps]}), flush=True)
         if self.reference_on and self.referenced != shown and not self._reference_fresh(shown):
             self.reference = reference_view(renderer, technique, state, frame_at,
-                                            reduced_size(size), self.reference_textures)
+                                            reduced_size(size), self.reference_textures,
+                                            self.reference_budget)
             self.referenced, self.referenced_at = shown, time.perf_counter()
             print(f"reference view: {self.reference[1]}", flush=True)
         renderer.ctx.screen.use()

@@ -4,9 +4,14 @@ the middle of each pixel's interval and the difference is the verdict per pixel
 (app.compare.interval_heat_map); states without an interval model (anisotropy, perturbed
 normals) keep the spec model's tolerance and heat map. The reference costs
 tens of milliseconds per 10,000 pixels, so the three are drawn at a reduced size when the
-window is larger than REFERENCE_VIEW_SIZE, and the caption says so."""
+window is larger than REFERENCE_VIEW_SIZE, and the caption says so. An update should take
+at most UPDATE_TARGET_MS: where one took longer (the lightmap room's intervals on a slow
+machine), `Budget` draws the technique's next ones on fewer pixels, and the caption says
+that too."""
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -17,6 +22,41 @@ from app.cpu.sampling import TextureStore
 REFERENCE_VIEW_SIZE = (320, 200)  # at most this many pixels per picture (width x height)
 MODEL = "conformance"  # how the window judges the GPU (texlab compare's default)
 CAPTION_HEIGHT = 18
+UPDATE_TARGET_MS = 150.0  # issue 13's target for one update at REFERENCE_VIEW_SIZE
+# The share of the target an update is sized for: the time per pixel varies a little from
+# one update to the next.
+HEADROOM = 0.85
+
+
+class Budget:
+    """Per technique, the share of the view's area its updates are drawn at: 1 until an
+    update takes longer than UPDATE_TARGET_MS, then the area that time per pixel allows
+    (with HEADROOM), taken again after each update, so it grows back on a faster machine or
+    a cheaper state, never past the whole size."""
+
+    def __init__(self, target_ms: float = UPDATE_TARGET_MS):
+        self.target_ms = target_ms
+        self.shares: dict[str, float] = {}
+        self.drawn: dict[str, tuple[int, int]] = {}  # the size of each one's last update
+
+    def size(self, name: str, full: tuple[int, int]) -> tuple[int, int]:
+        """The size to draw technique `name` at: `full` scaled to its share of the area
+        (the same aspect ratio, even sides as `reduced_size` gives)."""
+        share = self.shares.get(name, 1.0)
+        if share >= 1.0:
+            return full
+        scale = share ** 0.5
+        return (max(2, int(full[0] * scale) & ~1), max(2, int(full[1] * scale) & ~1))
+
+    def record(self, name: str, size: tuple[int, int], full: tuple[int, int],
+               elapsed_ms: float) -> None:
+        """An update of `name` at `size` took `elapsed_ms`: the share the next one gets."""
+        self.drawn[name] = size
+        drawn = size[0] * size[1] / (full[0] * full[1])
+        allowed = drawn * self.target_ms * HEADROOM / max(elapsed_ms, 1e-3)
+        if elapsed_ms <= self.target_ms and drawn >= 1.0:
+            allowed = 1.0  # within the target at the whole size: stay there
+        self.shares[name] = min(1.0, allowed)
 
 
 def reduced_size(window: tuple[int, int], limit=REFERENCE_VIEW_SIZE) -> tuple[int, int]:
@@ -29,12 +69,24 @@ def reduced_size(window: tuple[int, int], limit=REFERENCE_VIEW_SIZE) -> tuple[in
 
 
 def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
-                   textures: TextureStore | None = None):
+                   textures: TextureStore | None = None, budget: Budget | None = None):
     """(picture RGBA, caption): the three pictures of the state at `size`, drawn by
     `frame_at(size)`, with the verdict of texlab compare for them. `textures` keeps the
     textures' levels from one update to the next (a texture's key names its pixels, and the
-    levels the GPU generates from them do not change), so only new textures are read back."""
-    textures = TextureStore() if textures is None else textures
+    levels the GPU generates from them do not change), so only new textures are read back.
+    With a `budget`, at the size it gives the technique, and the update's time recorded."""
+    start = time.perf_counter()
+    full = size
+    if budget is not None:
+        size = budget.size(technique.name, full)
+    picture, caption = _view(renderer, technique, state, frame_at, size, full,
+                             TextureStore() if textures is None else textures)
+    if budget is not None:
+        budget.record(technique.name, size, full, (time.perf_counter() - start) * 1000.0)
+    return picture, caption
+
+
+def _view(renderer, technique, state, frame_at, size, full, textures):
     frame = frame_at(size)
     gpu = renderer.render(frame, size)
     read_back = {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)
@@ -42,6 +94,8 @@ def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
     reference, bound, metrics = judge(renderer, technique.name, state, frame, size, gpu, MODEL,
                                       read_back, textures)
     verdict, where = ("PASS" if metrics.passed else "FAIL"), f"at {size[0]}x{size[1]}"
+    if size != full:
+        where += f" (reduced from {full[0]}x{full[1]}: an update within {UPDATE_TARGET_MS:.0f} ms)"
     if isinstance(metrics, IntervalMetrics):
         difference = interval_heat_map(gpu, reference)
         caption = (f"GPU | interval middle | verdict {where}: {verdict}, {metrics.pixels_over} "
