@@ -174,10 +174,15 @@ def test_the_probe_item_times_the_probe_the_cold_commands_and_the_reference_view
 
     monkeypatch.setattr(probe_item, "COLD_RUNS", 1)  # the bench runs 3 of each
     monkeypatch.setattr(probe_item, "TECHNIQUES", TECHNIQUES[:2])  # the bench: all of them
+    monkeypatch.setattr(probe_item, "REFERENCE_VIEW_SIZE", (48, 30))  # the bench: 320 x 200
     figures = probe_item.probe(renderer, {"size": (96, 64)})
     assert figures["size"] == [96, 64] and figures["warm"]["median_ms"] > 0
     assert figures["cold_ratio"] == pytest.approx(
         figures["cold_probe"]["median_ms"] / figures["cold_shot"]["median_ms"])
-    assert list(figures["reference_view_ms"]) == [t.name for t in TECHNIQUES[:2]]
-    assert "| probe: cold texlab probe / cold texlab shot" in markdown(
-        {"machine": {"cores": 2, "renderer": ""}, "probe": figures})
+    names = [t.name for t in TECHNIQUES[:2]]
+    assert list(figures["reference_view_ms"]) == names
+    assert list(figures["reference_view_showcase_ms"]) == names  # each one's worst state
+    assert all(len(size) == 2 for size in figures["reference_view_sizes"].values())
+    table = markdown({"machine": {"cores": 2, "renderer": ""}, "probe": figures})
+    assert "| probe: cold texlab probe / cold texlab shot" in table
+    assert "(target <= 150 ms)" in table and "showcase states" in table

@@ -1,0 +1,246 @@
+"""The conformance reference's shortcuts (what makes the window's reference view fit its
+150 ms, issue 13) give the intervals the long way gives, bit for bit: the float64 texel
+planes kept with a level, the bilinear range's 3 x 3 points found as three columns by three
+rows, each end of a *_MIPMAP_LINEAR lambda range set level by level, and the early depth
+test on ranges. The long ways are written out here as they were; and the reference view's
+Budget, which draws a technique's next update on fewer pixels where one took too long."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.core.conformance import SPEC_MINIMUM
+from app.core.scene import Sampler
+from app.cpu import intervals
+from app.cpu import renderer as cpu
+from app.cpu.sampling import Texels, _bilinear_corners
+from app.cpu.span import Span
+from app.techniques import Inputs, get
+from app.ui.reference_view import HEADROOM, Budget
+
+WRAPS = ("REPEAT", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER", "MIRRORED_REPEAT")
+
+
+def _texels(width=8, height=6, stored=4, seed=0):
+    rows = np.random.default_rng(seed).integers(0, 256, (height, width, stored), np.uint8)
+    return Texels(rows)
+
+
+def _sampler(wrap_s, wrap_t="REPEAT"):
+    return Sampler(wrap_s=wrap_s, wrap_t=wrap_t, border_color=(0.25, 0.5, 0.75, 1.0))
+
+
+# -- float64 planes, made once per level ----------------------------------------------------
+
+@pytest.mark.parametrize("border", [None, (0.25, 0.5, 0.75, 1.0)])
+def test_gather64_is_gather_in_float64_and_the_planes_are_made_once(border):
+    texels = _texels()
+    rng = np.random.default_rng(1)
+    low = -1 if border else 0
+    i, j = rng.integers(low, 8 - low, 500), rng.integers(low, 6 - low, 500)
+    if border is None:
+        i, j = np.clip(i, 0, 7), np.clip(j, 0, 5)
+    wide = texels.gather64(i, j, border)
+    assert wide.dtype == np.float64
+    assert np.array_equal(wide, texels.gather(i, j, border).astype(np.float64))
+    planes = texels._planes64
+    texels.gather64(i, j, border)
+    assert texels._planes64 is planes  # kept with the level
+    red = texels.first_channels(1)  # a copy that reads one channel shares the planes
+    assert np.array_equal(red.gather64(i, j, border), red.gather(i, j, border))
+    assert red._planes64 is planes
+
+
+# -- the bilinear range -----------------------------------------------------------------------
+
+def _bilinear_range_long_way(texels, u, v, slack_u, slack_v, sampler):
+    """app.cpu.intervals._bilinear_range as it was: the 3 x 3 points as one array of 9N
+    points, each through _bilinear_corners (float32 texels, made float64)."""
+    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
+    t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
+    values = []
+    for a in (np.clip(alpha - slack_u, 0, 1), np.clip(alpha + slack_u, 0, 1)):
+        bottom, top = t00 + (t10 - t00) * a, t01 + (t11 - t01) * a
+        for b in (np.clip(beta - slack_v, 0, 1), np.clip(beta + slack_v, 0, 1)):
+            values.append(bottom + (top - bottom) * b)
+    lo, hi = np.minimum.reduce(values), np.maximum.reduce(values)
+    crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
+                              | (beta < slack_v) | (beta + slack_v > 1))
+    if len(crossing):
+        cu, cv = u[crossing], v[crossing]
+        su, sv = slack_u[crossing], slack_v[crossing]
+        knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
+        knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
+        points_u = np.concatenate([cu + d for d in (-su, knot_u, su) for _ in range(3)])
+        points_v = np.concatenate([cv + d for _ in range(3) for d in (-sv, knot_v, sv)])
+        corners, alpha9, beta9 = _bilinear_corners(texels, points_u, points_v, sampler)
+        t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
+        bottom, top = t00 + (t10 - t00) * alpha9, t01 + (t11 - t01) * alpha9
+        sampled = (bottom + (top - bottom) * beta9).reshape(texels.channels, 9, len(crossing))
+        lo[:, crossing] = np.minimum(lo[:, crossing], sampled.min(axis=1))
+        hi[:, crossing] = np.maximum(hi[:, crossing], sampled.max(axis=1))
+    return lo, hi
+
+
+@pytest.mark.parametrize("wrap", WRAPS)
+@pytest.mark.parametrize("size", [(8, 6), (16, 16)])
+def test_the_bilinear_range_is_the_long_ways(wrap, size):
+    texels = _texels(*size, stored=3, seed=2)
+    rng = np.random.default_rng(3)
+    count = 4000
+    u = rng.uniform(-1.5, size[0] + 1.5, count)
+    v = rng.uniform(-1.5, size[1] + 1.5, count)
+    u[:200] = np.round(u[:200]) + 0.5  # on texel centres
+    slack_u, slack_v = rng.uniform(0, 0.5, count), rng.uniform(0, 0.5, count)
+    slack_v[::7] = 1e-6
+    sampler = _sampler(wrap, "CLAMP_TO_EDGE" if wrap == "REPEAT" else wrap)
+    lo, hi = intervals._bilinear_range(texels, u, v, slack_u, slack_v, sampler)
+    long_lo, long_hi = _bilinear_range_long_way(texels, u, v, slack_u, slack_v, sampler)
+    assert np.array_equal(lo, long_lo) and np.array_equal(hi, long_hi)
+
+
+# -- *_MIPMAP_LINEAR: the ends of the lambda range --------------------------------------------
+
+class _BlendLongWay(intervals._Blend):
+    """app.cpu.intervals._Blend.add as it was: every level the sample's range reaches added
+    with its weight, 0 but for the floor and the ceiling level."""
+
+    def add(self, level, index, texel):
+        where = np.zeros(len(self.base), dtype=bool)
+        where[index] = True
+        base, fraction = self.base[where][:, None], self.fraction[where]
+        weight = np.where(base == level, 1.0 - fraction, 0.0) + \
+            np.where(base + 1 == level, fraction, 0.0)
+        self.span.lo[where] += weight * texel.lo
+        self.span.hi[where] += weight * texel.hi
+
+
+def test_each_end_of_the_lambda_range_sums_its_two_levels_as_the_long_way():
+    rng = np.random.default_rng(4)
+    count, channels, q = 3000, 4, 5
+    lam = rng.uniform(0, q, count)
+    lam[:100] = np.round(lam[:100])  # whole levels, the last one included
+    other = np.clip(lam + rng.uniform(0, 2, count), 0, q)  # the other end, as _minify_span
+    first = np.floor(lam).astype(int)
+    last = np.minimum(np.floor(other).astype(int) + 1, q)
+    short, long = intervals._Blend(lam, q, count, channels), _BlendLongWay(lam, q, count,
+                                                                            channels)
+    for level in range(q + 1):
+        index = np.flatnonzero((first <= level) & (level <= last))
+        low = rng.uniform(0, 1, (len(index), channels))
+        texel = Span(low, low + rng.uniform(0, 0.1, low.shape))
+        short.add(level, index, texel)
+        long.add(level, index, texel)
+    assert np.array_equal(short.span.lo, long.span.lo)
+    assert np.array_equal(short.span.hi, long.span.hi)
+
+
+# -- the early depth test on ranges -----------------------------------------------------------
+
+def _both_ways(frame, size, monkeypatch):
+    """The intervals of `frame` with the early depth test and without it (nothing hidden),
+    and how many fragments it hid."""
+    device = cpu.Device(precision=SPEC_MINIMUM)
+    culled = []
+    hidden = cpu._hidden_fragments
+
+    def counted(*args):
+        result = hidden(*args)
+        culled.append(sum(int(mask.sum()) for mask in result.unseen.values()))
+        return result
+
+    def nothing_hidden(*args):
+        result = hidden(*args)
+        return cpu._Hidden(result.fragments, {index: np.zeros(len(mask), dtype=bool)
+                                              for index, mask in result.unseen.items()})
+
+    monkeypatch.setattr(cpu, "_hidden_fragments", counted)
+    early = cpu.render(frame, size, device)
+    monkeypatch.setattr(cpu, "_hidden_fragments", nothing_hidden)
+    late = cpu.render(frame, size, device)
+    return early, late, sum(culled)
+
+
+@pytest.mark.parametrize("name", [
+    "lightmaps",  # a room: walls behind the furniture
+    "blend-modes",  # blended draws over opaque ones
+    "seams",  # alpha-tested labels
+])
+def test_the_early_depth_test_changes_no_interval(name, monkeypatch):
+    technique = get(name)
+    size = (64, 40)
+    frame = technique.frame(technique.state(), Inputs(size, 0.0, None))
+    early, late, culled = _both_ways(frame, size, monkeypatch)
+    assert np.array_equal(early.lo, late.lo) and np.array_equal(early.hi, late.hi)
+    if name == "lightmaps":
+        assert culled > 0  # the room does hide some of its fragments
+
+
+def test_an_alpha_tested_draw_hides_nothing_before_its_colour_is_known(monkeypatch):
+    """A label's quad covers the white plane behind it, but its transparent texels (its
+    corners) are discarded: the plane shows through them, so it is not hidden there."""
+    from app.core.geometry import rectangle
+    from app.core.scene import Draw, Frame, Material
+    from app.techniques.canvas import Canvas
+
+    size = (48, 16)
+    canvas = Canvas(size, 24.0, 8.0, 8.0)
+    left, right, bottom, top = canvas.bounds
+    plane = Draw(rectangle(left, bottom, right, top), Material())  # white, at z = 0
+    frame = Frame(canvas.camera(), (plane, canvas.label("AB", (left, bottom), (8, 2))))
+    early, late, _ = _both_ways(frame, size, monkeypatch)
+    assert np.array_equal(early.lo, late.lo) and np.array_equal(early.hi, late.hi)
+    dark = early.hi[..., 0] == 0  # the label's box and letters
+    assert 0 < dark.sum() < size[0] * size[1] / 4
+    rows, columns = np.flatnonzero(dark.any(axis=1)), np.flatnonzero(dark.any(axis=0))
+    corners = early.lo[[rows[0], rows[0], rows[-1], rows[-1]],
+                       [columns[0], columns[-1], columns[0], columns[-1]], 0]
+    assert (corners == 255).sum() >= 2  # transparent corners: the plane's white
+
+
+# -- the reference view's budget ------------------------------------------------------------
+
+FULL = (320, 200)
+
+
+def test_the_budget_keeps_the_whole_size_while_updates_are_within_the_target():
+    budget = Budget(150.0)
+    assert budget.size("seams", FULL) == FULL
+    budget.record("seams", FULL, FULL, 149.0)
+    assert budget.size("seams", FULL) == FULL
+
+
+def test_the_budget_reduces_an_update_over_the_target_and_grows_back():
+    budget = Budget(150.0)
+    budget.record("lightmaps", FULL, FULL, 300.0)
+    width, height = budget.size("lightmaps", FULL)
+    assert width % 2 == 0 and height % 2 == 0 and width / height == pytest.approx(1.6, 0.05)
+    assert width * height <= FULL[0] * FULL[1] * 150.0 * HEADROOM / 300.0
+    assert width * height >= FULL[0] * FULL[1] * 150.0 * HEADROOM / 300.0 * 0.95
+    assert budget.size("seams", FULL) == FULL  # per technique
+    budget.record("lightmaps", (width, height), FULL, 50.0)  # a cheaper state
+    bigger = budget.size("lightmaps", FULL)
+    assert bigger[0] * bigger[1] > width * height
+    budget.record("lightmaps", bigger, FULL, 10.0)
+    assert budget.size("lightmaps", FULL) == FULL  # never past the whole size
+
+
+def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(renderer):
+    from app.cpu.sampling import TextureStore
+    from app.ui.reference_view import CAPTION_HEIGHT, reference_view
+
+    technique = get("magnification")
+    state = technique.state()
+    full = (96, 60)
+    budget = Budget(150.0)
+    budget.shares["magnification"] = 0.25
+    picture, caption = reference_view(
+        renderer, technique, state, lambda at: technique.frame(state, Inputs(at, 0.0, None)),
+        full, TextureStore(), budget)
+    assert "at 48x30 (reduced from 96x60" in caption
+    assert picture.shape[0] == 30 + CAPTION_HEIGHT and budget.drawn["magnification"] == (48, 30)
+    _, whole = reference_view(
+        renderer, technique, state, lambda at: technique.frame(state, Inputs(at, 0.0, None)),
+        full, TextureStore())
+    assert "at 96x60:" in whole and "reduced" not in whole
