@@ -299,20 +299,40 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
         su, sv = slack_u[crossing], slack_v[crossing]
         knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
         knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
-        # The 3 x 3 points are three columns by three rows: each column's (and row's) texel
-        # indices and weight are found once, and each point is the bilinear surface of its
-        # own cell there, as `_bilinear_at` evaluates it.
-        columns = [_axis(cu + d, texels.width, sampler.wrap_s) for d in (-su, knot_u, su)]
-        rows = [_axis(cv + d, texels.height, sampler.wrap_t) for d in (-sv, knot_v, sv)]
-        least = greatest = None
-        for column in columns:
-            for row in rows:
-                value = _bilinear_on(texels, column, row, sampler)
-                least, greatest = (value, value) if least is None else (
-                    np.minimum(least, value), np.maximum(greatest, value))
-        lo[:, crossing] = np.minimum(lo[:, crossing], least)
-        hi[:, crossing] = np.maximum(hi[:, crossing], greatest)
+        # A knot clipped to the box's edge is that edge's points again, bit for bit: only
+        # the boxes whose knot lies inside need its column (or row).
+        inner_u, inner_v = (-su < knot_u) & (knot_u < su), (-sv < knot_v) & (knot_v < sv)
+        for has_u in (False, True):
+            for has_v in (False, True):
+                group = np.flatnonzero((inner_u == has_u) & (inner_v == has_v))
+                if not len(group):
+                    continue
+                at = crossing[group]
+                least, greatest = _points_range(
+                    texels, sampler, cu[group], cv[group], su[group], sv[group],
+                    knot_u[group] if has_u else None, knot_v[group] if has_v else None)
+                lo[:, at] = np.minimum(lo[:, at], least)
+                hi[:, at] = np.maximum(hi[:, at], greatest)
     return lo, hi
+
+
+def _points_range(texels, sampler, u, v, su, sv, knot_u, knot_v):
+    """The least and greatest bilinear value over the box's corners, edge midlines and
+    centre: columns u - su, u + knot_u, u + su by rows likewise (without a knot, its
+    column or row is left out: it would be an edge's again). Each column's (and row's)
+    texel indices and weight are found once, and each point is the bilinear surface of its
+    own cell there."""
+    columns = [_axis(u + d, texels.width, sampler.wrap_s)
+               for d in ((-su, su) if knot_u is None else (-su, knot_u, su))]
+    rows = [_axis(v + d, texels.height, sampler.wrap_t)
+            for d in ((-sv, sv) if knot_v is None else (-sv, knot_v, sv))]
+    least = greatest = None
+    for column in columns:
+        for row in rows:
+            value = _bilinear_on(texels, column, row, sampler)
+            least, greatest = (value, value) if least is None else (
+                np.minimum(least, value), np.maximum(greatest, value))
+    return least, greatest
 
 
 def _axis(u, size: int, mode: str):
