@@ -226,6 +226,17 @@ def test_the_budget_reduces_an_update_over_the_target_and_grows_back():
     assert budget.size("lightmaps", FULL) == FULL  # never past the whole size
 
 
+def test_the_budget_returns_to_the_whole_size_once_its_time_per_pixel_fits():
+    budget = Budget(150.0)
+    budget.record("seams", FULL, FULL, 400.0)  # a first update that read textures back
+    size = budget.size("seams", FULL)
+    share = size[0] * size[1] / (FULL[0] * FULL[1])
+    budget.record("seams", size, FULL, 140.0 * share)  # 140 ms at the whole size
+    assert budget.size("seams", FULL) == FULL
+    budget.record("seams", FULL, FULL, 160.0)
+    assert budget.size("seams", FULL) != FULL
+
+
 def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(renderer):
     from app.cpu.sampling import TextureStore
     from app.ui.reference_view import CAPTION_HEIGHT, reference_view

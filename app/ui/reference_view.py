@@ -32,7 +32,8 @@ class Budget:
     """Per technique, the share of the view's area its updates are drawn at: 1 until an
     update takes longer than UPDATE_TARGET_MS, then the area that time per pixel allows
     (with HEADROOM), taken again after each update, so it grows back on a faster machine or
-    a cheaper state, never past the whole size."""
+    a cheaper state, never past the whole size; the whole size again as soon as the last
+    update's time per pixel says it fits (an update's time grows less than its pixels)."""
 
     def __init__(self, target_ms: float = UPDATE_TARGET_MS):
         self.target_ms = target_ms
@@ -53,10 +54,10 @@ class Budget:
         """An update of `name` at `size` took `elapsed_ms`: the share the next one gets."""
         self.drawn[name] = size
         drawn = size[0] * size[1] / (full[0] * full[1])
-        allowed = drawn * self.target_ms * HEADROOM / max(elapsed_ms, 1e-3)
-        if elapsed_ms <= self.target_ms and drawn >= 1.0:
-            allowed = 1.0  # within the target at the whole size: stay there
-        self.shares[name] = min(1.0, allowed)
+        if elapsed_ms / drawn <= self.target_ms:  # the whole size in time, were the whole
+            self.shares[name] = 1.0  # time in proportion to the pixels (it is less)
+        else:
+            self.shares[name] = min(1.0, drawn * self.target_ms * HEADROOM / elapsed_ms)
 
 
 def reduced_size(window: tuple[int, int], limit=REFERENCE_VIEW_SIZE) -> tuple[int, int]:
