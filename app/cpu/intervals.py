@@ -86,23 +86,56 @@ def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: Lod
     if not levels.base_defined or (sampler.uses_mipmaps and not levels.mipmap_complete):
         return Span(_incomplete(len(footprint))[0])  # (0, 0, 0, 1): GL 4.6 8.17
     count, channels = len(footprint), levels.channels
-    coordinates = footprint.coordinates()
+    spans = _LevelSpans(levels, sampler, footprint.coordinates(), precision)
     lo, hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
     result = Span(lo, hi)
-    magnified = lod.lo <= 0.0
-    if magnified.any():
-        part = _filter_span(levels, 0, sampler.mag_filter, sampler, coordinates[magnified],
-                            precision)
-        _hull_into(result, magnified, part)
-    minified = lod.hi > 0.0
-    if minified.any():
+    magnified = np.flatnonzero(lod.lo <= 0.0)
+    if len(magnified):
+        _hull_into(result, magnified, spans(0, sampler.mag_filter, magnified))
+    minified = np.flatnonzero(lod.hi > 0.0)
+    if len(minified):
         low = np.maximum(lod.lo[minified], 0.0)
         if anisotropy > 1.0:
             low = np.maximum(low - np.log2(anisotropy), 0.0)
-        part = _minify_span(levels, sampler, coordinates[minified],
-                            LodRange(low, lod.hi[minified]), precision)
+        part = _minify_span(levels, sampler, spans, minified, LodRange(low, lod.hi[minified]),
+                            precision)
         _hull_into(result, minified, part)
     return result
+
+
+class _LevelSpans:
+    """One level through one filter (`_filter_span`) for the samples asked (indices into
+    the coordinates, increasing), each sample's range found once: a lambda range that
+    straddles 0 reads level 0 for magnification and again for minification, with the same
+    filter where GL_TEXTURE_MAG_FILTER and the minification filter's own agree. A sample's
+    range is its own, so the ranges found for some samples are those of any other call."""
+
+    def __init__(self, levels, sampler, coordinates: Footprint, precision):
+        self.levels, self.sampler, self.precision = levels, sampler, precision
+        self.coordinates = coordinates
+        self.found: dict = {}  # (level, filter) -> (indices, Span)
+
+    def __call__(self, level: int, name: str, index: np.ndarray) -> Span:
+        known = self.found.get((level, name))
+        if known is None:
+            part = self._filtered(level, name, index)
+            self.found[level, name] = (index, part)
+            return part
+        known_index, known_span = known
+        at = np.minimum(np.searchsorted(known_index, index), len(known_index) - 1)
+        have = known_index[at] == index
+        if have.all():
+            return known_span[at]
+        lo = np.empty((len(index), self.levels.channels))
+        hi = np.empty_like(lo)
+        lo[have], hi[have] = known_span.lo[at[have]], known_span.hi[at[have]]
+        fresh = self._filtered(level, name, index[~have])
+        lo[~have], hi[~have] = fresh.lo, fresh.hi
+        return Span(lo, hi)
+
+    def _filtered(self, level, name, index) -> Span:
+        return _filter_span(self.levels, level, name, self.sampler, self.coordinates[index],
+                            self.precision)
 
 
 def _hull_into(result: Span, where, part: Span) -> None:
@@ -110,22 +143,23 @@ def _hull_into(result: Span, where, part: Span) -> None:
     result.hi[where] = np.maximum(result.hi[where], part.hi)
 
 
-def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precision) -> Span:
+def _minify_span(levels, sampler, spans: _LevelSpans, samples, lod: LodRange,
+                 precision) -> Span:
+    """The minified `samples` (indices for `spans`; `lod` theirs, in their order)."""
     if not sampler.uses_mipmaps:
-        return _filter_span(levels, 0, sampler.min_filter, sampler, coordinates, precision)
+        return spans(0, sampler.min_filter, samples)
     within, q = _level_filter(sampler.min_filter), levels.last
     lam_lo, lam_hi = lod.lo, lod.hi
-    count = len(coordinates)
+    count = len(samples)
     if sampler.min_filter.endswith("MIPMAP_NEAREST"):  # level ceil(lambda + 1/2) - 1
         first = np.clip(np.ceil(lam_lo + 0.5) - 1, 0, q).astype(int)
         last = np.clip(np.ceil(lam_hi + 0.5) - 1, 0, q).astype(int)
         result = Span(np.full((count, levels.channels), np.inf),
                       np.full((count, levels.channels), -np.inf))
         for level in range(first.min(), last.max() + 1):
-            where = (first <= level) & (level <= last)
-            if where.any():
-                _hull_into(result, where, _filter_span(levels, level, within, sampler,
-                                                       coordinates[where], precision))
+            where = np.flatnonzero((first <= level) & (level <= last))
+            if len(where):
+                _hull_into(result, where, spans(level, within, samples[where]))
         return result
     # *_MIPMAP_LINEAR: the blend is continuous and linear in lambda between whole levels, so
     # its extremes over [a, b] lie at a, at b, or at a whole level between (that level alone);
@@ -141,7 +175,7 @@ def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precisi
         index = np.flatnonzero((first <= level) & (level <= last))
         if not len(index):
             continue
-        texel = _filter_span(levels, level, within, sampler, coordinates[index], precision)
+        texel = spans(level, within, samples[index])
         for end in ends:
             end.add(level, index, texel)
         inner = (a[index] < level) & (level < b[index])
