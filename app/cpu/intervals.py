@@ -25,7 +25,6 @@ from app.cpu.sampling import (
     MAX_TEXTURE_LOD_BIAS,
     Footprint,
     Levels,
-    _bilinear_corners,
     _border,
     _incomplete,
     _level_filter,
@@ -87,23 +86,56 @@ def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: Lod
     if not levels.base_defined or (sampler.uses_mipmaps and not levels.mipmap_complete):
         return Span(_incomplete(len(footprint))[0])  # (0, 0, 0, 1): GL 4.6 8.17
     count, channels = len(footprint), levels.channels
-    coordinates = footprint.coordinates()
+    spans = _LevelSpans(levels, sampler, footprint.coordinates(), precision)
     lo, hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
     result = Span(lo, hi)
-    magnified = lod.lo <= 0.0
-    if magnified.any():
-        part = _filter_span(levels, 0, sampler.mag_filter, sampler, coordinates[magnified],
-                            precision)
-        _hull_into(result, magnified, part)
-    minified = lod.hi > 0.0
-    if minified.any():
+    magnified = np.flatnonzero(lod.lo <= 0.0)
+    if len(magnified):
+        _hull_into(result, magnified, spans(0, sampler.mag_filter, magnified))
+    minified = np.flatnonzero(lod.hi > 0.0)
+    if len(minified):
         low = np.maximum(lod.lo[minified], 0.0)
         if anisotropy > 1.0:
             low = np.maximum(low - np.log2(anisotropy), 0.0)
-        part = _minify_span(levels, sampler, coordinates[minified],
-                            LodRange(low, lod.hi[minified]), precision)
+        part = _minify_span(levels, sampler, spans, minified, LodRange(low, lod.hi[minified]),
+                            precision)
         _hull_into(result, minified, part)
     return result
+
+
+class _LevelSpans:
+    """One level through one filter (`_filter_span`) for the samples asked (indices into
+    the coordinates, increasing), each sample's range found once: a lambda range that
+    straddles 0 reads level 0 for magnification and again for minification, with the same
+    filter where GL_TEXTURE_MAG_FILTER and the minification filter's own agree. A sample's
+    range is its own, so the ranges found for some samples are those of any other call."""
+
+    def __init__(self, levels, sampler, coordinates: Footprint, precision):
+        self.levels, self.sampler, self.precision = levels, sampler, precision
+        self.coordinates = coordinates
+        self.found: dict = {}  # (level, filter) -> (indices, Span)
+
+    def __call__(self, level: int, name: str, index: np.ndarray) -> Span:
+        known = self.found.get((level, name))
+        if known is None:
+            part = self._filtered(level, name, index)
+            self.found[level, name] = (index, part)
+            return part
+        known_index, known_span = known
+        at = np.minimum(np.searchsorted(known_index, index), len(known_index) - 1)
+        have = known_index[at] == index
+        if have.all():
+            return known_span[at]
+        lo = np.empty((len(index), self.levels.channels))
+        hi = np.empty_like(lo)
+        lo[have], hi[have] = known_span.lo[at[have]], known_span.hi[at[have]]
+        fresh = self._filtered(level, name, index[~have])
+        lo[~have], hi[~have] = fresh.lo, fresh.hi
+        return Span(lo, hi)
+
+    def _filtered(self, level, name, index) -> Span:
+        return _filter_span(self.levels, level, name, self.sampler, self.coordinates[index],
+                            self.precision)
 
 
 def _hull_into(result: Span, where, part: Span) -> None:
@@ -111,22 +143,23 @@ def _hull_into(result: Span, where, part: Span) -> None:
     result.hi[where] = np.maximum(result.hi[where], part.hi)
 
 
-def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precision) -> Span:
+def _minify_span(levels, sampler, spans: _LevelSpans, samples, lod: LodRange,
+                 precision) -> Span:
+    """The minified `samples` (indices for `spans`; `lod` theirs, in their order)."""
     if not sampler.uses_mipmaps:
-        return _filter_span(levels, 0, sampler.min_filter, sampler, coordinates, precision)
+        return spans(0, sampler.min_filter, samples)
     within, q = _level_filter(sampler.min_filter), levels.last
     lam_lo, lam_hi = lod.lo, lod.hi
-    count = len(coordinates)
+    count = len(samples)
     if sampler.min_filter.endswith("MIPMAP_NEAREST"):  # level ceil(lambda + 1/2) - 1
         first = np.clip(np.ceil(lam_lo + 0.5) - 1, 0, q).astype(int)
         last = np.clip(np.ceil(lam_hi + 0.5) - 1, 0, q).astype(int)
         result = Span(np.full((count, levels.channels), np.inf),
                       np.full((count, levels.channels), -np.inf))
         for level in range(first.min(), last.max() + 1):
-            where = (first <= level) & (level <= last)
-            if where.any():
-                _hull_into(result, where, _filter_span(levels, level, within, sampler,
-                                                       coordinates[where], precision))
+            where = np.flatnonzero((first <= level) & (level <= last))
+            if len(where):
+                _hull_into(result, where, spans(level, within, samples[where]))
         return result
     # *_MIPMAP_LINEAR: the blend is continuous and linear in lambda between whole levels, so
     # its extremes over [a, b] lie at a, at b, or at a whole level between (that level alone);
@@ -139,16 +172,15 @@ def _minify_span(levels, sampler, coordinates: Footprint, lod: LodRange, precisi
                  np.full((count, levels.channels), -np.inf))
     first, last = np.floor(a).astype(int), np.minimum(np.floor(b).astype(int) + 1, q)
     for level in range(first.min(), last.max() + 1):
-        where = (first <= level) & (level <= last)
-        if not where.any():
+        index = np.flatnonzero((first <= level) & (level <= last))
+        if not len(index):
             continue
-        texel = _filter_span(levels, level, within, sampler, coordinates[where], precision)
+        texel = spans(level, within, samples[index])
         for end in ends:
-            end.add(level, where, texel)
-        inner = (a[where] < level) & (level < b[where])
+            end.add(level, index, texel)
+        inner = (a[index] < level) & (level < b[index])
         if inner.any():
-            index = np.flatnonzero(where)[inner]
-            _hull_into(knots, index, texel[inner])
+            _hull_into(knots, index[inner], texel[inner])
     return ends[0].span.hull(ends[1].span).hull(_finite(knots, ends[0].span))
 
 
@@ -169,12 +201,23 @@ class _Blend:
         self.fraction = np.where(self.base >= q, 0.0, lam - self.base)[:, None]
         self.span = Span(np.zeros((count, channels)), np.zeros((count, channels)))
 
-    def add(self, level, where, texel: Span) -> None:
-        base, fraction = self.base[where][:, None], self.fraction[where]
-        weight = np.where(base == level, 1.0 - fraction, 0.0) + \
-            np.where(base + 1 == level, fraction, 0.0)
-        self.span.lo[where] += weight * texel.lo
-        self.span.hi[where] += weight * texel.hi
+    def add(self, level, index, texel: Span) -> None:
+        """Level `level`'s texels of the samples `index` (in their order), for those whose d
+        or d + 1 it is (every other sample's weight for it is 0). Levels come in increasing
+        order, so a sample's d comes first, onto its sum of 0: it is set, not added."""
+        base = self.base[index]
+        at = base == level
+        if at.any():
+            rows = index[at]
+            weight = 1.0 - self.fraction[rows]
+            self.span.lo[rows] = weight * texel.lo[at]
+            self.span.hi[rows] = weight * texel.hi[at]
+        above = base + 1 == level
+        if above.any():
+            rows = index[above]
+            weight = self.fraction[rows]
+            self.span.lo[rows] += weight * texel.lo[above]
+            self.span.hi[rows] += weight * texel.hi[above]
 
 
 def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Footprint,
@@ -222,9 +265,10 @@ def _block_range(texels, u, v, reach_u, reach_v, sampler):
             inside = np.flatnonzero((i <= last_i) & (j <= last_j))
             if not len(inside):
                 continue
-            texel = texels.gather(wrap(i[inside].astype(np.intp), texels.width, sampler.wrap_s),
-                                  wrap(j[inside].astype(np.intp), texels.height,
-                                       sampler.wrap_t), border)
+            texel = texels.gather64(wrap(i[inside].astype(np.intp), texels.width,
+                                         sampler.wrap_s),
+                                    wrap(j[inside].astype(np.intp), texels.height,
+                                         sampler.wrap_t), border)
             lo[:, inside] = np.minimum(lo[:, inside], texel)
             hi[:, inside] = np.maximum(hi[:, inside], texel)
     far = (reach_u > BLOCK_REACH) | (reach_v > BLOCK_REACH)
@@ -253,11 +297,11 @@ def _nearest_range(texels, u, v, slack_u, slack_v, sampler):
                for d in (-slack_u, slack_u)]
     rows = [wrap(np.floor(v + d).astype(np.intp), texels.height, sampler.wrap_t)
             for d in (-slack_v, slack_v)]
-    lo = hi = texels.gather(columns[0], rows[0], border).astype(np.float64)
+    lo = hi = texels.gather64(columns[0], rows[0], border)
     for i, j in ((columns[1], rows[0]), (columns[0], rows[1]), (columns[1], rows[1])):
         other = np.flatnonzero((i != columns[0]) | (j != rows[0]))
         if len(other):
-            texel = texels.gather(i[other], j[other], border)
+            texel = texels.gather64(i[other], j[other], border)
             lo, hi = lo.copy(), hi.copy()
             lo[:, other] = np.minimum(lo[:, other], texel)
             hi[:, other] = np.maximum(hi[:, other], texel)
@@ -269,14 +313,19 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
     (u, v) +- slack. Inside one cell of four texels the surface is bilinear, so its extremes
     are at the box's corners (clamped to the cell); a box that crosses a texel centre is
     evaluated afresh on the 3 x 3 points of its corners, edge midlines and that centre."""
-    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
-    t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
-    values = []
+    (t00, t10, t01, t11), alpha, beta = _corners64(texels, _axis(u, texels.width,
+                                                                  sampler.wrap_s),
+                                                   _axis(v, texels.height, sampler.wrap_t),
+                                                   sampler)
+    across_bottom, across_top = t10 - t00, t11 - t01
+    lo = hi = None
     for a in (np.clip(alpha - slack_u, 0, 1), np.clip(alpha + slack_u, 0, 1)):
-        bottom, top = t00 + (t10 - t00) * a, t01 + (t11 - t01) * a
+        bottom, top = t00 + across_bottom * a, t01 + across_top * a
+        up = top - bottom
         for b in (np.clip(beta - slack_v, 0, 1), np.clip(beta + slack_v, 0, 1)):
-            values.append(bottom + (top - bottom) * b)
-    lo, hi = np.minimum.reduce(values), np.maximum.reduce(values)
+            value = bottom + up * b
+            lo, hi = (value, value) if lo is None else (np.minimum(lo, value),
+                                                       np.maximum(hi, value))
     crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
                               | (beta < slack_v) | (beta + slack_v > 1))
     if len(crossing):
@@ -284,18 +333,63 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
         su, sv = slack_u[crossing], slack_v[crossing]
         knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
         knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
-        points_u = np.concatenate([cu + d for d in (-su, knot_u, su) for _ in range(3)])
-        points_v = np.concatenate([cv + d for _ in range(3) for d in (-sv, knot_v, sv)])
-        sampled = _bilinear_at(texels, points_u, points_v, sampler).reshape(
-            texels.channels, 9, len(crossing))
-        lo[:, crossing] = np.minimum(lo[:, crossing], sampled.min(axis=1))
-        hi[:, crossing] = np.maximum(hi[:, crossing], sampled.max(axis=1))
+        # A knot clipped to the box's edge is that edge's points again, bit for bit: only
+        # the boxes whose knot lies inside need its column (or row).
+        inner_u, inner_v = (-su < knot_u) & (knot_u < su), (-sv < knot_v) & (knot_v < sv)
+        for has_u in (False, True):
+            for has_v in (False, True):
+                group = np.flatnonzero((inner_u == has_u) & (inner_v == has_v))
+                if not len(group):
+                    continue
+                at = crossing[group]
+                least, greatest = _points_range(
+                    texels, sampler, cu[group], cv[group], su[group], sv[group],
+                    knot_u[group] if has_u else None, knot_v[group] if has_v else None)
+                lo[:, at] = np.minimum(lo[:, at], least)
+                hi[:, at] = np.maximum(hi[:, at], greatest)
     return lo, hi
 
 
-def _bilinear_at(texels, u, v, sampler):
-    corners, alpha, beta = _bilinear_corners(texels, u, v, sampler)
-    t00, t10, t01, t11 = (c.astype(np.float64) for c in corners)
+def _points_range(texels, sampler, u, v, su, sv, knot_u, knot_v):
+    """The least and greatest bilinear value over the box's corners, edge midlines and
+    centre: columns u - su, u + knot_u, u + su by rows likewise (without a knot, its
+    column or row is left out: it would be an edge's again). Each column's (and row's)
+    texel indices and weight are found once, and each point is the bilinear surface of its
+    own cell there."""
+    columns = [_axis(u + d, texels.width, sampler.wrap_s)
+               for d in ((-su, su) if knot_u is None else (-su, knot_u, su))]
+    rows = [_axis(v + d, texels.height, sampler.wrap_t)
+            for d in ((-sv, sv) if knot_v is None else (-sv, knot_v, sv))]
+    least = greatest = None
+    for column in columns:
+        for row in rows:
+            value = _bilinear_on(texels, column, row, sampler)
+            least, greatest = (value, value) if least is None else (
+                np.minimum(least, value), np.maximum(greatest, value))
+    return least, greatest
+
+
+def _axis(u, size: int, mode: str):
+    """Along one axis, what `_bilinear_corners` finds for (u, v) - 1/2: the two texel
+    indices, wrapped, and the weight frac(u - 1/2)."""
+    x = u - 0.5
+    x0 = np.floor(x)
+    first = x0.astype(np.intp)
+    return wrap(first, size, mode), wrap(first + 1, size, mode), x - x0
+
+
+def _corners64(texels, column, row, sampler):
+    """The four texels of a cell in float64 planes, and the weights (as
+    `_bilinear_corners`)."""
+    (i0, i1, alpha), (j0, j1, beta) = column, row
+    border = _border(sampler)
+    return ([texels.gather64(i, j, border) for i, j in ((i0, j0), (i1, j0), (i0, j1),
+                                                         (i1, j1))], alpha, beta)
+
+
+def _bilinear_on(texels, column, row, sampler):
+    """The bilinear surface (float64, 0..255) at the points of one column and one row."""
+    (t00, t10, t01, t11), alpha, beta = _corners64(texels, column, row, sampler)
     bottom, top = t00 + (t10 - t00) * alpha, t01 + (t11 - t01) * alpha
     return bottom + (top - bottom) * beta
 
