@@ -323,7 +323,12 @@ class Technique:
 
     def combinations(self) -> list[dict]:
         """Every distinct state of the options with listed values (all combinations of
-        those that matter), ranges and vectors at their defaults."""
+        those that matter), ranges and vectors at their defaults. Worked out once per
+        technique and options (the blend modes' 1.5 million raw combinations take seconds),
+        each call returning dicts of its own."""
+        return [dict(state) for state in self._once("combinations", self._combinations)]
+
+    def _combinations(self) -> list[dict]:
         names = [option.name for option in self.options]
         listed = [option.values if option.domain is None else
                   (option.domain.grid or (option.default,)) for option in self.options]
@@ -334,14 +339,28 @@ class Technique:
     def states(self) -> Iterator[dict]:
         """Every distinct state the comparison grid draws: the combinations; then each
         sample of each range or vector, one at a time, in states where it matters (spread
-        over them: the grid grows by the samples, not by their product)."""
+        over them: the grid grows by the samples, not by their product). Worked out once, as
+        the combinations are; each call yields dicts of its own."""
+        return (dict(state) for state in self._once("states", self._states))
+
+    def _states(self) -> list[dict]:
         combinations = self.combinations()
         samples = []
         for option in (o for o in self.options if o.domain is not None):
             where = [state for state in combinations if option.used_when(state)]
             samples += [self.canonical({**where[n * 7 % len(where)], option.name: value})
                         for n, value in enumerate(option.values) if where]
-        return _distinct(combinations + samples)
+        return list(_distinct(combinations + samples))
+
+    def _once(self, name: str, work: Callable[[], list[dict]]) -> list[dict]:
+        """work()'s result, kept for this technique's options (the very tuple: a copy given
+        other options, as a test may make, works its own out)."""
+        kept = self.__dict__.setdefault("_kept", {})
+        options, result = kept.get(name, (None, None))
+        if options is not self.options:
+            result = work()
+            kept[name] = (self.options, result)
+        return result
 
     def states_with(self, settings: Mapping[str, object]) -> list[dict]:
         """The grid's states that have `settings` (names or values, as --set gives them).
@@ -381,10 +400,18 @@ class Technique:
 
 
 def _distinct(states) -> Iterator[dict]:
-    """The states, each once (vectors and floats compared by their repr)."""
-    seen = set()
+    """The states, each once (vectors and floats compared by their repr). A state whose
+    values are the very objects of one seen before is known without the reprs (the
+    combinations' millions of raw states share a few hundred value tuples; the objects are
+    kept, so no id is reused)."""
+    seen, known = set(), {}
     for state in states:
-        key = tuple(map(repr, state.values()))
+        values = tuple(state.values())
+        ids = tuple(map(id, values))
+        if ids in known:
+            continue
+        known[ids] = values
+        key = tuple(map(repr, values))
         if key not in seen:
             seen.add(key)
             yield state
