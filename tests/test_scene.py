@@ -192,10 +192,20 @@ def test_an_option_that_does_not_matter_changes_nothing(renderer, technique):
 
     rng = random.Random(technique.name)
     names = [option.name for option in technique.options]
-    raw_states = [dict(zip(names, values, strict=True)) for values in
-                  itertools.product(*(option.values for option in technique.options))]
-    differing = [s for s in raw_states if technique.canonical(s) != s
-                 and not technique.unavailable(technique.canonical(s), renderer.features)]
+    raw_states = (dict(zip(names, values, strict=True)) for values in
+                  itertools.product(*(option.values for option in technique.options)))
+    reasons = {}  # millions of raw states share a few hundred canonical ones: ask each once
+
+    def differs_and_draws(state):
+        canonical = technique.canonical(state)
+        if canonical == state:
+            return False
+        key = tuple(map(id, canonical.values()))  # the options' own value objects
+        if key not in reasons:
+            reasons[key] = technique.unavailable(canonical, renderer.features)
+        return not reasons[key]
+
+    differing = [s for s in raw_states if differs_and_draws(s)]
     for state in rng.sample(differing, min(12, len(differing))):
         pictures = [renderer.render(technique.frame(s, Inputs((24, 16))), (24, 16))
                     for s in (state, technique.canonical(state))]
