@@ -3,6 +3,7 @@ Screenshots taken with the screenshot key must equal the headless render of the 
 
 import os
 import queue
+import select
 import shutil
 import subprocess
 import sys
@@ -27,19 +28,19 @@ pytestmark = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def display():
-    for number in range(91, 140):
-        if not Path(f"/tmp/.X{number}-lock").exists():
-            break
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1280x1024x24",
-                               "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-    socket = Path(f"/tmp/.X11-unix/X{number}")
-    for _ in range(100):
-        if socket.exists():
-            break
-        time.sleep(0.05)
-    else:
+    # -displayfd: Xvfb takes the first free display number itself and writes it down the pipe
+    # once it accepts connections (a number chosen by looking for lock files raced parallel
+    # test workers, and other suites on the machine, to the same server).
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0",
+                               "1280x1024x24", "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, pass_fds=(write_end,))
+    os.close(write_end)
+    with os.fdopen(read_end) as pipe:
+        number = pipe.readline().strip() if select.select([pipe], [], [], 20)[0] else ""
+    if not number.isdigit():
         server.kill()
+        server.wait()
         pytest.skip("Xvfb did not start")
     yield f":{number}"
     server.terminate()
