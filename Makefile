@@ -18,6 +18,7 @@ setup: $(STAMP)
 run: $(STAMP)
 	$(BIN)/texlab run
 
+# pyproject.toml's addopts: -ra, and one pytest-xdist worker per CPU (-n auto).
 test: $(STAMP)
 	$(BIN)/python -m pytest
 

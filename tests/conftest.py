@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -23,6 +24,14 @@ def interval(frame, size: tuple[int, int], precision=None, read_back: dict | Non
                         precision=precision or SPEC_MINIMUM)
     bounds = cpu.render(frame, size, device)
     return bounds.lo, bounds.hi, bounds.unconstrained
+
+
+def pytest_xdist_auto_num_workers(config):
+    """-n auto: the CPUs this process may run on (taskset and cgroups' cpusets included),
+    logical ones, the same on every Python; PYTEST_XDIST_AUTO_NUM_WORKERS still decides."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS") or not hasattr(os, "sched_getaffinity"):
+        return None
+    return len(os.sched_getaffinity(0))
 
 
 @pytest.fixture(scope="session")
