@@ -364,6 +364,57 @@ def test_the_window_shows_the_headless_picture_with_or_without_a_screenshot(
         assert np.array_equal(shown, expected), shot
 
 
+FAST_COPY = """
+import ctypes, json, sys, glfw
+from types import SimpleNamespace
+from app.techniques import get
+from app.ui.window import App, _open
+glfw.init()
+window = _open(glfw, (320, 200), "fast copy")
+technique = get("minification")
+app = App(glfw, window, technique, technique.state(),
+          SimpleNamespace(texture=None, shots_dir="shots", time=0.0, paused=True), None)
+call = lambda name, *types: ctypes.CFUNCTYPE(None, *types)(glfw.get_proc_address(name))
+attachment = call("glGetFramebufferAttachmentParameteriv", ctypes.c_uint, ctypes.c_uint,
+                  ctypes.c_uint, ctypes.POINTER(ctypes.c_int))
+level = call("glGetTexLevelParameteriv", ctypes.c_uint, ctypes.c_int, ctypes.c_uint,
+             ctypes.POINTER(ctypes.c_int))
+found = {}
+app.gl.ctx.screen.use()
+for name, code in (("depth", 0x1801), ("stencil", 0x1802)):  # GL_DEPTH, GL_STENCIL
+    kind = ctypes.c_int(-1)  # GL_FRAMEBUFFER_ATTACHMENT_OBJECT_TYPE: GL_NONE where absent
+    attachment(0x8D40, code, 0x8CD0, ctypes.byref(kind))
+    found[name] = kind.value
+app.frame()
+colour = app.presenter.framebuffer.color_attachments[0]
+colour.use(location=0)
+internal = ctypes.c_int(-1)
+level(0x0DE1, 0, 0x1003, ctypes.byref(internal))  # GL_TEXTURE_INTERNAL_FORMAT
+found["internal_format"] = internal.value
+glfw.set_window_size(window, 200, 120)  # a new size: the old target's texture is deleted
+app.frame()
+found["old_texture_alive"] = bool(app.gl.gl.glIsTexture(colour.glo))
+found["size"] = list(app.presenter.framebuffer.size)
+app.release()
+glfw.terminate()
+print(json.dumps(found))
+"""
+
+
+def test_the_copy_to_the_screen_meets_llvmpipes_fast_path(display):
+    """What lets llvmpipe copy the picture to the window on its fast integer path (about 0.6
+    ms at 1280 x 720 against 3.5: app/ui/present.py): a window with no depth or stencil
+    buffer, and a target texture of the unsized GL_RGBA (BGRA storage, where moderngl's
+    GL_RGBA8 is stored RGBA); a resize deletes the old texture. That the pictures stay the
+    headless ones is the test above and the screenshot tests."""
+    result = subprocess.run([sys.executable, "-c", FAST_COPY], capture_output=True, text=True,
+                            cwd=ROOT, env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
+    assert result.returncode == 0, result.stderr
+    found = json.loads(result.stdout.strip().splitlines()[-1])
+    assert found == {"depth": 0, "stencil": 0, "internal_format": 0x1908,
+                     "old_texture_alive": False, "size": [200, 120]}
+
+
 def test_a_model_from_a_file_in_the_window(display, tmp_path, renderer):
     """`texlab run --mesh FILE`: the window draws the model as the headless render does, and
     keeps it across the techniques that take meshes (2: blend-modes, and back to 1)."""

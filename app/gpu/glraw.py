@@ -22,6 +22,9 @@ GL_TEXTURE_2D = 0x0DE1
 GL_TEXTURE_BASE_LEVEL = 0x813C
 GL_TEXTURE_MAX_LEVEL = 0x813D
 GL_TEXTURE0 = 0x84C0
+GL_RGBA = 0x1908
+GL_BGRA = 0x80E1
+GL_UNSIGNED_INT_8_8_8_8_REV = 0x8367
 
 GL_ENUMS = {
     "NEAREST": 0x2600,
@@ -48,6 +51,10 @@ _SIGNATURES = {
     "glUseProgram": (None, _UINT),
     "glActiveTexture": (None, _UINT),
     "glTexParameteri": (None, _UINT, _UINT, _INT),
+    "glGenTextures": (None, _INT, ctypes.POINTER(_UINT)),
+    "glDeleteTextures": (None, _INT, ctypes.POINTER(_UINT)),
+    "glBindTexture": (None, _UINT, _UINT),
+    "glTexImage2D": (None, _UINT, _INT, _INT, _INT, _INT, _INT, _UINT, _UINT, ctypes.c_void_p),
     "glIsTexture": (ctypes.c_ubyte, _UINT),
     "glIsBuffer": (ctypes.c_ubyte, _UINT),
     "glIsVertexArray": (ctypes.c_ubyte, _UINT),
@@ -90,6 +97,22 @@ class RawGL:
         self.glActiveTexture(GL_TEXTURE0 + unit)
         self.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, base_level)
         self.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, max_level)
+
+    def create_bgra_texture(self, size: tuple[int, int]) -> int:
+        """A 2D texture of `size`, 8-bit RGBA stored in BGRA order, one level, no data.
+        The unsized internal format GL_RGBA with BGRA data is what lets Mesa choose its
+        B8G8R8A8 storage (moderngl asks for GL_RGBA8, which Mesa stores as R8G8B8A8); the
+        values are the same 8-bit unorm either way."""
+        name = _UINT()
+        self.glGenTextures(1, ctypes.byref(name))
+        self.glBindTexture(GL_TEXTURE_2D, name.value)
+        self.glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, size[0], size[1], 0, GL_BGRA,
+                          GL_UNSIGNED_INT_8_8_8_8_REV, None)
+        self.glBindTexture(GL_TEXTURE_2D, 0)
+        return name.value
+
+    def delete_texture(self, glo: int) -> None:
+        self.glDeleteTextures(1, ctypes.byref(_UINT(glo)))
 
     def delete_sampler(self, glo: int) -> None:
         self.glDeleteSamplers(1, ctypes.byref(_UINT(glo)))

@@ -25,9 +25,8 @@ LINE_BLOCK = 10000
 STAGES = (("vertex_shader", ".vert"), ("fragment_shader", ".frag"))
 # Programs whose stage comes from another program's file (stem -> {stage: file}); a shading
 # model's variants name both their files (ShadingModel.programs).
-SHARED_STAGES = {"present": {"vertex_shader": "fullscreen.vert"},
-                 **{f"normalmap_{step}": {"vertex_shader": "fullscreen.vert"}
-                    for step in ("box", "prepare", "normals", "grey")}}
+SHARED_STAGES = {f"normalmap_{step}": {"vertex_shader": "fullscreen.vert"}
+                 for step in ("box", "prepare", "normals", "grey")}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _LOG_FORMATS = (
     re.compile(r"^(?P<src>\d+):(?P<line>\d+)\(\d+\): (?P<msg>.*)$"),  # Mesa: 0:12(5): error: ...

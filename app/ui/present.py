@@ -1,12 +1,18 @@
 """The window's offscreen frame and its way to the screen.
 
 The frame is drawn into a framebuffer of the window's size (so a screenshot is the very
-picture `texlab shot` renders), and shown by one full-window triangle that fetches its
-texels. A glBlitFramebuffer to the window would do the same, but llvmpipe converts RGBA8 to
-the window's format on a slow path: measured at 1280 x 720, 12 ms per blit against 3 ms for
-the triangle. Drawing straight into the window would save even that, but not the picture:
-Mesa flips a window's y, and with it the 2 x 2 quads and the ties (measured: one pixel in
-320 x 200 of the minification ground changes by 89 steps).
+picture `texlab shot` renders), and shown by one rectangle over the window that samples its
+texels NEAREST at their centres. Drawing straight into the window would save the copy, but
+not the picture: Mesa flips a window's y, and with it the 2 x 2 quads and the ties (measured
+at 1280 x 720: most showcase states differ, by up to 198 steps in some pixels of the
+minification ground at NEAREST).
+
+The copy is made cheap on llvmpipe by meeting its fast integer path for compositing (the
+"linear" rasteriser): a rectangle, a fragment shader that only samples one texture, NEAREST,
+a texture and a window both stored B8G8R8A8, and a window with no depth or stencil buffer
+(app.ui.window opens it so; the scene has its own depth buffer here). Measured at 1280 x 720:
+about 0.6 ms a copy against 3.5 ms for the full-window triangle with texelFetch from an RGBA8
+texture that it replaced, and the same bytes. A glBlitFramebuffer does not take that path.
 """
 
 from __future__ import annotations
@@ -17,9 +23,9 @@ from app.gpu.shaders import ShaderLibrary
 
 
 class Presenter:
-    """The offscreen target (RGBA8 texture + 24-bit depth, single-sampled) and its copy to
-    the screen. It has its own shader library, like the HUD: the renderer's release on a
-    technique switch leaves it alone."""
+    """The offscreen target (8-bit RGBA stored as BGRA + 24-bit depth, single-sampled) and its
+    copy to the screen. It has its own shader library, like the HUD: the renderer's release
+    on a technique switch leaves it alone."""
 
     def __init__(self, gl):
         self.gl = gl
@@ -33,7 +39,9 @@ class Presenter:
         """The framebuffer of `size`; a new size (the window resized) replaces it."""
         if self.framebuffer is None or self.framebuffer.size != tuple(size):
             self._release_target()
-            color = self.ctx.texture(size, 4)
+            color = self.ctx.external_texture(self.gl.gl.create_bgra_texture(size), tuple(size),
+                                              4, 0, "f1")
+            color.filter = moderngl.NEAREST, moderngl.NEAREST
             self.framebuffer = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer(size))
         return self.framebuffer
 
@@ -41,19 +49,20 @@ class Presenter:
         """The frame onto the window's framebuffer, which stays bound for the HUD."""
         self.ctx.screen.use()
         self.ctx.viewport = (0, 0, *self.framebuffer.size)
-        self.ctx.disable(moderngl.DEPTH_TEST)
-        self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         self.gl.gl.glBindSampler(0, 0)
         self.framebuffer.color_attachments[0].use(location=0)
         self.program["u_frame"].value = 0
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        self.vao.render(moderngl.TRIANGLES, vertices=6)
 
     def _release_target(self) -> None:
         if self.framebuffer is not None:
-            for attachment in (*self.framebuffer.color_attachments,
-                               self.framebuffer.depth_attachment):
-                attachment.release()
+            color, depth = self.framebuffer.color_attachments[0], self.framebuffer.depth_attachment
+            glo = color.glo
             self.framebuffer.release()
+            color.release()  # an external texture: moderngl leaves the GL name to its owner
+            self.gl.gl.delete_texture(glo)
+            depth.release()
             self.framebuffer = None
 
     def release(self) -> None:

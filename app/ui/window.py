@@ -72,6 +72,10 @@ def _open(glfw, size, title):
     glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
     glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
     glfw.window_hint(glfw.SAMPLES, 0)
+    # No depth or stencil buffer: the scene is drawn offscreen with its own, and a window
+    # without them is what llvmpipe's fast path copies the picture into (app.ui.present).
+    glfw.window_hint(glfw.DEPTH_BITS, 0)
+    glfw.window_hint(glfw.STENCIL_BITS, 0)
     try:
         window = glfw.create_window(size[0], size[1], f"texlab: {title}", None, None)
     except glfw.GLFWError as error:
