@@ -8,10 +8,10 @@
 //   parallax:   first shift (u, v) towards the viewer by the height there, then bump
 //   occlusion:  march the view ray down through the height field in u_layers layers, take where
 //               it crosses (interpolated between the two layers around it), then bump
-// Keep in step with app/cpu/shading.py. The choices u_method (METHOD_*), u_show_normals and
-// u_albedo_texture are the variant's (app/shading/bump.py declares them, app/gpu/variants.py
-// writes them): constants of the state drawn, so only its method is compiled, or uniforms
-// in the generic variant.
+// Keep in step with app/cpu/shading.py. The choices u_method (METHOD_*), u_show_normals,
+// u_albedo_texture and u_specular are the variant's (app/shading/bump.py declares them,
+// app/gpu/variants.py writes them): constants of the state drawn, so only its method is
+// compiled, or uniforms in the generic variant.
 
 
 uniform sampler2D u_texture0;  // heights (red)
@@ -92,10 +92,13 @@ void main() {
     }
     vec3 L = u_light.w == 0.0 ? u_light.xyz : normalize(u_light.xyz - v_position);
     float diffuse = max(dot(normal, L), 0.0);
-    vec3 H = normalize(L + V);
-    float specular = diffuse > 0.0 ? pow(max(dot(normal, H), 0.0), u_terms.w) : 0.0;
     // u_albedo_texture: albedo = unit 0's texel * u_albedo (method off only)
     vec3 albedo = u_albedo_texture ? u_albedo * texture(u_texture0, uv).rgb : u_albedo;
-    vec3 color = albedo * (u_terms.x + u_terms.y * diffuse) + u_terms.z * specular;
+    vec3 color = albedo * (u_terms.x + u_terms.y * diffuse);
+    if (u_specular) {  // false where the specular term is 0: the same sum, less its + 0
+        vec3 H = normalize(L + V);
+        float specular = diffuse > 0.0 ? pow(max(dot(normal, H), 0.0), u_terms.w) : 0.0;
+        color += u_terms.z * specular;
+    }
     frag_color = vec4(clamp(color, 0.0, 1.0), 1.0);
 }

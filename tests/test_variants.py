@@ -323,3 +323,18 @@ def test_variant_keys_tell_apart_what_compiles_differently():
         assert declared.startswith("uniform ") == differs, declared
     with pytest.raises(ValueError):
         shared([one, generic("present")])
+
+
+def test_a_lit_state_without_a_specular_term_compiles_none():
+    """The dynamic lightmap (specular 0) gets a variant whose u_specular is false, so no half
+    vector and no pow per fragment (the window's rate, issue 18); the bump-mapping states,
+    lit with a specular term, keep it. That the pictures are the generic program's is the
+    test above."""
+    def specular(name, state):
+        technique = get(name)
+        material = technique.frame(technique.state(state), Inputs(SIZE)).draws[0].material
+        return dict(material.model.choice_values(material))["u_specular"]
+
+    assert specular("lightmaps", {"mode": "dynamic"}) is False
+    assert specular("bump-mapping", {}) is True
+    assert "u_specular" in generic(BUMP).prelude()

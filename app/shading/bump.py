@@ -18,7 +18,7 @@ from app.shading.model import Model
 METHODS = ("off", "bump", "normal-map", "parallax", "occlusion")
 OUTPUTS = ("lit", "normals")
 CHOICES = (Choice("u_method", "int"), Choice("u_show_normals", "bool"),
-           Choice("u_albedo_texture", "bool"))
+           Choice("u_albedo_texture", "bool"), Choice("u_specular", "bool"))
 DEFINES = "\n".join(enumeration("METHOD", METHODS))
 
 
@@ -55,7 +55,9 @@ def choice_values(material: Material) -> tuple[tuple[str, object], ...]:
     lighting = material.shading
     return (("u_method", METHODS.index(lighting.method)),
             ("u_show_normals", lighting.output == "normals"),
-            ("u_albedo_texture", lighting.albedo_texture))
+            ("u_albedo_texture", lighting.albedo_texture),
+            # specular 0 (the dynamic lightmap): no half vector, no pow per fragment
+            ("u_specular", lighting.specular != 0.0))
 
 
 def uniforms(frame, draw) -> dict:
