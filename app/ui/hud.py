@@ -20,6 +20,7 @@ from app.gpu.renderer import gl_rows
 from app.gpu.shaders import ShaderLibrary
 from app.techniques import TECHNIQUES, Technique
 from app.techniques.base import State, format_value
+from app.ui.present import release_screen_texture, screen_texture
 
 WHITE, GREY, YELLOW, RED = (235, 235, 235), (150, 150, 150), (255, 215, 90), (255, 110, 110)
 Line = tuple[str, tuple[int, int, int]]
@@ -195,22 +196,21 @@ class Hud:
         y = MARGIN if bottom else viewport[1] - MARGIN - height
         self.program["u_rect"].value = (MARGIN, y, width, height)
         self.program["u_viewport"].value = viewport
-        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self.vao.render(moderngl.TRIANGLES, vertices=6)
         self.ctx.disable(moderngl.BLEND)
 
     def _upload(self, image: np.ndarray) -> None:
         size = (image.shape[1], image.shape[0])
         data = gl_rows(image).tobytes()
         if self.texture is not None and self.texture.size == size:
-            self.texture.write(data)
+            self.texture.write(data, alignment=1)
             return
         if self.texture is not None:
-            self.texture.release()
-        self.texture = self.ctx.texture(size, 4, data, alignment=1)
-        self.texture.filter = moderngl.NEAREST, moderngl.NEAREST
+            release_screen_texture(self.gl, self.texture)
+        self.texture = screen_texture(self.gl, size, data)  # llvmpipe's fast path (present)
 
     def release(self) -> None:
         if self.texture is not None:
-            self.texture.release()
+            release_screen_texture(self.gl, self.texture)
         self.vao.release()
         self.program.release()

@@ -37,6 +37,7 @@ import moderngl
 import numpy as np
 
 from app.gpu.shaders import ShaderLibrary
+from app.ui.present import release_screen_texture, screen_texture
 
 _before = os.environ.get("PYGLFW_LIBRARY")
 from imgui_bundle import imgui  # noqa: E402
@@ -238,8 +239,8 @@ class ImguiLayer:
     def _cache_target(self, size) -> moderngl.Framebuffer:
         if self.cache is None or self.cache.size != tuple(size):
             self._release_cache()
-            self.cache = self.ctx.framebuffer([self.ctx.texture(tuple(size), 4)])
-            self.cache.color_attachments[0].filter = moderngl.NEAREST, moderngl.NEAREST
+            # stored BGRA and put on with six vertices: llvmpipe's fast path (app.ui.present)
+            self.cache = self.ctx.framebuffer([screen_texture(self.gl, tuple(size))])
         return self.cache
 
     def _composite(self, target, fb_width, fb_height) -> None:
@@ -254,13 +255,14 @@ class ImguiLayer:
         self.quad["u_text"].value = 0
         self.quad["u_rect"].value = self.cached_rect
         self.quad["u_viewport"].value = (fb_width, fb_height)
-        self.quad_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self.quad_vao.render(moderngl.TRIANGLES, vertices=6)
         self.ctx.disable(moderngl.BLEND)
 
     def _release_cache(self) -> None:
         if self.cache is not None:
-            self.cache.color_attachments[0].release()
+            colour = self.cache.color_attachments[0]
             self.cache.release()
+            release_screen_texture(self.gl, colour)
             self.cache, self.cached_key = None, None
 
     def _upload(self, commands) -> None:

@@ -125,7 +125,7 @@ class OverlayPicture(Hud):
         self.program["u_text"].value = 0
         self.program["u_rect"].value = (0, viewport[1] - height, width, height)
         self.program["u_viewport"].value = viewport
-        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self.vao.render(moderngl.TRIANGLES, vertices=6)
         self.ctx.disable(moderngl.BLEND)
 
 

@@ -13,6 +13,8 @@ a texture and a window both stored B8G8R8A8, and a window with no depth or stenc
 (app.ui.window opens it so; the scene has its own depth buffer here). Measured at 1280 x 720:
 about 0.6 ms a copy against 3.5 ms for the full-window triangle with texelFetch from an RGBA8
 texture that it replaced, and the same bytes. A glBlitFramebuffer does not take that path.
+The HUD and the panel's cached widgets are put over the picture the same way (screen_texture,
+six vertices; blended, about 3 times faster than from RGBA8 in a strip).
 """
 
 from __future__ import annotations
@@ -20,6 +22,23 @@ from __future__ import annotations
 import moderngl
 
 from app.gpu.shaders import ShaderLibrary
+
+
+def screen_texture(gl, size: tuple[int, int], data: bytes | None = None) -> moderngl.Texture:
+    """A texture to put on the window with llvmpipe's fast path: 8-bit RGBA stored B8G8R8A8
+    (app.gpu.glraw.create_bgra_texture), NEAREST; `data` RGBA rows, byte-aligned. Release
+    it with release_screen_texture: moderngl does not delete a texture it did not make."""
+    texture = gl.ctx.external_texture(gl.gl.create_bgra_texture(size), tuple(size), 4, 0, "f1")
+    texture.filter = moderngl.NEAREST, moderngl.NEAREST
+    if data is not None:
+        texture.write(data, alignment=1)
+    return texture
+
+
+def release_screen_texture(gl, texture: moderngl.Texture) -> None:
+    glo = texture.glo
+    texture.release()
+    gl.gl.delete_texture(glo)
 
 
 class Presenter:
@@ -39,9 +58,7 @@ class Presenter:
         """The framebuffer of `size`; a new size (the window resized) replaces it."""
         if self.framebuffer is None or self.framebuffer.size != tuple(size):
             self._release_target()
-            color = self.ctx.external_texture(self.gl.gl.create_bgra_texture(size), tuple(size),
-                                              4, 0, "f1")
-            color.filter = moderngl.NEAREST, moderngl.NEAREST
+            color = screen_texture(self.gl, size)
             self.framebuffer = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer(size))
         return self.framebuffer
 
@@ -58,10 +75,8 @@ class Presenter:
     def _release_target(self) -> None:
         if self.framebuffer is not None:
             color, depth = self.framebuffer.color_attachments[0], self.framebuffer.depth_attachment
-            glo = color.glo
             self.framebuffer.release()
-            color.release()  # an external texture: moderngl leaves the GL name to its owner
-            self.gl.gl.delete_texture(glo)
+            release_screen_texture(self.gl, color)
             depth.release()
             self.framebuffer = None
 
