@@ -385,12 +385,15 @@ for name, code in (("depth", 0x1801), ("stencil", 0x1802)):  # GL_DEPTH, GL_STEN
     kind = ctypes.c_int(-1)  # GL_FRAMEBUFFER_ATTACHMENT_OBJECT_TYPE: GL_NONE where absent
     attachment(0x8D40, code, 0x8CD0, ctypes.byref(kind))
     found[name] = kind.value
-app.frame()
+for _ in range(3):  # the panel's widgets are cached once ImGui's textures are uploaded
+    app.frame()
 colour = app.presenter.framebuffer.color_attachments[0]
-colour.use(location=0)
-internal = ctypes.c_int(-1)
-level(0x0DE1, 0, 0x1003, ctypes.byref(internal))  # GL_TEXTURE_INTERNAL_FORMAT
-found["internal_format"] = internal.value
+for name, texture in (("internal_format", colour), ("hud", app.hud.texture),
+                      ("panel", app.layer.cache.color_attachments[0])):
+    texture.use(location=0)
+    internal = ctypes.c_int(-1)
+    level(0x0DE1, 0, 0x1003, ctypes.byref(internal))  # GL_TEXTURE_INTERNAL_FORMAT
+    found[name] = internal.value
 glfw.set_window_size(window, 200, 120)  # a new size: the old target's texture is deleted
 app.frame()
 found["old_texture_alive"] = bool(app.gl.gl.glIsTexture(colour.glo))
@@ -405,14 +408,15 @@ def test_the_copy_to_the_screen_meets_llvmpipes_fast_path(display):
     """What lets llvmpipe copy the picture to the window on its fast integer path (about 0.6
     ms at 1280 x 720 against 3.5: app/ui/present.py): a window with no depth or stencil
     buffer, and a target texture of the unsized GL_RGBA (BGRA storage, where moderngl's
-    GL_RGBA8 is stored RGBA); a resize deletes the old texture. That the pictures stay the
-    headless ones is the test above and the screenshot tests."""
+    GL_RGBA8 is stored RGBA), as are the HUD's and the panel's cached widgets; a resize
+    deletes the old texture. That the pictures stay the headless ones is the test above and
+    the screenshot tests."""
     result = subprocess.run([sys.executable, "-c", FAST_COPY], capture_output=True, text=True,
                             cwd=ROOT, env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
     assert result.returncode == 0, result.stderr
     found = json.loads(result.stdout.strip().splitlines()[-1])
-    assert found == {"depth": 0, "stencil": 0, "internal_format": 0x1908,
-                     "old_texture_alive": False, "size": [200, 120]}
+    assert found == {"depth": 0, "stencil": 0, "internal_format": 0x1908, "hud": 0x1908,
+                     "panel": 0x1908, "old_texture_alive": False, "size": [200, 120]}
 
 
 def test_a_model_from_a_file_in_the_window(display, tmp_path, renderer):
