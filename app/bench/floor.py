@@ -16,13 +16,13 @@ is app.bench.switch's.
 from __future__ import annotations
 
 import statistics
-import time
 from dataclasses import dataclass
 
 import moderngl
 import numpy as np
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
+from app.bench.timing import finished_ms
 from app.core.scene import Combine, Draw, Frame, ImageTexture, Material, TextureEnvironment
 from app.gpu.renderer import _intersection, blending, read_rgba, variant_of
 
@@ -294,11 +294,12 @@ def _technique(renderer, technique, target, size) -> dict:
             floor_frame()
             floor_picture = read_rgba(target, size)
             texlab_ms, floor_ms = [], []
-            steady = _timed(renderer.ctx, texlab_frame) + _timed(renderer.ctx, floor_frame)
+            ctx = renderer.ctx
+            steady = finished_ms(ctx, texlab_frame) + finished_ms(ctx, floor_frame)
             pairs = int(min(MAX_PAIRS, max(MIN_PAIRS, PAIR_BUDGET_MS / steady)))
             for _ in range(pairs):
-                texlab_ms.append(_timed(renderer.ctx, texlab_frame))
-                floor_ms.append(_timed(renderer.ctx, floor_frame))
+                texlab_ms.append(finished_ms(renderer.ctx, texlab_frame))
+                floor_ms.append(finished_ms(renderer.ctx, floor_frame))
         finally:
             floor.release()
         draws = view.all_draws()
@@ -313,14 +314,6 @@ def _technique(renderer, technique, target, size) -> dict:
     ratios = [s["ratio"] for s in states]
     return {"median_ratio": statistics.median(ratios), "worst_ratio": max(ratios),
             "states": states}
-
-
-def _timed(ctx, work) -> float:
-    ctx.finish()
-    start = time.perf_counter()
-    work()
-    ctx.finish()
-    return (time.perf_counter() - start) * 1000.0
 
 
 def rows(report: dict) -> list[str]:

@@ -17,9 +17,9 @@ over the target cannot meet it, and is named.
 from __future__ import annotations
 
 import statistics
-import time
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
+from app.bench.timing import finished_ms
 
 TARGET_FIRST_FRAME_MS = 50.0
 STEADY_FRAMES = 3
@@ -55,12 +55,12 @@ def _technique(renderer, technique, target, size) -> dict:
         settle(renderer, before, target, size)
         frame = technique.frame(state, Inputs(size, 0.0))
         new = {variant_of(d.material) for d in _all_draws(frame)} - set(renderer.shaders.programs)
-        uploads_ms = _timed(renderer.ctx, lambda frame=frame: _upload(renderer, frame))
+        uploads_ms = finished_ms(renderer.ctx, lambda frame=frame: _upload(renderer, frame))
         compiled = len(renderer.shaders.compile_ms)
-        first_ms = _timed(renderer.ctx, lambda frame=frame: renderer.draw(frame, target, size))
+        first_ms = finished_ms(renderer.ctx, lambda frame=frame: renderer.draw(frame, target, size))
         compiles = renderer.shaders.compile_ms[compiled:]
         steady_ms = statistics.median(
-            _timed(renderer.ctx, lambda frame=frame: renderer.draw(frame, target, size))
+            finished_ms(renderer.ctx, lambda frame=frame: renderer.draw(frame, target, size))
             for _ in range(STEADY_FRAMES))
         compile_ms = sum(ms for _, ms in compiles)
         rows.append({"state": state_label(state), "first_frame_ms": first_ms,
@@ -88,14 +88,6 @@ def _upload(renderer, frame) -> None:
         for unit in draw.material.units:
             if isinstance(unit.texture, ImageTexture):
                 renderer.texture(unit.texture)
-
-
-def _timed(ctx, work) -> float:
-    ctx.finish()
-    start = time.perf_counter()
-    work()
-    ctx.finish()
-    return (time.perf_counter() - start) * 1000.0
 
 
 def rows(report: dict) -> list[str]:

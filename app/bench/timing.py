@@ -22,6 +22,16 @@ def timings(work: Callable[[], object], repeats: int = REPEATS, warm_up: bool = 
     return summary(samples)
 
 
+def finished_ms(ctx, work: Callable[[], object]) -> float:
+    """Wall time of `work` in milliseconds, glFinish before and after: the GL work it queued is
+    counted, and none queued before it."""
+    ctx.finish()
+    start = time.perf_counter()
+    work()
+    ctx.finish()
+    return (time.perf_counter() - start) * 1000.0
+
+
 def summary(samples_ms: list[float]) -> dict:
     return {"min_ms": min(samples_ms), "median_ms": statistics.median(samples_ms),
             "max_ms": max(samples_ms)}

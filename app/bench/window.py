@@ -163,6 +163,7 @@ def _draw_ms(app, size, frames: int) -> tuple[float, float]:
     same frame), interleaved and finish-synchronised as the frames and floor items time
     them."""
     from app.bench.floor import Floor
+    from app.bench.timing import finished_ms
     from app.techniques import Inputs
 
     frame = app.session.technique.frame(app.session.state, Inputs(size, app.session.time))
@@ -173,19 +174,11 @@ def _draw_ms(app, size, frames: int) -> tuple[float, float]:
         floor.draw(view, target, size)  # its programs compiled before it is timed
         draws, floors = [], []
         for _ in range(max(3, frames // 3)):
-            draws.append(_timed(ctx, lambda: app.renderer.draw(frame, target, size)))
-            floors.append(_timed(ctx, lambda: floor.draw(view, target, size)))
+            draws.append(finished_ms(ctx, lambda: app.renderer.draw(frame, target, size)))
+            floors.append(finished_ms(ctx, lambda: floor.draw(view, target, size)))
     finally:
         floor.release()
     return statistics.median(draws), statistics.median(floors)
-
-
-def _timed(ctx, work) -> float:
-    ctx.finish()
-    start = time.perf_counter()
-    work()
-    ctx.finish()
-    return (time.perf_counter() - start) * 1000.0
 
 
 def rows(report: dict) -> list[str]:
