@@ -9,6 +9,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts"
+# The windows the suite opens start no shader cache warm-up child (app.ui.warmup): 55 states
+# drawn at the lowest priority per window would take the cores the other tests run on.
+# tests/test_warmup.py turns it on where it tests it.
+os.environ.setdefault("TEXLAB_WARMUP", "0")
 
 
 def interval(frame, size: tuple[int, int], precision=None, read_back: dict | None = None,

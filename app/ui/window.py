@@ -22,6 +22,7 @@ from app.errors import EXIT_OK, ShaderError, TexlabError, UsageError
 from app.gpu.renderer import GpuRenderer, read_rgba
 from app.imaging.io import unique_path, write_picture
 from app.textures import fitted
+from app.ui import warmup
 from app.ui.hud import Hud, Kind, hud_rows
 from app.ui.inspector import Inspector
 from app.ui.present import Presenter
@@ -146,6 +147,7 @@ class App:
         self.last_frame = time.perf_counter()  # the start of the last frame drawn
         self.ready_said = False
         self.presented = False  # the first frame swapped to the screen
+        self.warmup = None  # the shader cache warm-up child (app.ui.warmup), after that frame
         # (frame, size) in the offscreen target where the frame holds a big model (more than
         # ORBIT_TRIANGLES): while nothing changes it is shown again, not drawn again, so a
         # key or a drag waits for at most one copy, not one million-triangle draw
@@ -192,6 +194,7 @@ class App:
             self.gl.ctx.finish()
             self.presented = True
             phases.first_frame()  # the upload, shaders, the draw and the swap
+            self.warmup = warmup.start(self.session.technique.name)
 
     def draw(self, size) -> None:
         session = self.session
@@ -363,6 +366,7 @@ class App:
         self.session.scroll(dy)
 
     def release(self) -> None:
+        warmup.stop(self.warmup)
         if self.trace_panel is not None:
             self.trace_panel.release()
         if self.layer is not None:
