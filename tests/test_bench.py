@@ -74,9 +74,20 @@ def test_the_floor_draws_every_showcase_state_with_the_same_picture(renderer, ca
         {"machine": {"cores": 2, "renderer": ""}, "floor": report})
 
 
-def test_the_switch_item_reports_each_state_change_first_frame_and_its_compiles(renderer,
-                                                                                capsys):
+def test_the_switch_item_reports_each_state_change_first_frame_and_its_compiles(
+        renderer, capsys, monkeypatch):
+    from app.bench import switch
+
+    fresh = {"techniques": {"seams": {
+        "changes": 2, "within_target": 1, "median_first_frame_ms": 70.0,
+        "worst_first_frame_ms": 120.0, "states": [
+            {"new_variants": 1, "first_frame_ms": 20.0, "within_target": True},
+            {"new_variants": 1, "first_frame_ms": 120.0, "within_target": False}]}}}
+    asked = []  # the fresh-cache children are the switch item's own test's (test_warmup)
+    monkeypatch.setattr(switch, "fresh_cache", lambda size: asked.append(size) or {
+        "cold": fresh, "warmed": fresh, "warmup_s": 12.0})
     report = _item(capsys, "--only", "switch", "--size", "64x48")["switch"]
+    assert asked == [(64, 48)]
     assert list(report["techniques"]) == [t.name for t in TECHNIQUES]
     assert report["targets"]["first_frame_ms"] == 50.0
     for name, figures in report["techniques"].items():
@@ -96,6 +107,9 @@ def test_the_switch_item_reports_each_state_change_first_frame_and_its_compiles(
     rows = markdown({"machine": {"cores": 2, "renderer": ""}, "switch": report})
     assert "| state change, blend-modes at 64x48 | first frame of a state needing new" in rows
     assert f"{table['new_variants']} new variants, 2 programs compiled (shared)" in rows
+    assert ("fresh shader cache (a first run on the machine) | cold: 1 of 2 within 50 ms, "
+            "median 70 ms, worst 120 ms; after the window's warm-up (12 s at nice 19): 1 of 2"
+            ) in rows
 
 
 @pytest.mark.skipif(not shutil.which("Xvfb"), reason="the window item needs Xvfb (apt-get "

@@ -14,7 +14,7 @@ from app.ui import warmup
 
 import test_window
 from conftest import ROOT
-from test_window import Window
+from test_window import SIZE, Window
 
 display = test_window.display  # the Xvfb fixture
 
@@ -36,19 +36,19 @@ def test_the_window_s_technique_is_warmed_first():
 @pytest.mark.parametrize("setting", [{"MESA_SHADER_CACHE_DISABLE": "true"},
                                      {"MESA_GLSL_CACHE_DISABLE": "1"}, {"TEXLAB_WARMUP": "0"}])
 def test_nothing_is_started_without_a_cache_to_warm(tmp_path, setting):
-    assert warmup.start("texture-mapping", _private(tmp_path, **setting)) is None
+    assert warmup.start("texture-mapping", SIZE, _private(tmp_path, **setting)) is None
     assert not warmup.cache_disabled({"MESA_SHADER_CACHE_DISABLE": "false"})
 
 
 def test_the_child_writes_its_compiles_into_the_shader_cache(tmp_path, capfd):
-    child = warmup.start("texture-mapping", _private(tmp_path), states=2)
+    child = warmup.start("texture-mapping", (64, 48), _private(tmp_path), states=2)
     assert child is not None and child.wait(timeout=120) == 0
     assert _entries(tmp_path / "cache") > 0
     assert "shader cache warmed: 2 states" in capfd.readouterr().err
 
 
 def test_the_child_does_nothing_with_the_cache_disabled(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "app.ui.warmup", "texture-mapping", "2"],
+    done = subprocess.run([sys.executable, "-m", "app.ui.warmup", "texture-mapping", "64x48", "2"],
                           env=_private(tmp_path, MESA_SHADER_CACHE_DISABLE="true"),
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and "warmed" not in done.stderr and "failed" not in done.stderr

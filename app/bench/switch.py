@@ -12,11 +12,24 @@ compiled (one per new variant, or one per outline where a frame needs more than
 MAX_NEW_VARIANTS_PER_FRAME: GpuRenderer.variant).
 The target is on the states that need a new variant; a state whose own steady frame is
 over the target cannot meet it, and is named.
+
+That in-process run meets Mesa's shader cache as the machine has it. Beside it, the same
+measurement runs twice more in child processes, each with a fresh private
+MESA_SHADER_CACHE_DIR: once cold (a student's first run of texlab on a machine: every new
+program's LLVM compile at its first draw), and once after the window's shader cache
+warm-up (app.ui.warmup, for a window of the same size, run to its end first and timed) has
+drawn every showcase state, which is what a switch in the window meets once the warm-up
+has got that far.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 from app.bench.frames import DEFAULT_SIZE, _framebuffer, _release, settle
@@ -26,9 +39,15 @@ STEADY_FRAMES = 3
 
 
 def state_changes(renderer, options: dict) -> dict:
+    size = tuple(options.get("size") or DEFAULT_SIZE)
+    report = measure(renderer, size)
+    report["fresh_cache"] = fresh_cache(size)
+    return report
+
+
+def measure(renderer, size) -> dict:
     from app.techniques import TECHNIQUES
 
-    size = tuple(options.get("size") or DEFAULT_SIZE)
     target = _framebuffer(renderer.ctx, size)
     techniques = {}
     try:
@@ -80,6 +99,36 @@ def _technique(renderer, technique, target, size) -> dict:
             if changes else 0.0}
 
 
+def fresh_cache(size) -> dict:
+    """The measurement in a child with an empty private shader cache ("cold"), and in one
+    whose cache the window's warm-up filled first ("warmed"), with the warm-up's length."""
+    from app.ui import warmup
+
+    env = {name: value for name, value in os.environ.items()
+           if name not in ("MESA_SHADER_CACHE_DISABLE", "MESA_GLSL_CACHE_DISABLE")}
+    env["TEXLAB_WARMUP"] = "verbose"
+    found = {}
+    with tempfile.TemporaryDirectory(prefix="texlab-cold-") as cold, \
+            tempfile.TemporaryDirectory(prefix="texlab-warm-") as warm:
+        found["cold"] = _child(size, dict(env, MESA_SHADER_CACHE_DIR=cold))
+        start = time.perf_counter()
+        child = warmup.start("texture-mapping", size, dict(env, MESA_SHADER_CACHE_DIR=warm))
+        if child is None or child.wait() != 0:
+            raise RuntimeError("the shader cache warm-up failed")
+        found["warmup_s"] = time.perf_counter() - start  # at nice 19, on an idle machine
+        found["warmed"] = _child(size, dict(env, MESA_SHADER_CACHE_DIR=warm))
+    return found
+
+
+def _child(size, env) -> dict:
+    from app.bench.startup import ROOT
+
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, (str(ROOT), env.get("PYTHONPATH"))))
+    done = subprocess.run([sys.executable, "-m", "app.bench.switch", "x".join(map(str, size))],
+                          capture_output=True, text=True, env=env, cwd=ROOT, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def _upload(renderer, frame) -> None:
     from app.core.scene import ImageTexture
     from app.gpu.renderer import _all_draws
@@ -98,8 +147,44 @@ def _timed(ctx, work) -> float:
     return (time.perf_counter() - start) * 1000.0
 
 
+def _summary(report: dict) -> tuple[int, int, float, float]:
+    """(within the target, states needing a new variant, median and worst first frame)."""
+    changes = [s for figures in report["techniques"].values() for s in figures["states"]
+               if s["new_variants"]]
+    frames = [s["first_frame_ms"] for s in changes] or [0.0]
+    return (sum(s["within_target"] for s in changes), len(changes), statistics.median(frames),
+            max(frames))
+
+
+def fresh_cache_rows(report: dict) -> list[str]:
+    fresh = report.get("fresh_cache")
+    if not fresh:
+        return []
+    size = "x".join(map(str, report["size"]))
+
+    def said(figures):
+        within, changes, median, worst = _summary(figures)
+        return f"{within} of {changes} within {TARGET_FIRST_FRAME_MS:.0f} ms, median " \
+               f"{median:.0f} ms, worst {worst:.0f} ms"
+
+    found = [f"| state change at {size}, fresh shader cache (a first run on the machine) | "
+             f"cold: {said(fresh['cold'])}; after the window's warm-up "
+             f"({fresh['warmup_s']:.0f} s at nice 19): {said(fresh['warmed'])} | |"]
+    for name in fresh["cold"]["techniques"]:
+        cold, warmed = (fresh[k]["techniques"][name] for k in ("cold", "warmed"))
+        if cold["changes"]:
+            found.append(f"| state change, {name}, fresh shader cache | cold "
+                         f"{cold['within_target']} of {cold['changes']} (median "
+                         f"{cold['median_first_frame_ms']:.0f} ms, worst "
+                         f"{cold['worst_first_frame_ms']:.0f}); warmed "
+                         f"{warmed['within_target']} of {warmed['changes']} (median "
+                         f"{warmed['median_first_frame_ms']:.0f} ms, worst "
+                         f"{warmed['worst_first_frame_ms']:.0f}) | |")
+    return found
+
+
 def rows(report: dict) -> list[str]:
-    found = []
+    found = fresh_cache_rows(report)
     size = "x".join(map(str, report["size"]))
     for name, figures in report["techniques"].items():
         if not figures["changes"]:
@@ -130,3 +215,22 @@ def rows(report: dict) -> list[str]:
                          f"{state['first_frame_ms']:.1f} ms; {', '.join(notes)} | "
                          f"steady {state['steady_ms']:.1f} ms |")
     return found
+
+
+def main(argv: list[str]) -> int:
+    """`python -m app.bench.switch WxH`: the in-process measurement alone, as one JSON line
+    (fresh_cache's children: the shader cache is whatever MESA_SHADER_CACHE_DIR says)."""
+    from app.gpu.context import create_headless
+    from app.gpu.renderer import GpuRenderer
+
+    size = tuple(int(n) for n in argv[0].split("x")) if argv else DEFAULT_SIZE
+    gl = create_headless()
+    try:
+        print(json.dumps(measure(GpuRenderer(gl), size)))
+    finally:
+        gl.release()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -5,13 +5,16 @@ program on an idle machine, far over the 50 ms a state change may take, unless t
 code is in Mesa's on-disk shader cache (~/.cache/mesa_shader_cache), as it is from the
 second run on a machine on. The window therefore starts, after its first frame, a child
 process at the lowest CPU priority (os.nice) that draws each showcase state once, the
-window's technique first and then the others, through the same GpuRenderer, offscreen at a
-tiny size, in a headless EGL context of the same driver. llvmpipe's cache key of a shader
-variant is the shader (its NIR) and the variant's state (the colour and depth formats, the
-samplers', blending's and depth test's settings), not the framebuffer's size nor the kind of
-context, so what the child compiles is what the window's next state change finds in the
-cache. The child draws into a framebuffer like the window's own (app.ui.present: an RGBA8
-texture and a 24-bit depth renderbuffer), since the formats are in the key.
+window's technique first and then the others, through the same GpuRenderer, offscreen, in a
+headless EGL context of the same driver. llvmpipe's cache key of a shader variant is the
+shader (its NIR) and the variant's state (the colour and depth formats, the samplers',
+blending's and depth test's settings), not the framebuffer's size nor the kind of context,
+so what the child compiles is what the window's next state change finds in the cache. The
+child draws into a framebuffer like the window's own (app.ui.present: an RGBA8 texture and
+a 24-bit depth renderbuffer), since the formats are in the key, and of the window's size:
+not for the key's sake, but because a frame's content depends on it (the blend-modes
+table's labels and bump-mapping's legend are drawn only where there is room, with programs
+and textures of their own, so a 16 x 16 warm-up leaves them cold).
 
 It never stands in the window's way: it starts after the first frame, is killed when the
 window closes, and its failure changes nothing (TEXLAB_WARMUP=verbose says one line on
@@ -29,7 +32,6 @@ import time
 from pathlib import Path
 
 VARIABLE = "TEXLAB_WARMUP"  # 0: no warm-up; verbose: the child says how it went on stderr
-SIZE = (16, 16)  # the child's framebuffer: the cache key does not hold its size
 NICENESS = 19
 
 
@@ -40,10 +42,10 @@ def cache_disabled(environ=None) -> bool:
                for name in ("MESA_SHADER_CACHE_DISABLE", "MESA_GLSL_CACHE_DISABLE"))
 
 
-def start(technique_name: str, environ=None, states: int | None = None
+def start(technique_name: str, size, environ=None, states: int | None = None
           ) -> subprocess.Popen | None:
-    """The warm-up child for a window showing `technique_name` (at most `states` states
-    drawn, default all), or None where it has nothing to do (the cache disabled,
+    """The warm-up child for a window of `size` showing `technique_name` (at most `states`
+    states drawn, default all), or None where it has nothing to do (the cache disabled,
     TEXLAB_WARMUP=0) or could not start."""
     environ = dict(os.environ if environ is None else environ)
     if cache_disabled(environ) or environ.get(VARIABLE, "").strip() == "0":
@@ -51,7 +53,7 @@ def start(technique_name: str, environ=None, states: int | None = None
     verbose = environ.get(VARIABLE, "").strip() == "verbose"
     root = str(Path(__file__).resolve().parents[2])  # app/ importable wherever texlab runs
     environ["PYTHONPATH"] = os.pathsep.join(filter(None, (root, environ.get("PYTHONPATH"))))
-    command = [sys.executable, "-m", "app.ui.warmup", technique_name]
+    command = [sys.executable, "-m", "app.ui.warmup", technique_name, "x".join(map(str, size))]
     try:
         child = subprocess.Popen(
             command + ([] if states is None else [str(states)]),
@@ -89,7 +91,7 @@ def order(technique_name: str) -> list:
     return sorted(TECHNIQUES, key=lambda technique: technique.name != technique_name)
 
 
-def warm(technique_name: str, renderer, size=SIZE, states: int | None = None) -> int:
+def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
     """Each showcase state of each technique (in `order`) drawn once with `renderer`, each
     technique's GL objects released after it as a technique switch releases them; how many
     states were drawn (at most `states` where given)."""
@@ -118,7 +120,8 @@ def warm(technique_name: str, renderer, size=SIZE, states: int | None = None) ->
 
 
 def main(argv: list[str]) -> int:
-    """`python -m app.ui.warmup TECHNIQUE [STATES]`: the warm-up, at the lowest priority."""
+    """`python -m app.ui.warmup TECHNIQUE WxH [STATES]`: the warm-up, at the lowest
+    priority."""
     os.nice(NICENESS)  # the window's frames first: this runs only on an otherwise idle core
     if cache_disabled():
         return 0  # no cache to warm
@@ -130,8 +133,9 @@ def main(argv: list[str]) -> int:
 
         gl = create_headless("egl")
         try:
-            drawn = warm(argv[0], GpuRenderer(gl),
-                         states=int(argv[1]) if len(argv) > 1 else None)
+            size = tuple(int(n) for n in argv[1].split("x"))
+            drawn = warm(argv[0], GpuRenderer(gl), size,
+                         states=int(argv[2]) if len(argv) > 2 else None)
         finally:
             gl.release()
     except Exception as error:  # a warm-up that fails costs the window nothing

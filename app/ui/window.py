@@ -194,7 +194,7 @@ class App:
             self.gl.ctx.finish()
             self.presented = True
             phases.first_frame()  # the upload, shaders, the draw and the swap
-            self.warmup = warmup.start(self.session.technique.name)
+            self.warmup = warmup.start(self.session.technique.name, size)
 
     def draw(self, size) -> None:
         session = self.session
