@@ -71,32 +71,64 @@ def _alive(pid) -> bool:
         return False
 
 
-@test_window.pytestmark  # Xvfb and xdotool
-def test_the_window_starts_it_after_its_first_frame_and_takes_it_along(display, tmp_path):
-    window = Window(display, tmp_path / "shots", env={
+def _open(display, tmp_path):
+    return Window(display, tmp_path / "shots", env={
         "MESA_SHADER_CACHE_DIR": str(tmp_path / "cache"), "TEXLAB_WARMUP": "verbose",
         "TEXLAB_PHASES": "1"})
+
+
+def _warmup_child(window) -> str:
+    """The window's warm-up child's pid, once it has lowered its priority."""
+    deadline = time.monotonic() + 20
+    children = []
+    while not children and time.monotonic() < deadline:
+        children = [pid for pid in os.listdir("/proc")
+                    if pid.isdigit() and _child_of(pid, window.process.pid)]
+        time.sleep(0.1)
+    assert children, "no warm-up child"
+    (pid,) = children
+    while os.getpriority(os.PRIO_PROCESS, int(pid)) != warmup.NICENESS and \
+            time.monotonic() < deadline:  # its first line lowers it
+        time.sleep(0.05)
+    assert os.getpriority(os.PRIO_PROCESS, int(pid)) == warmup.NICENESS
+    return pid
+
+
+def _gone(pid, seconds=5.0) -> bool:
+    deadline = time.monotonic() + seconds
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return not _alive(pid)
+
+
+@test_window.pytestmark  # Xvfb and xdotool
+def test_the_window_starts_it_after_its_first_frame_and_takes_it_along(display, tmp_path):
+    window = _open(display, tmp_path)
     try:
-        deadline = time.monotonic() + 20
-        children = []
-        while not children and time.monotonic() < deadline:
-            children = [pid for pid in os.listdir("/proc") if pid.isdigit() and _child_of(
-                pid, window.process.pid)]
-            time.sleep(0.1)
-        assert children, "no warm-up child"
-        (pid,) = children
-        assert os.getpriority(os.PRIO_PROCESS, int(pid)) == warmup.NICENESS
+        pid = _warmup_child(window)
         time.sleep(1.0)  # at work: the window goes on answering keys meanwhile
         window.key("w")
         subprocess.run(["xdotool", "key", "--window", window.id, "Escape"], env=window.env,
                        capture_output=True)
         assert window.process.wait(timeout=10) == 0
         stderr = window.process.stderr.read()
-        assert not _alive(pid)
+        assert not _alive(pid)  # stop() waited for it
         assert "Traceback" not in stderr
         first, started = stderr.find("texlab_first_frame"), stderr.find("warm-up started")
         assert 0 <= first < started
         assert f"(pid {pid})" in stderr
+    finally:
+        window.close()
+
+
+@test_window.pytestmark
+def test_a_window_killed_outright_takes_it_along_too(display, tmp_path):
+    window = _open(display, tmp_path)
+    try:
+        pid = _warmup_child(window)
+        window.process.kill()  # no release(): the child's parent-death signal
+        window.process.wait(timeout=10)
+        assert _gone(pid, seconds=1.0)  # at once, not when its warm-up is done
     finally:
         window.close()
 

@@ -119,10 +119,22 @@ def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
     return drawn
 
 
+def _die_with_parent() -> None:
+    """Linux: the child killed when the window dies, even by SIGKILL (PR_SET_PDEATHSIG)."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: the window's stop() alone
+        pass
+
+
 def main(argv: list[str]) -> int:
     """`python -m app.ui.warmup TECHNIQUE WxH [STATES]`: the warm-up, at the lowest
     priority."""
     os.nice(NICENESS)  # the window's frames first: this runs only on an otherwise idle core
+    _die_with_parent()
     if cache_disabled():
         return 0  # no cache to warm
     verbose = os.environ.get(VARIABLE, "").strip() == "verbose"
