@@ -41,7 +41,10 @@ STEADY_FRAMES = 3
 def state_changes(renderer, options: dict) -> dict:
     size = tuple(options.get("size") or DEFAULT_SIZE)
     report = measure(renderer, size)
-    report["fresh_cache"] = fresh_cache(size)
+    try:
+        report["fresh_cache"] = fresh_cache(size)
+    except (OSError, RuntimeError, subprocess.CalledProcessError, ValueError) as error:
+        report["fresh_cache"] = {"error": " ".join(str(error).split())[:200]}
     return report
 
 
@@ -115,7 +118,7 @@ def fresh_cache(size) -> dict:
         child = warmup.start("texture-mapping", size, dict(env, MESA_SHADER_CACHE_DIR=warm))
         if child is None or child.wait() != 0:
             raise RuntimeError("the shader cache warm-up failed")
-        found["warmup_s"] = time.perf_counter() - start  # at nice 19, on an idle machine
+        found["warmup_s"] = time.perf_counter() - start  # at nice 19, nothing else to yield to
         found["warmed"] = _child(size, dict(env, MESA_SHADER_CACHE_DIR=warm))
     return found
 
@@ -161,6 +164,9 @@ def fresh_cache_rows(report: dict) -> list[str]:
     if not fresh:
         return []
     size = "x".join(map(str, report["size"]))
+    if "error" in fresh:
+        return [f"| state change at {size}, fresh shader cache | not measured: "
+                f"{fresh['error']} | |"]
 
     def said(figures):
         within, changes, median, worst = _summary(figures)
