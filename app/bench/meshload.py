@@ -107,7 +107,8 @@ def window_pace(path: Path, display: str | None) -> dict:
     width, height = SIZE.split("x")
     done = subprocess.run([sys.executable, "-m", "app.bench.meshload", str(path), width,
                            height], capture_output=True, text=True, cwd=ROOT, timeout=600,
-                          env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT)))
+                          env=dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT),
+                                   TEXLAB_WARMUP="0"))  # frames timed alone
     if done.returncode != 0:
         return {"skipped": f"the window did not run: {done.stderr.strip()[-300:]}"}
     return json.loads(done.stdout.strip().splitlines()[-1])

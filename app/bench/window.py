@@ -44,7 +44,9 @@ def window_rates(renderer=None, options=None) -> dict:
     with _display() as display:
         if display is None:
             return {"skipped": "no display and no Xvfb (apt-get install xvfb)"}
-        env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT))
+        # No shader-cache warm-up child (app.ui.warmup): its draws would share the two cores
+        # with the frames being timed.
+        env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT), TEXLAB_WARMUP="0")
         done = subprocess.run([sys.executable, "-m", "app.bench.window", str(width),
                                str(height), str(FRAMES)], capture_output=True, text=True,
                               env=env, cwd=ROOT, timeout=900)
