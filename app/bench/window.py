@@ -44,7 +44,9 @@ def window_rates(renderer=None, options=None) -> dict:
     with _display() as display:
         if display is None:
             return {"skipped": "no display and no Xvfb (apt-get install xvfb)"}
-        env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT))
+        # No shader-cache warm-up child (app.ui.warmup): its draws would share the two cores
+        # with the frames being timed.
+        env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT), TEXLAB_WARMUP="0")
         done = subprocess.run([sys.executable, "-m", "app.bench.window", str(width),
                                str(height), str(FRAMES)], capture_output=True, text=True,
                               env=env, cwd=ROOT, timeout=900)
@@ -163,6 +165,7 @@ def _draw_ms(app, size, frames: int) -> tuple[float, float]:
     same frame), interleaved and finish-synchronised as the frames and floor items time
     them."""
     from app.bench.floor import Floor
+    from app.bench.timing import finished_ms
     from app.techniques import Inputs
 
     frame = app.session.technique.frame(app.session.state, Inputs(size, app.session.time))
@@ -173,19 +176,11 @@ def _draw_ms(app, size, frames: int) -> tuple[float, float]:
         floor.draw(view, target, size)  # its programs compiled before it is timed
         draws, floors = [], []
         for _ in range(max(3, frames // 3)):
-            draws.append(_timed(ctx, lambda: app.renderer.draw(frame, target, size)))
-            floors.append(_timed(ctx, lambda: floor.draw(view, target, size)))
+            draws.append(finished_ms(ctx, lambda: app.renderer.draw(frame, target, size)))
+            floors.append(finished_ms(ctx, lambda: floor.draw(view, target, size)))
     finally:
         floor.release()
     return statistics.median(draws), statistics.median(floors)
-
-
-def _timed(ctx, work) -> float:
-    ctx.finish()
-    start = time.perf_counter()
-    work()
-    ctx.finish()
-    return (time.perf_counter() - start) * 1000.0
 
 
 def rows(report: dict) -> list[str]:
