@@ -142,3 +142,36 @@ def _child_of(pid: str, parent: int) -> bool:
     except OSError:
         return False
     return int(fields[1]) == parent and b"app.ui.warmup" in command
+
+
+WALK = """
+import sys
+from app.gpu.context import create_headless
+from app.gpu.renderer import GpuRenderer
+from app.techniques import Inputs, get
+from app.ui.present import screen_texture
+gl = create_headless("egl")
+size = (64, 48)
+# the window's target (app.ui.present.Presenter.target), without the present program
+target = gl.ctx.framebuffer([screen_texture(gl, size)], gl.ctx.depth_renderbuffer(size))
+renderer, technique = GpuRenderer(gl), get(sys.argv[1])
+for state in technique.showcase_states():
+    renderer.draw(technique.frame(state, Inputs(size, 0.0)), target, size)
+    gl.ctx.finish()
+"""
+
+
+def test_the_warm_up_compiles_what_the_window_s_target_needs(tmp_path):
+    """llvmpipe's cache key holds the colour format: the warm-up draws into the format of the
+    window's target (B8G8R8A8, app.ui.present), so drawing the same states into such a
+    target afterwards compiles nothing new (after an RGBA8 warm-up it wrote 4 entries)."""
+    env = _private(tmp_path)
+    for _ in range(2):  # Mesa writes one more entry on a second run that meets the first's
+        subprocess.run([sys.executable, "-m", "app.ui.warmup", "magnification", "64x48", "5"],
+                       env=env, check=True, cwd=ROOT, capture_output=True)
+    warmed = _entries(tmp_path / "cache")
+    assert warmed > 0
+    walked = subprocess.run([sys.executable, "-c", WALK, "magnification"], env=env,
+                            capture_output=True, text=True, cwd=ROOT)
+    assert walked.returncode == 0, walked.stderr
+    assert _entries(tmp_path / "cache") == warmed

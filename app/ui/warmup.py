@@ -10,8 +10,9 @@ headless EGL context of the same driver. llvmpipe's cache key of a shader varian
 shader (its NIR) and the variant's state (the colour and depth formats, the samplers',
 blending's and depth test's settings), not the framebuffer's size nor the kind of context,
 so what the child compiles is what the window's next state change finds in the cache. The
-child draws into a framebuffer like the window's own (app.ui.present: an RGBA8 texture and
-a 24-bit depth renderbuffer), since the formats are in the key, and of the window's size:
+child draws into a framebuffer like the window's own (app.ui.present: an 8-bit RGBA texture
+stored B8G8R8A8, made by the same screen_texture, and a 24-bit depth renderbuffer), since
+the formats are in the key, and of the window's size:
 not for the key's sake, but because a frame's content depends on it (the blend-modes
 table's labels and bump-mapping's legend are drawn only where there is room, with programs
 and textures of their own, so a 16 x 16 warm-up leaves them cold).
@@ -96,9 +97,11 @@ def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
     technique's GL objects released after it as a technique switch releases them; how many
     states were drawn (at most `states` where given)."""
     from app.techniques import Inputs
+    from app.ui.present import release_screen_texture, screen_texture
 
     ctx = renderer.ctx
-    target = ctx.framebuffer([ctx.texture(size, 4)], ctx.depth_renderbuffer(size))
+    colour = screen_texture(renderer.gl, size)  # the window's target's format: in the key
+    target = ctx.framebuffer([colour], ctx.depth_renderbuffer(size))
     drawn = 0
     try:
         for technique in order(technique_name):
@@ -113,9 +116,10 @@ def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
             renderer.release_all()
     finally:
         renderer.release_all()
-        for attachment in (*target.color_attachments, target.depth_attachment):
-            attachment.release()
+        depth = target.depth_attachment
         target.release()
+        release_screen_texture(renderer.gl, colour)
+        depth.release()
     return drawn
 
 
