@@ -100,6 +100,75 @@ def test_the_bilinear_range_is_the_long_ways(wrap, size):
     assert np.array_equal(lo, long_lo) and np.array_equal(hi, long_hi)
 
 
+# -- constant channels (an opaque texture's alpha) ----------------------------------------
+
+def _filter_both_ways(texels, name, sampler, monkeypatch, count=3000, seed=5):
+    """_filter_span with its constant-channel shortcut and without it (every channel
+    filtered), on coordinates that include blurred ones (slack over half a texel)."""
+    from app.core.conformance import SPEC_MINIMUM
+    from app.cpu.sampling import Footprint, Levels
+
+    rng = np.random.default_rng(seed)
+    levels = Levels([])
+    levels.texels, levels.mipmap_complete, levels.base_defined = [texels], True, True
+    st = rng.uniform(-0.2, 1.2, (count, 2))
+    error = rng.uniform(0, 0.4, (count, 2)) / np.array([texels.width, texels.height])
+    error[::11] *= 8.0  # blurred: the block range
+    error[::97] *= 40.0  # past BLOCK_REACH: the whole level's extremes
+    footprint = Footprint.at(st, error)
+    short = intervals._filter_span(levels, 0, name, sampler, footprint, SPEC_MINIMUM)
+    monkeypatch.setattr(intervals, "_constant_tail",
+                        lambda texels, border: (texels.channels, np.zeros(0)))
+    long = intervals._filter_span(levels, 0, name, sampler, footprint, SPEC_MINIMUM)
+    monkeypatch.undo()
+    return short, long
+
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+@pytest.mark.parametrize("wrap", WRAPS)
+def test_a_constant_alpha_is_not_filtered_and_the_ranges_are_the_long_ways(name, wrap,
+                                                                           monkeypatch):
+    rows = np.random.default_rng(6).integers(0, 256, (6, 8, 4), np.uint8)
+    rows[..., 3] = 255  # opaque
+    texels = Texels(rows)
+    sampler = _sampler(wrap, wrap)
+    varying, _ = intervals._constant_tail(texels, intervals._border(sampler))
+    # the border's alpha (1.0) is the texels' too, so even CLAMP_TO_BORDER leaves it constant
+    assert varying == 3
+    short, long = _filter_both_ways(texels, name, sampler, monkeypatch)
+    assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
+def test_a_channel_is_constant_only_where_the_border_it_reaches_is_that_value_too():
+    rows = np.random.default_rng(7).integers(0, 256, (4, 4, 4), np.uint8)
+    rows[..., 2:] = 255  # blue and alpha
+    texels = Texels(rows)
+    assert intervals._constant_tail(texels, None)[0] == 2
+    assert intervals._constant_tail(texels, (0.1, 0.2, 1.0, 1.0))[0] == 2
+    assert intervals._constant_tail(texels, (0.1, 0.2, 0.5, 1.0))[0] == 3  # blue reaches 127
+    assert intervals._constant_tail(texels, (0.1, 0.2, 1.0, 0.0))[0] == 4  # alpha reaches 0
+    rows[0, 0, 3] = 254
+    assert intervals._constant_tail(Texels(rows), None)[0] == 4  # one texel not opaque
+
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+def test_a_level_of_one_colour_is_its_colour_and_the_long_ways(name, monkeypatch):
+    texels = Texels(np.full((4, 4, 4), (10, 20, 30, 255), np.uint8))
+    assert intervals._constant_tail(texels, None)[0] == 0
+    short, long = _filter_both_ways(texels, name, _sampler("REPEAT"), monkeypatch)
+    assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
+def test_a_reading_of_fewer_channels_is_kept_with_its_level_and_gathers_unstrided():
+    texels = _texels()
+    reading = intervals._reading(texels, 3)
+    assert intervals._reading(texels, 3) is reading and intervals._reading(texels, 4) is texels
+    i, j = np.arange(8) % 8, np.arange(8) % 6
+    three = reading.gather64(i, j)
+    assert np.array_equal(three, texels.gather64(i, j)[:3])
+    assert three.flags["F_CONTIGUOUS"]  # rows of three: channel planes without gaps
+
+
 # -- *_MIPMAP_LINEAR: the ends of the lambda range --------------------------------------------
 
 class _BlendLongWay(intervals._Blend):
@@ -255,3 +324,40 @@ def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(r
         renderer, technique, state, lambda at: technique.frame(state, Inputs(at, 0.0, None)),
         full, TextureStore())
     assert "at 96x60:" in whole and "reduced" not in whole
+
+
+# -- the rasteriser's grid: each batch's largest box, not its power of two --------------------
+
+@pytest.mark.parametrize("name", ["seams", "lightmaps", "blend-modes"])
+@pytest.mark.parametrize("band", [0.0, 0.01])
+def test_a_batch_on_its_largest_box_has_the_fragments_of_its_power_of_two_grid(name, band,
+                                                                               monkeypatch):
+    from app.cpu import raster
+
+    technique = get(name)
+    size = (90, 56)
+    frame = technique.frame(technique.state(), Inputs(size, 0.0, None))
+    device = cpu.Device(precision=SPEC_MINIMUM if band else None)
+    grids = []
+    fitted = raster._grid
+
+    def recorded(extents, bucket):
+        grids.append((fitted(extents, bucket), bucket))
+        return grids[-1][0]
+
+    monkeypatch.setattr(raster, "_grid", recorded)
+    monkeypatch.setattr(cpu, "coverage_band", lambda precision: band)
+    short = [cpu._rasterized(frame, draw, size, device, (0, 0, *size))
+             for _, draw in frame.drawing_order]
+    monkeypatch.setattr(raster, "_grid", lambda extents, bucket: bucket)
+    long = [cpu._rasterized(frame, draw, size, device, (0, 0, *size))
+            for _, draw in frame.drawing_order]
+    assert any(np.prod(grid) < np.prod(bucket) for grid, bucket in grids)  # smaller grids
+    for a, b in zip(short, long, strict=True):
+        for field in ("x", "y", "depth", "primitive", "ulps", "covered", "certain"):
+            assert np.array_equal(getattr(a, field), getattr(b, field)), field
+        assert all(np.array_equal(p, q) for p, q in zip(a.tie_pixels, b.tie_pixels, strict=True))
+        for part in ("values", "ddx", "ddy", "other_ddx", "other_ddy"):
+            one, other = getattr(a, part), getattr(b, part)
+            assert one.keys() == other.keys()
+            assert all(np.array_equal(one[k], other[k]) for k in one), part

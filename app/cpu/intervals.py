@@ -230,10 +230,14 @@ def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Fo
     u, v = st[:, 0] * width, st[:, 1] * height
     slack_u = error[:, 0] * width + np.abs(u) * precision.relative_error + precision.subtexel
     slack_v = error[:, 1] * height + np.abs(v) * precision.relative_error + precision.subtexel
+    # Channels after the first `varying` hold one value on every texel the sampler can read
+    # (an opaque texture's alpha): their range is that value, worked out without them.
+    varying, constant = _constant_tail(texels, _border(sampler))
+    read = _reading(texels, varying)
     if name == "NEAREST":
-        lo, hi = _nearest_range(texels, u, v, slack_u, slack_v, sampler)
+        lo, hi = _nearest_range(read, u, v, slack_u, slack_v, sampler)
     else:
-        lo, hi = _bilinear_range(texels, u, v, slack_u, slack_v, sampler)
+        lo, hi = _bilinear_range(read, u, v, slack_u, slack_v, sampler)
         lo, hi = lo - precision.filter_lsb, hi + precision.filter_lsb
     # Coordinates known to no better than half a texel (minified without mipmaps, where a
     # vertex's sub-pixel step moves the sample over texels): any texel the box of
@@ -242,9 +246,55 @@ def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Fo
     if len(blurred):
         reach = 0.5 if name == "LINEAR" else 0.0
         lo[:, blurred], hi[:, blurred] = _block_range(
-            texels, u[blurred], v[blurred], slack_u[blurred] + reach, slack_v[blurred] + reach,
+            read, u[blurred], v[blurred], slack_u[blurred] + reach, slack_v[blurred] + reach,
             sampler)
+    if varying < texels.channels:
+        lo, hi = (_with_constant(part, constant, name, blurred, sign * precision.filter_lsb)
+                  for part, sign in ((lo, -1.0), (hi, 1.0)))
     return Span(np.clip(lo.T, 0, 255) / 255.0, np.clip(hi.T, 0, 255) / 255.0)
+
+
+def _constant_tail(texels, border) -> tuple[int, np.ndarray]:
+    """(k, values): the channels the sampler reads from the k-th on each hold one value on
+    every texel of the level, and in the border colour where the wrap modes reach it
+    (`values`, 0..255). On such a channel every gathered texel is that value c, so every
+    bilinear point is c + (c - c) * weight = c exactly, every block's extremes are c, and
+    its range is [c, c] (LINEAR: widened by filter_lsb, as the other channels): the other
+    channels' ranges are the same computed without it. Found once per level and border."""
+    known = texels.__dict__.setdefault("_constant_tails", {})
+    key = (texels.channels, border)
+    if key not in known:
+        planes = texels.words.view(np.uint8).reshape(-1, 4)[:, :texels.channels]
+        first = planes[0].astype(np.float64)
+        same = (planes == planes[0]).all(axis=0)
+        if border is not None:
+            same &= np.asarray(border, dtype=np.float64)[:texels.channels] * 255.0 == first
+        varying = texels.channels
+        while varying > 0 and same[varying - 1]:
+            varying -= 1
+        known[key] = (varying, first[varying:])
+    return known[key]
+
+
+def _reading(texels, count: int):
+    """The level read on its first `count` channels: itself, or a copy kept with it (so
+    the copy's float64 planes are made once, as the level's own are)."""
+    if count == texels.channels:
+        return texels
+    copies = texels.__dict__.setdefault("_readings", {})
+    if count not in copies:
+        copies[count] = texels.first_channels(count)
+    return copies[count]
+
+
+def _with_constant(part, constant, name, blurred, lsb):
+    """Planes of the varying channels with the constant ones below them: the constant c,
+    c + lsb for LINEAR's filter_lsb, c alone where the block range was taken (`blurred`)."""
+    tail = np.repeat(constant[:, None] + (lsb if name == "LINEAR" else 0.0), part.shape[1],
+                     axis=1)
+    if len(blurred):
+        tail[:, blurred] = constant[:, None]
+    return np.concatenate([part, tail])
 
 
 BLOCK_REACH = 2  # texels each way: a block of up to 6 x 6 texels is gathered

@@ -295,11 +295,19 @@ def _rasterize_batches(triangles: _Triangles, target: _Target) -> list[_Piece]:
     extent = np.maximum(high - low + 1, 2)
     bucket = (2 ** np.ceil(np.log2(extent))).astype(int)  # even, at most twice the box
     pieces = []
-    for shape in {tuple(b) for b in bucket}:
-        chosen = np.flatnonzero((bucket == shape).all(axis=1) & (high >= low).all(axis=1))
+    for bucket_shape in {tuple(b) for b in bucket}:
+        chosen = np.flatnonzero((bucket == bucket_shape).all(axis=1) & (high >= low).all(axis=1))
         if len(chosen):
-            pieces.append(_batch(triangles[chosen], shape, low[chosen], high[chosen], target))
+            pieces.append(_batch(triangles[chosen], _grid(extent[chosen], bucket_shape),
+                                 low[chosen], high[chosen], target))
     return [piece for piece in pieces if piece is not None]
+
+
+def _grid(extents, bucket) -> tuple[int, int]:
+    """The grid a batch is drawn on: its largest box (even sides, as quads start on even
+    pixels), not the bucket's power of two (up to four times the pixels). A grid's pixels
+    past a triangle's box are neither covered nor ties, so its size changes no fragment."""
+    return tuple(int(side) for side in extents.max(axis=0))
 
 
 class _Layout:
@@ -324,7 +332,7 @@ def _batch(triangles: _Triangles, shape, low, high, target: _Target):
     """Triangles each on a grid of `shape` (width, height) pixels from the low corner of its
     box (`low`, `high`: T x 2, inclusive). The grid's pixel columns are T x 1 x w and its
     rows T x h x 1: what is separable in x and y is computed on those and only broadcast to
-    T x h x w. A grid reaches past its box (its size is a power of two); pixels there are
+    T x h x w. A grid reaches past its box (the batch's largest box); pixels there are
     neither covered nor ties, whatever the batch, so a scissored render marks the same."""
     fixed, window = triangles.fixed, triangles.window
     px = low[:, 0, None, None] + np.arange(shape[0])[None, None, :]

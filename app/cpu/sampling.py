@@ -131,13 +131,18 @@ class Texels:
         if planes is None:  # all four channels: first_channels' copies share them
             planes = self.words.view(np.uint8).reshape(-1, 4).astype(np.float64)
             self._planes64 = planes
+            self._narrow64 = {4: planes}  # and the planes of fewer channels, made as asked
+        narrow = self._narrow64.get(self.channels)
+        if narrow is None:  # rows of just the channels read: their planes stay unstrided
+            narrow = self._narrow64[self.channels] = np.ascontiguousarray(
+                planes[:, :self.channels])
         if border is None:
             index = j * self.width + i
         else:
             outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
             index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
-        # texel by texel (a row of four channels is one read), then as channel planes
-        gathered = np.take(planes, index, axis=0)[:, :self.channels].T
+        # texel by texel (a row of its channels is one read), then as channel planes
+        gathered = np.take(narrow, index, axis=0).T
         if border is not None and outside.any():
             border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
             gathered = np.where(outside, border, gathered)
