@@ -326,6 +326,42 @@ def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(r
     assert "at 96x60:" in whole and "reduced" not in whole
 
 
+def test_a_cold_update_leaves_the_share_as_it_was():
+    budget = Budget(150.0)
+    budget.record("seams", FULL, FULL, 400.0, cold=True)  # textures read back and built
+    assert budget.size("seams", FULL) == FULL and budget.drawn["seams"] == FULL
+    budget.record("seams", FULL, FULL, 400.0)  # the same time, warm: reduced
+    size = budget.size("seams", FULL)
+    assert size != FULL
+    budget.record("seams", size, FULL, 1000.0, cold=True)
+    assert budget.size("seams", FULL) == size
+
+
+def test_the_reference_views_first_update_of_a_store_is_cold_and_the_next_is_not(renderer,
+                                                                                  monkeypatch):
+    """An update that builds a texture's levels does not shrink the view (however long it
+    took); the next, with the levels kept, is measured."""
+    from app.cpu.sampling import TextureStore
+    from app.ui import reference_view as view
+
+    clock = iter(range(0, 10_000, 1))  # every update takes 1 s
+    monkeypatch.setattr(view.time, "perf_counter", lambda: float(next(clock)))
+    technique = get("seams")
+    state = technique.state()
+    full, store, budget = (64, 40), TextureStore(), Budget(150.0)
+
+    def update():
+        view.reference_view(renderer, technique, state,
+                            lambda at: technique.frame(state, Inputs(at, 0.0, None)), full,
+                            store, budget)
+
+    update()
+    assert store.built > 0 and budget.size("seams", full) == full
+    built = store.built
+    update()
+    assert store.built == built and budget.size("seams", full) != full
+
+
 # -- the rasteriser's grid: each batch's largest box, not its power of two --------------------
 
 @pytest.mark.parametrize("name", ["seams", "lightmaps", "blend-modes"])

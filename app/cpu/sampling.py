@@ -810,6 +810,7 @@ class TextureStore:
     def __init__(self, read_back: dict | None = None):
         self._read_back = dict(read_back or {})
         self._levels: dict = {}
+        self.built = 0  # textures whose levels were built so far (a cold render builds some)
 
     def receive(self, read_back: dict) -> None:
         """Levels a GPU generated, for the textures this store has none of yet."""
@@ -827,6 +828,7 @@ class TextureStore:
         if key not in self._levels:
             self._levels[key] = (image_levels(texture, self._read_back) if channels is None
                                  else self.levels(texture).first_channels(channels))
+            self.built += channels is None
         return self._levels[key]
 
     def unit_levels(self, unit: TextureUnit) -> Levels:

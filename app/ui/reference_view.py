@@ -7,7 +7,9 @@ tens of milliseconds per 10,000 pixels, so the three are drawn at a reduced size
 window is larger than REFERENCE_VIEW_SIZE, and the caption says so. An update should take
 at most UPDATE_TARGET_MS: where one took longer (the lightmap room's intervals on a slow
 machine), `Budget` draws the technique's next ones on fewer pixels, and the caption says
-that too."""
+that too; an update that first built a texture's levels (read back from the GPU, once per
+texture while the store lives: a technique's first) is not taken as the measure of the
+next ones."""
 
 from __future__ import annotations
 
@@ -50,9 +52,14 @@ class Budget:
         return (max(2, int(full[0] * scale) & ~1), max(2, int(full[1] * scale) & ~1))
 
     def record(self, name: str, size: tuple[int, int], full: tuple[int, int],
-               elapsed_ms: float) -> None:
-        """An update of `name` at `size` took `elapsed_ms`: the share the next one gets."""
+               elapsed_ms: float, cold: bool = False) -> None:
+        """An update of `name` at `size` took `elapsed_ms`: the share the next one gets. A
+        `cold` update (one that read textures' levels back from the GPU and built them, once
+        per texture while the store lives) says nothing of the next one's time: the share
+        stays as it was."""
         self.drawn[name] = size
+        if cold:
+            return
         drawn = size[0] * size[1] / (full[0] * full[1])
         if elapsed_ms / drawn <= self.target_ms:  # the whole size in time, were the whole
             self.shares[name] = 1.0  # time in proportion to the pixels (it is less)
@@ -80,10 +87,12 @@ def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
     full = size
     if budget is not None:
         size = budget.size(technique.name, full)
-    picture, caption = _view(renderer, technique, state, frame_at, size, full,
-                             TextureStore() if textures is None else textures)
+    textures = TextureStore() if textures is None else textures
+    built = textures.built
+    picture, caption = _view(renderer, technique, state, frame_at, size, full, textures)
     if budget is not None:
-        budget.record(technique.name, size, full, (time.perf_counter() - start) * 1000.0)
+        budget.record(technique.name, size, full, (time.perf_counter() - start) * 1000.0,
+                      cold=textures.built != built)
     return picture, caption
 
 
