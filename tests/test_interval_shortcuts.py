@@ -169,6 +169,58 @@ def test_a_reading_of_fewer_channels_is_kept_with_its_level_and_gathers_unstride
     assert three.flags["F_CONTIGUOUS"]  # rows of three: channel planes without gaps
 
 
+# -- no lambda where it changes nothing ------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+def test_a_sampler_without_mipmaps_and_one_filter_reads_the_same_without_lambda(name):
+    from app.core.conformance import SPEC_MINIMUM
+    from app.cpu.sampling import Footprint, Levels
+
+    rng = np.random.default_rng(8)
+    count = 4000
+    levels = Levels([rng.integers(0, 256, (16, 16, 4), np.uint8)])
+    sampler = Sampler(min_filter=name, mag_filter=name)
+    st = rng.uniform(0, 1, (count, 2))
+    # derivatives from far below a texel per pixel to far above: magnified, minified, both
+    scale = 10.0 ** rng.uniform(-3, 0, (count, 1)) / 16.0
+    ddx, ddy = rng.normal(0, 1, (count, 2)) * scale, rng.normal(0, 1, (count, 2)) * scale
+    footprint = Footprint(st, ddx, ddy, np.full((count, 2), 1e-4), ddx * 1.1, ddy * 0.9)
+    assert not intervals.needs_lod(sampler, footprint)
+    lod = intervals.lod_bounds(footprint, (16, 16), sampler, SPEC_MINIMUM)
+    assert (lod.lo <= 0).any() and (lod.hi > 0).any() and ((lod.lo <= 0) & (lod.hi > 0)).any()
+    with_lod = intervals.sample_span(levels, sampler, footprint, lod, SPEC_MINIMUM)
+    without = intervals.sample_span(levels, sampler, footprint, None, SPEC_MINIMUM)
+    assert np.array_equal(with_lod.lo, without.lo) and np.array_equal(with_lod.hi, without.hi)
+
+
+def test_lambda_is_needed_with_mipmaps_two_filters_or_a_derivative_not_finite():
+    from app.cpu.sampling import Footprint
+
+    finite = Footprint(np.zeros((2, 2)), np.ones((2, 2)), np.ones((2, 2)), np.zeros((2, 2)),
+                       np.ones((2, 2)), np.ones((2, 2)))
+    assert intervals.needs_lod(Sampler(min_filter="NEAREST_MIPMAP_NEAREST",
+                                       mag_filter="NEAREST"), finite)
+    assert intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="NEAREST"), finite)
+    assert not intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="LINEAR"), finite)
+    broken = Footprint(finite.st, np.array([[1.0, np.nan], [1, 1]]), finite.ddy, finite.error,
+                       finite.other_ddx, finite.other_ddy)
+    assert intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="LINEAR"), broken)
+
+
+@pytest.mark.parametrize("name", ["blend-modes", "seams", "magnification"])
+def test_skipping_lambda_changes_no_interval_of_a_frame(name, monkeypatch):
+    technique = get(name)
+    size = (64, 40)
+    device = cpu.Device(precision=SPEC_MINIMUM)
+    for state in [technique.state()] + technique.showcase_states()[:3]:
+        frame = technique.frame(state, Inputs(size, 0.0, None))
+        short = cpu.render(frame, size, device)
+        with monkeypatch.context() as patch:
+            patch.setattr(intervals, "needs_lod", lambda sampler, footprint: True)
+            long = cpu.render(frame, size, device)
+        assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
 # -- *_MIPMAP_LINEAR: the ends of the lambda range --------------------------------------------
 
 class _BlendLongWay(intervals._Blend):

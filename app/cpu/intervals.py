@@ -77,8 +77,22 @@ def lod_bounds(footprint: Footprint, size, sampler: Sampler, precision,
     return LodRange(lam_lo, lam_hi)
 
 
-def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: LodRange,
-                precision, anisotropy: float = 1.0) -> Span:
+def needs_lod(sampler: Sampler, footprint: Footprint) -> bool:
+    """Whether lambda can change what texture() returns here. Without mipmaps, and with
+    one filter for magnification and minification, every sample reads level 0 through that
+    filter whether lambda says it is magnified, minified or both (sample_span's hull of a
+    range with itself is that range), so `sample_span` needs no LodRange (None). Where a
+    derivative or the coordinates' error is not finite lambda could be NaN, which reads
+    neither: lod_bounds decides there, as everywhere else."""
+    if sampler.uses_mipmaps or sampler.min_filter != sampler.mag_filter:
+        return True
+    parts = (footprint.ddx, footprint.ddy, footprint.other_ddx, footprint.other_ddy,
+             footprint.error)
+    return not all(part is None or np.isfinite(part).all() for part in parts)
+
+
+def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint,
+                lod: LodRange | None, precision, anisotropy: float = 1.0) -> Span:
     """texture(sampler, st): the hull of what it may return for lambda in the range `lod`,
     N x channels in [0, 1]. With anisotropy, finer levels by up to log2(N) are reachable
     (the probes' lambda' = log2(Pmax / N)); anisotropic results are judged statistically
@@ -87,6 +101,8 @@ def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: Lod
         return Span(_incomplete(len(footprint))[0])  # (0, 0, 0, 1): GL 4.6 8.17
     count, channels = len(footprint), levels.channels
     spans = _LevelSpans(levels, sampler, footprint.coordinates(), precision)
+    if lod is None:  # no lambda needed (needs_lod): level 0 through the one filter
+        return spans(0, sampler.mag_filter, np.arange(count))
     lo, hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
     result = Span(lo, hi)
     magnified = np.flatnonzero(lod.lo <= 0.0)

@@ -202,7 +202,8 @@ def span(material: Material, fragments, device, textures, frame):
             levels = textures.unit_levels(unit)
             # no level at the base: incomplete whatever lambda is (sample_span says so)
             base = levels.size(0) if levels.base_defined else (1, 1)
-            lod = intervals.lod_bounds(footprint, base, unit.sampler, precision)
+            lod = (intervals.lod_bounds(footprint, base, unit.sampler, precision)
+                   if intervals.needs_lod(unit.sampler, footprint) else None)
             anisotropy = min(unit.sampler.max_anisotropy, device.max_anisotropy)
             texels.append(intervals.sample_span(levels, unit.sampler, footprint, lod, precision,
                                                 anisotropy))
