@@ -121,6 +121,10 @@ class Fragments:
 
     def select(self, which) -> Fragments:
         """The fragments `which` (an index array or mask), with their values and ties."""
+        which = np.asarray(which)
+        if which.dtype == bool:  # the mask's indices found once, not once per array
+            which = np.flatnonzero(which)
+
         def part(arrays):
             return {name: values[which] for name, values in arrays.items()}
 

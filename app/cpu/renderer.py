@@ -178,8 +178,10 @@ def _draw_fragments(frame: Frame, draw: Draw, draw_index: int, size, device, tex
             certain &= colour.lo[:, 3] >= material.alpha_test
         pixel = (fragments.y - box[1]) * box[2] + (fragments.x - box[0])
         order = draw_index * (1 << 32) + fragments.primitive
-        return fragments, tuple(part[keep] for part in (pixel, fragments.depth, order,
-                                                        colour.lo, colour.hi, certain))
+        parts = (pixel, fragments.depth, order, colour.lo, colour.hi, certain)
+        if material.alpha_test is None:  # every fragment kept (nothing below writes them)
+            return fragments, parts
+        return fragments, tuple(part[keep] for part in parts)
     shade = model.shade
     if trace.active():  # one fragment at a time, so each one's steps are its own
         colour, ties = _shaded_one_by_one(shade, material, fragments, device, textures,
@@ -419,8 +421,10 @@ def _resolve_depth_spans(layers, colour: Span) -> None:
     pixel, depth, order, lo, hi, certain = (np.concatenate(parts)
                                             for parts in zip(*layers, strict=True))
     passes = depth < 1.0
-    pixel, depth, order, lo, hi, certain = (a[passes] for a in
-                                            (pixel, depth, order, lo, hi, certain))
+    if not passes.all():  # the mask's indices found once, not once per array
+        passes = np.flatnonzero(passes)
+        pixel, depth, order, lo, hi, certain = (a[passes] for a in
+                                                (pixel, depth, order, lo, hi, certain))
     ranked = np.lexsort((order, depth, pixel))
     pixel, depth, lo, hi, certain = (a[ranked] for a in (pixel, depth, lo, hi, certain))
     starts = np.flatnonzero(np.r_[True, pixel[1:] != pixel[:-1]])
