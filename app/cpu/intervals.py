@@ -222,14 +222,14 @@ class _Blend:
         or d + 1 it is (every other sample's weight for it is 0). Levels come in increasing
         order, so a sample's d comes first, onto its sum of 0: it is set, not added."""
         base = self.base[index]
-        at = base == level
-        if at.any():
+        at = np.flatnonzero(base == level)  # positions in `index`, found once for lo and hi
+        if len(at):
             rows = index[at]
             weight = 1.0 - self.fraction[rows]
             self.span.lo[rows] = weight * texel.lo[at]
             self.span.hi[rows] = weight * texel.hi[at]
-        above = base + 1 == level
-        if above.any():
+        above = np.flatnonzero(base == level - 1)
+        if len(above):
             rows = index[above]
             weight = self.fraction[rows]
             self.span.lo[rows] += weight * texel.lo[above]
@@ -390,8 +390,11 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
         up = top - bottom
         for b in (np.clip(beta - slack_v, 0, 1), np.clip(beta + slack_v, 0, 1)):
             value = bottom + up * b
-            lo, hi = (value, value) if lo is None else (np.minimum(lo, value),
-                                                       np.maximum(hi, value))
+            if lo is None:
+                lo, hi = value, value.copy()
+            else:  # in place: the same values, without a fresh pair of planes each time
+                np.minimum(lo, value, out=lo)
+                np.maximum(hi, value, out=hi)
     crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
                               | (beta < slack_v) | (beta + slack_v > 1))
     if len(crossing):
