@@ -100,6 +100,127 @@ def test_the_bilinear_range_is_the_long_ways(wrap, size):
     assert np.array_equal(lo, long_lo) and np.array_equal(hi, long_hi)
 
 
+# -- constant channels (an opaque texture's alpha) ----------------------------------------
+
+def _filter_both_ways(texels, name, sampler, monkeypatch, count=3000, seed=5):
+    """_filter_span with its constant-channel shortcut and without it (every channel
+    filtered), on coordinates that include blurred ones (slack over half a texel)."""
+    from app.core.conformance import SPEC_MINIMUM
+    from app.cpu.sampling import Footprint, Levels
+
+    rng = np.random.default_rng(seed)
+    levels = Levels([])
+    levels.texels, levels.mipmap_complete, levels.base_defined = [texels], True, True
+    st = rng.uniform(-0.2, 1.2, (count, 2))
+    error = rng.uniform(0, 0.4, (count, 2)) / np.array([texels.width, texels.height])
+    error[::11] *= 8.0  # blurred: the block range
+    error[::97] *= 40.0  # past BLOCK_REACH: the whole level's extremes
+    footprint = Footprint.at(st, error)
+    short = intervals._filter_span(levels, 0, name, sampler, footprint, SPEC_MINIMUM)
+    monkeypatch.setattr(intervals, "_constant_tail",
+                        lambda texels, border: (texels.channels, np.zeros(0)))
+    long = intervals._filter_span(levels, 0, name, sampler, footprint, SPEC_MINIMUM)
+    monkeypatch.undo()
+    return short, long
+
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+@pytest.mark.parametrize("wrap", WRAPS)
+def test_a_constant_alpha_is_not_filtered_and_the_ranges_are_the_long_ways(name, wrap,
+                                                                           monkeypatch):
+    rows = np.random.default_rng(6).integers(0, 256, (6, 8, 4), np.uint8)
+    rows[..., 3] = 255  # opaque
+    texels = Texels(rows)
+    sampler = _sampler(wrap, wrap)
+    varying, _ = intervals._constant_tail(texels, intervals._border(sampler))
+    # the border's alpha (1.0) is the texels' too, so even CLAMP_TO_BORDER leaves it constant
+    assert varying == 3
+    short, long = _filter_both_ways(texels, name, sampler, monkeypatch)
+    assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
+def test_a_channel_is_constant_only_where_the_border_it_reaches_is_that_value_too():
+    rows = np.random.default_rng(7).integers(0, 256, (4, 4, 4), np.uint8)
+    rows[..., 2:] = 255  # blue and alpha
+    texels = Texels(rows)
+    assert intervals._constant_tail(texels, None)[0] == 2
+    assert intervals._constant_tail(texels, (0.1, 0.2, 1.0, 1.0))[0] == 2
+    assert intervals._constant_tail(texels, (0.1, 0.2, 0.5, 1.0))[0] == 3  # blue reaches 127
+    assert intervals._constant_tail(texels, (0.1, 0.2, 1.0, 0.0))[0] == 4  # alpha reaches 0
+    rows[0, 0, 3] = 254
+    assert intervals._constant_tail(Texels(rows), None)[0] == 4  # one texel not opaque
+
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+def test_a_level_of_one_colour_is_its_colour_and_the_long_ways(name, monkeypatch):
+    texels = Texels(np.full((4, 4, 4), (10, 20, 30, 255), np.uint8))
+    assert intervals._constant_tail(texels, None)[0] == 0
+    short, long = _filter_both_ways(texels, name, _sampler("REPEAT"), monkeypatch)
+    assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
+def test_a_reading_of_fewer_channels_is_kept_with_its_level_and_gathers_unstrided():
+    texels = _texels()
+    reading = intervals._reading(texels, 3)
+    assert intervals._reading(texels, 3) is reading and intervals._reading(texels, 4) is texels
+    i, j = np.arange(8) % 8, np.arange(8) % 6
+    three = reading.gather64(i, j)
+    assert np.array_equal(three, texels.gather64(i, j)[:3])
+    assert three.flags["F_CONTIGUOUS"]  # rows of three: channel planes without gaps
+
+
+# -- no lambda where it changes nothing ------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["NEAREST", "LINEAR"])
+def test_a_sampler_without_mipmaps_and_one_filter_reads_the_same_without_lambda(name):
+    from app.core.conformance import SPEC_MINIMUM
+    from app.cpu.sampling import Footprint, Levels
+
+    rng = np.random.default_rng(8)
+    count = 4000
+    levels = Levels([rng.integers(0, 256, (16, 16, 4), np.uint8)])
+    sampler = Sampler(min_filter=name, mag_filter=name)
+    st = rng.uniform(0, 1, (count, 2))
+    # derivatives from far below a texel per pixel to far above: magnified, minified, both
+    scale = 10.0 ** rng.uniform(-3, 0, (count, 1)) / 16.0
+    ddx, ddy = rng.normal(0, 1, (count, 2)) * scale, rng.normal(0, 1, (count, 2)) * scale
+    footprint = Footprint(st, ddx, ddy, np.full((count, 2), 1e-4), ddx * 1.1, ddy * 0.9)
+    assert not intervals.needs_lod(sampler, footprint)
+    lod = intervals.lod_bounds(footprint, (16, 16), sampler, SPEC_MINIMUM)
+    assert (lod.lo <= 0).any() and (lod.hi > 0).any() and ((lod.lo <= 0) & (lod.hi > 0)).any()
+    with_lod = intervals.sample_span(levels, sampler, footprint, lod, SPEC_MINIMUM)
+    without = intervals.sample_span(levels, sampler, footprint, None, SPEC_MINIMUM)
+    assert np.array_equal(with_lod.lo, without.lo) and np.array_equal(with_lod.hi, without.hi)
+
+
+def test_lambda_is_needed_with_mipmaps_two_filters_or_a_derivative_not_finite():
+    from app.cpu.sampling import Footprint
+
+    finite = Footprint(np.zeros((2, 2)), np.ones((2, 2)), np.ones((2, 2)), np.zeros((2, 2)),
+                       np.ones((2, 2)), np.ones((2, 2)))
+    assert intervals.needs_lod(Sampler(min_filter="NEAREST_MIPMAP_NEAREST",
+                                       mag_filter="NEAREST"), finite)
+    assert intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="NEAREST"), finite)
+    assert not intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="LINEAR"), finite)
+    broken = Footprint(finite.st, np.array([[1.0, np.nan], [1, 1]]), finite.ddy, finite.error,
+                       finite.other_ddx, finite.other_ddy)
+    assert intervals.needs_lod(Sampler(min_filter="LINEAR", mag_filter="LINEAR"), broken)
+
+
+@pytest.mark.parametrize("name", ["blend-modes", "seams", "magnification"])
+def test_skipping_lambda_changes_no_interval_of_a_frame(name, monkeypatch):
+    technique = get(name)
+    size = (64, 40)
+    device = cpu.Device(precision=SPEC_MINIMUM)
+    for state in [technique.state()] + technique.showcase_states()[:3]:
+        frame = technique.frame(state, Inputs(size, 0.0, None))
+        short = cpu.render(frame, size, device)
+        with monkeypatch.context() as patch:
+            patch.setattr(intervals, "needs_lod", lambda sampler, footprint: True)
+            long = cpu.render(frame, size, device)
+        assert np.array_equal(short.lo, long.lo) and np.array_equal(short.hi, long.hi)
+
+
 # -- *_MIPMAP_LINEAR: the ends of the lambda range --------------------------------------------
 
 class _BlendLongWay(intervals._Blend):
@@ -255,3 +376,76 @@ def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(r
         renderer, technique, state, lambda at: technique.frame(state, Inputs(at, 0.0, None)),
         full, TextureStore())
     assert "at 96x60:" in whole and "reduced" not in whole
+
+
+def test_a_cold_update_leaves_the_share_as_it_was():
+    budget = Budget(150.0)
+    budget.record("seams", FULL, FULL, 400.0, cold=True)  # textures read back and built
+    assert budget.size("seams", FULL) == FULL and budget.drawn["seams"] == FULL
+    budget.record("seams", FULL, FULL, 400.0)  # the same time, warm: reduced
+    size = budget.size("seams", FULL)
+    assert size != FULL
+    budget.record("seams", size, FULL, 1000.0, cold=True)
+    assert budget.size("seams", FULL) == size
+
+
+def test_the_reference_views_first_update_of_a_store_is_cold_and_the_next_is_not(renderer,
+                                                                                  monkeypatch):
+    """An update that builds a texture's levels does not shrink the view (however long it
+    took); the next, with the levels kept, is measured."""
+    from app.cpu.sampling import TextureStore
+    from app.ui import reference_view as view
+
+    clock = iter(range(0, 10_000, 1))  # every update takes 1 s
+    monkeypatch.setattr(view.time, "perf_counter", lambda: float(next(clock)))
+    technique = get("seams")
+    state = technique.state()
+    full, store, budget = (64, 40), TextureStore(), Budget(150.0)
+
+    def update():
+        view.reference_view(renderer, technique, state,
+                            lambda at: technique.frame(state, Inputs(at, 0.0, None)), full,
+                            store, budget)
+
+    update()
+    assert store.built > 0 and budget.size("seams", full) == full
+    built = store.built
+    update()
+    assert store.built == built and budget.size("seams", full) != full
+
+
+# -- the rasteriser's grid: each batch's largest box, not its power of two --------------------
+
+@pytest.mark.parametrize("name", ["seams", "lightmaps", "blend-modes"])
+@pytest.mark.parametrize("band", [0.0, 0.01])
+def test_a_batch_on_its_largest_box_has_the_fragments_of_its_power_of_two_grid(name, band,
+                                                                               monkeypatch):
+    from app.cpu import raster
+
+    technique = get(name)
+    size = (90, 56)
+    frame = technique.frame(technique.state(), Inputs(size, 0.0, None))
+    device = cpu.Device(precision=SPEC_MINIMUM if band else None)
+    grids = []
+    fitted = raster._grid
+
+    def recorded(extents, bucket):
+        grids.append((fitted(extents, bucket), bucket))
+        return grids[-1][0]
+
+    monkeypatch.setattr(raster, "_grid", recorded)
+    monkeypatch.setattr(cpu, "coverage_band", lambda precision: band)
+    short = [cpu._rasterized(frame, draw, size, device, (0, 0, *size))
+             for _, draw in frame.drawing_order]
+    monkeypatch.setattr(raster, "_grid", lambda extents, bucket: bucket)
+    long = [cpu._rasterized(frame, draw, size, device, (0, 0, *size))
+            for _, draw in frame.drawing_order]
+    assert any(np.prod(grid) < np.prod(bucket) for grid, bucket in grids)  # smaller grids
+    for a, b in zip(short, long, strict=True):
+        for field in ("x", "y", "depth", "primitive", "ulps", "covered", "certain"):
+            assert np.array_equal(getattr(a, field), getattr(b, field)), field
+        assert all(np.array_equal(p, q) for p, q in zip(a.tie_pixels, b.tie_pixels, strict=True))
+        for part in ("values", "ddx", "ddy", "other_ddx", "other_ddy"):
+            one, other = getattr(a, part), getattr(b, part)
+            assert one.keys() == other.keys()
+            assert all(np.array_equal(one[k], other[k]) for k in one), part

@@ -77,8 +77,22 @@ def lod_bounds(footprint: Footprint, size, sampler: Sampler, precision,
     return LodRange(lam_lo, lam_hi)
 
 
-def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: LodRange,
-                precision, anisotropy: float = 1.0) -> Span:
+def needs_lod(sampler: Sampler, footprint: Footprint) -> bool:
+    """Whether lambda can change what texture() returns here. Without mipmaps, and with
+    one filter for magnification and minification, every sample reads level 0 through that
+    filter whether lambda says it is magnified, minified or both (sample_span's hull of a
+    range with itself is that range), so `sample_span` needs no LodRange (None). Where a
+    derivative or the coordinates' error is not finite lambda could be NaN, which reads
+    neither: lod_bounds decides there, as everywhere else."""
+    if sampler.uses_mipmaps or sampler.min_filter != sampler.mag_filter:
+        return True
+    parts = (footprint.ddx, footprint.ddy, footprint.other_ddx, footprint.other_ddy,
+             footprint.error)
+    return not all(part is None or np.isfinite(part).all() for part in parts)
+
+
+def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint,
+                lod: LodRange | None, precision, anisotropy: float = 1.0) -> Span:
     """texture(sampler, st): the hull of what it may return for lambda in the range `lod`,
     N x channels in [0, 1]. With anisotropy, finer levels by up to log2(N) are reachable
     (the probes' lambda' = log2(Pmax / N)); anisotropic results are judged statistically
@@ -87,6 +101,8 @@ def sample_span(levels: Levels, sampler: Sampler, footprint: Footprint, lod: Lod
         return Span(_incomplete(len(footprint))[0])  # (0, 0, 0, 1): GL 4.6 8.17
     count, channels = len(footprint), levels.channels
     spans = _LevelSpans(levels, sampler, footprint.coordinates(), precision)
+    if lod is None:  # no lambda needed (needs_lod): level 0 through the one filter
+        return spans(0, sampler.mag_filter, np.arange(count))
     lo, hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
     result = Span(lo, hi)
     magnified = np.flatnonzero(lod.lo <= 0.0)
@@ -206,14 +222,14 @@ class _Blend:
         or d + 1 it is (every other sample's weight for it is 0). Levels come in increasing
         order, so a sample's d comes first, onto its sum of 0: it is set, not added."""
         base = self.base[index]
-        at = base == level
-        if at.any():
+        at = np.flatnonzero(base == level)  # positions in `index`, found once for lo and hi
+        if len(at):
             rows = index[at]
             weight = 1.0 - self.fraction[rows]
             self.span.lo[rows] = weight * texel.lo[at]
             self.span.hi[rows] = weight * texel.hi[at]
-        above = base + 1 == level
-        if above.any():
+        above = np.flatnonzero(base == level - 1)
+        if len(above):
             rows = index[above]
             weight = self.fraction[rows]
             self.span.lo[rows] += weight * texel.lo[above]
@@ -230,10 +246,14 @@ def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Fo
     u, v = st[:, 0] * width, st[:, 1] * height
     slack_u = error[:, 0] * width + np.abs(u) * precision.relative_error + precision.subtexel
     slack_v = error[:, 1] * height + np.abs(v) * precision.relative_error + precision.subtexel
+    # Channels after the first `varying` hold one value on every texel the sampler can read
+    # (an opaque texture's alpha): their range is that value, worked out without them.
+    varying, constant = _constant_tail(texels, _border(sampler))
+    read = _reading(texels, varying)
     if name == "NEAREST":
-        lo, hi = _nearest_range(texels, u, v, slack_u, slack_v, sampler)
+        lo, hi = _nearest_range(read, u, v, slack_u, slack_v, sampler)
     else:
-        lo, hi = _bilinear_range(texels, u, v, slack_u, slack_v, sampler)
+        lo, hi = _bilinear_range(read, u, v, slack_u, slack_v, sampler)
         lo, hi = lo - precision.filter_lsb, hi + precision.filter_lsb
     # Coordinates known to no better than half a texel (minified without mipmaps, where a
     # vertex's sub-pixel step moves the sample over texels): any texel the box of
@@ -242,9 +262,55 @@ def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Fo
     if len(blurred):
         reach = 0.5 if name == "LINEAR" else 0.0
         lo[:, blurred], hi[:, blurred] = _block_range(
-            texels, u[blurred], v[blurred], slack_u[blurred] + reach, slack_v[blurred] + reach,
+            read, u[blurred], v[blurred], slack_u[blurred] + reach, slack_v[blurred] + reach,
             sampler)
+    if varying < texels.channels:
+        lo, hi = (_with_constant(part, constant, name, blurred, sign * precision.filter_lsb)
+                  for part, sign in ((lo, -1.0), (hi, 1.0)))
     return Span(np.clip(lo.T, 0, 255) / 255.0, np.clip(hi.T, 0, 255) / 255.0)
+
+
+def _constant_tail(texels, border) -> tuple[int, np.ndarray]:
+    """(k, values): the channels the sampler reads from the k-th on each hold one value on
+    every texel of the level, and in the border colour where the wrap modes reach it
+    (`values`, 0..255). On such a channel every gathered texel is that value c, so every
+    bilinear point is c + (c - c) * weight = c exactly, every block's extremes are c, and
+    its range is [c, c] (LINEAR: widened by filter_lsb, as the other channels): the other
+    channels' ranges are the same computed without it. Found once per level and border."""
+    known = texels.__dict__.setdefault("_constant_tails", {})
+    key = (texels.channels, border)
+    if key not in known:
+        planes = texels.words.view(np.uint8).reshape(-1, 4)[:, :texels.channels]
+        first = planes[0].astype(np.float64)
+        same = (planes == planes[0]).all(axis=0)
+        if border is not None:
+            same &= np.asarray(border, dtype=np.float64)[:texels.channels] * 255.0 == first
+        varying = texels.channels
+        while varying > 0 and same[varying - 1]:
+            varying -= 1
+        known[key] = (varying, first[varying:])
+    return known[key]
+
+
+def _reading(texels, count: int):
+    """The level read on its first `count` channels: itself, or a copy kept with it (so
+    the copy's float64 planes are made once, as the level's own are)."""
+    if count == texels.channels:
+        return texels
+    copies = texels.__dict__.setdefault("_readings", {})
+    if count not in copies:
+        copies[count] = texels.first_channels(count)
+    return copies[count]
+
+
+def _with_constant(part, constant, name, blurred, lsb):
+    """Planes of the varying channels with the constant ones below them: the constant c,
+    c + lsb for LINEAR's filter_lsb, c alone where the block range was taken (`blurred`)."""
+    tail = np.repeat(constant[:, None] + (lsb if name == "LINEAR" else 0.0), part.shape[1],
+                     axis=1)
+    if len(blurred):
+        tail[:, blurred] = constant[:, None]
+    return np.concatenate([part, tail])
 
 
 BLOCK_REACH = 2  # texels each way: a block of up to 6 x 6 texels is gathered
@@ -324,8 +390,11 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
         up = top - bottom
         for b in (np.clip(beta - slack_v, 0, 1), np.clip(beta + slack_v, 0, 1)):
             value = bottom + up * b
-            lo, hi = (value, value) if lo is None else (np.minimum(lo, value),
-                                                       np.maximum(hi, value))
+            if lo is None:
+                lo, hi = value, value.copy()
+            else:  # in place: the same values, without a fresh pair of planes each time
+                np.minimum(lo, value, out=lo)
+                np.maximum(hi, value, out=hi)
     crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
                               | (beta < slack_v) | (beta + slack_v > 1))
     if len(crossing):

@@ -131,13 +131,18 @@ class Texels:
         if planes is None:  # all four channels: first_channels' copies share them
             planes = self.words.view(np.uint8).reshape(-1, 4).astype(np.float64)
             self._planes64 = planes
+            self._narrow64 = {4: planes}  # and the planes of fewer channels, made as asked
+        narrow = self._narrow64.get(self.channels)
+        if narrow is None:  # rows of just the channels read: their planes stay unstrided
+            narrow = self._narrow64[self.channels] = np.ascontiguousarray(
+                planes[:, :self.channels])
         if border is None:
             index = j * self.width + i
         else:
             outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
             index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
-        # texel by texel (a row of four channels is one read), then as channel planes
-        gathered = np.take(planes, index, axis=0)[:, :self.channels].T
+        # texel by texel (a row of its channels is one read), then as channel planes
+        gathered = np.take(narrow, index, axis=0).T
         if border is not None and outside.any():
             border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
             gathered = np.where(outside, border, gathered)
@@ -805,6 +810,7 @@ class TextureStore:
     def __init__(self, read_back: dict | None = None):
         self._read_back = dict(read_back or {})
         self._levels: dict = {}
+        self.built = 0  # textures whose levels were built so far (a cold render builds some)
 
     def receive(self, read_back: dict) -> None:
         """Levels a GPU generated, for the textures this store has none of yet."""
@@ -822,6 +828,7 @@ class TextureStore:
         if key not in self._levels:
             self._levels[key] = (image_levels(texture, self._read_back) if channels is None
                                  else self.levels(texture).first_channels(channels))
+            self.built += channels is None
         return self._levels[key]
 
     def unit_levels(self, unit: TextureUnit) -> Levels:
