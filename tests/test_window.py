@@ -4,7 +4,6 @@ Screenshots taken with the screenshot key must equal the headless render of the 
 import json
 import os
 import queue
-import select
 import shutil
 import subprocess
 import sys
@@ -16,6 +15,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from app.bench.window import xvfb
 from app.split import labelled_halves
 from app.techniques import TECHNIQUES, Inputs, get
 
@@ -29,23 +29,10 @@ pytestmark = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def display():
-    # -displayfd: Xvfb takes the first free display number itself and writes it down the pipe
-    # once it accepts connections (a number chosen by looking for lock files raced parallel
-    # test workers, and other suites on the machine, to the same server).
-    read_end, write_end = os.pipe()
-    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0",
-                               "1280x1024x24", "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, pass_fds=(write_end,))
-    os.close(write_end)
-    with os.fdopen(read_end) as pipe:
-        number = pipe.readline().strip() if select.select([pipe], [], [], 20)[0] else ""
-    if not number.isdigit():
-        server.kill()
-        server.wait()
-        pytest.skip("Xvfb did not start")
-    yield f":{number}"
-    server.terminate()
-    server.wait(timeout=10)
+    with xvfb("1280x1024x24") as server:
+        if server is None:
+            pytest.skip("Xvfb did not start")
+        yield server
 
 
 class Window:

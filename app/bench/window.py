@@ -20,11 +20,13 @@ from __future__ import annotations
 
 import json
 import os
+import select
 import shutil
 import statistics
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -57,29 +59,37 @@ def window_rates(renderer=None, options=None) -> dict:
     return report
 
 
-class _display:
+@contextmanager
+def xvfb(screen: str = "1920x1080x24"):
+    """A virtual X server for the `with` block: its display (":N"), or None where Xvfb is
+    missing or does not start. -displayfd: Xvfb takes the first free display number itself
+    and writes it down the pipe once it accepts connections (a number chosen by looking for
+    lock files raced parallel test workers, and other suites on the machine, to one server)."""
+    if not shutil.which("Xvfb"):
+        yield None
+        return
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", screen,
+                               "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, pass_fds=(write_end,))
+    os.close(write_end)
+    with os.fdopen(read_end) as pipe:
+        number = pipe.readline().strip() if select.select([pipe], [], [], 20)[0] else ""
+    try:
+        yield f":{number}" if number.isdigit() else None
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+@contextmanager
+def _display():
     """DISPLAY if set, else an Xvfb started for the run (None when neither is possible)."""
-
-    def __enter__(self):
-        self.server = None
-        if os.environ.get("DISPLAY"):
-            return os.environ["DISPLAY"]
-        if not shutil.which("Xvfb"):
-            return None
-        number = next(n for n in range(150, 250) if not Path(f"/tmp/.X{n}-lock").exists())
-        self.server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1920x1080x24",
-                                        "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
-                                       stderr=subprocess.DEVNULL)
-        for _ in range(100):
-            if Path(f"/tmp/.X11-unix/X{number}").exists():
-                return f":{number}"
-            time.sleep(0.05)
-        return None
-
-    def __exit__(self, *exc):
-        if self.server is not None:
-            self.server.terminate()
-            self.server.wait(timeout=10)
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    with xvfb() as display:
+        yield display
 
 
 def measure(size: tuple[int, int], frames: int = FRAMES) -> dict:
