@@ -47,15 +47,15 @@ class FrameClock:
 
     count: int = FRAME_COUNT
     refresh_s: float = HUD_REFRESH_S
-    intervals: deque = field(default_factory=deque)
     shown_ms: float = 0.0  # what the HUD says
     since_shown: float = float("inf")  # seconds of frames since the figure was taken
+
+    def __post_init__(self):
+        self.intervals = deque(maxlen=self.count)  # the last `count`: older ones drop out
 
     def add(self, seconds: float) -> None:
         """One frame's interval, in seconds."""
         self.intervals.append(seconds)
-        while len(self.intervals) > self.count:
-            self.intervals.popleft()
         self.since_shown += seconds
         if self.since_shown >= self.refresh_s:
             self.shown_ms, self.since_shown = self.median_ms, 0.0
