@@ -33,7 +33,6 @@ from app.core.scene import (
     TextureUnit,
 )
 from app.errors import UsageError
-from app.shading.bump import Lighting
 
 WHITE = ImageTexture(np.full((1, 1, 4), 255, np.uint8), label="white")
 WHITE_SAMPLER = Sampler("NEAREST", "NEAREST")
@@ -144,45 +143,30 @@ def _frame_camera(positions: np.ndarray) -> Camera:
                   fov_y_degrees=72.0, near=0.02 * extent, far=4.0 * extent)
 
 
-def frame(baked: BakedScene, state, times_two, density) -> Frame:
+def frame(baked: BakedScene, state, lightmapped, density) -> Frame:
+    """The scene in the state's mode, each part's material made by `lightmapped` (the
+    lightmaps technique's, which the room's surfaces are made by too)."""
     mode = state["mode"]
     lights = ()
     if mode == "dynamic":  # per-pixel light from a point at the emitters, no global light
         lights = (Light((*baked.light_centre, 1.0)),)
-    draws = tuple(Draw(part.mesh, _material(part, baked, state, times_two, density))
+    draws = tuple(Draw(part.mesh, _material(part, baked, state, lightmapped, density))
                   for part in baked.parts)
     return Frame(baked.camera, draws, lights=lights, clear_color=(0.0, 0.0, 0.0, 1.0))
 
 
-def _material(part: Part, baked: BakedScene, state, times_two, density) -> Material:
-    mode = state["mode"]
+def _material(part: Part, baked: BakedScene, state, lightmapped, density) -> Material:
     if part.texture is None:
         surface = TextureUnit(WHITE, WHITE_SAMPLER, TexEnvStage("MODULATE"))
     elif state["floor"] == "plain":
         surface = TextureUnit(part.mean, WHITE_SAMPLER, TexEnvStage("MODULATE"))
     else:
         surface = TextureUnit(part.texture, SURFACE_SAMPLER, TexEnvStage("MODULATE"))
-    sampler = Sampler(state["filter"], state["filter"], "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
-    if mode == "texture":
-        units = (surface,)
-    elif mode == "lightmap":
-        units = (TextureUnit(baked.lightmap, sampler, TexEnvStage("REPLACE"), uv_set=1),)
-    elif mode == "both":
-        units = (surface, TextureUnit(baked.lightmap, sampler, TexEnvStage("MODULATE"),
-                                      uv_set=1))
-    elif mode == "overbright":
-        units = (surface, TextureUnit(baked.overbright, sampler,
-                                      TexEnvStage("COMBINE", combine=times_two), uv_set=1))
-    elif mode == "density":
-        units = (TextureUnit(density, Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
-                                              "CLAMP_TO_EDGE"), TexEnvStage("REPLACE"),
-                             uv_set=1),)
-    else:  # dynamic: the lit albedo is the texel times `albedo` (the shader's, not the
-        # vertex colour's): the part's colour
-        lighting = Lighting(albedo=part.colour, ambient=0.08, diffuse=0.92, specular=0.0,
-                            albedo_texture=True)
-        return Material((surface,), cull_back_faces=True, shading=lighting)
-    return Material(units, cull_back_faces=True)
+    # dynamic: the lit albedo is the texel times the shader's albedo (not the vertex
+    # colour's): the part's colour
+    return lightmapped(state, surface,
+                       lambda overbright: baked.overbright if overbright else baked.lightmap,
+                       lambda: density, part.colour)
 
 
 @memo(size=2)  # drawn every frame: built (and its digest taken) once

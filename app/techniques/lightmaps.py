@@ -120,8 +120,8 @@ class Lightmaps(Technique):
             from app.techniques import lightmap_scene
 
             scene = self.baked_scene
-            return lightmap_scene.frame(scene, state, TIMES_TWO, lightmap_scene.density_checker(
-                scene.lightmap.size))
+            return lightmap_scene.frame(scene, state, lightmapped,
+                                        lightmap_scene.density_checker(scene.lightmap.size))
         return room_frame(tuple(state.items()))
 
     def with_scene(self, baked_scene) -> Technique:
@@ -145,33 +145,42 @@ def room_frame(state_items: tuple) -> Frame:
 
 
 def material_for(material: str, state: State) -> Material:
-    mode = state["mode"]
     plain = material == "floor" and state["floor"] == "plain"
     surface = TextureUnit(plain_texture(material) if plain else surface_texture(material),
                           SURFACE_SAMPLER, TexEnvStage("REPLACE"))
+    return lightmapped(state, surface, lambda overbright: lightmap(
+        "room-lightmap-overbright" if overbright else "room-lightmap", state["exposure"]),
+        density_checker)
+
+
+def lightmapped(state: State, surface: TextureUnit, light, density,
+                albedo=(1.0, 1.0, 1.0)) -> Material:
+    """One surface's material in the state's mode, for the room and a scene from a file
+    alike: `surface` its texture (unit 0), `light(overbright)` its lightmap on uv2 (the
+    overbright recipe's, halved, where true), `density()` the checker of the lightmap's
+    texels, `albedo` what the dynamic mode's light multiplies the surface texture by."""
+    mode = state["mode"]
     if mode == "texture":
         return Material((surface,), cull_back_faces=True)
     if mode == "dynamic":
-        lighting = Lighting(albedo=(1.0, 1.0, 1.0), ambient=0.08, diffuse=0.92, specular=0.0,
+        lighting = Lighting(albedo=albedo, ambient=0.08, diffuse=0.92, specular=0.0,
                             albedo_texture=True)
         return Material((surface,), cull_back_faces=True, shading=lighting)
     if mode == "density":
-        unit = TextureUnit(density_checker(), Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
-                                                      "CLAMP_TO_EDGE"),
+        unit = TextureUnit(density(), Sampler("NEAREST", "NEAREST", "CLAMP_TO_EDGE",
+                                              "CLAMP_TO_EDGE"),
                            TexEnvStage("REPLACE"), uv_set=1)
         return Material((unit,), cull_back_faces=True)
     sampler = Sampler(state["filter"], state["filter"], "CLAMP_TO_EDGE", "CLAMP_TO_EDGE")
-    exposure = state["exposure"]
     if mode == "lightmap":
-        return Material((TextureUnit(lightmap("room-lightmap", exposure), sampler,
-                                     TexEnvStage("REPLACE"), uv_set=1),), cull_back_faces=True)
+        return Material((TextureUnit(light(False), sampler, TexEnvStage("REPLACE"), uv_set=1),),
+                        cull_back_faces=True)
     if mode == "both":
-        light = TextureUnit(lightmap("room-lightmap", exposure), sampler,
-                            TexEnvStage("MODULATE"), uv_set=1)
+        baked = TextureUnit(light(False), sampler, TexEnvStage("MODULATE"), uv_set=1)
     else:
-        light = TextureUnit(lightmap("room-lightmap-overbright", exposure), sampler,
-                            TexEnvStage("COMBINE", combine=TIMES_TWO), uv_set=1)
-    return Material((surface, light), cull_back_faces=True)
+        baked = TextureUnit(light(True), sampler, TexEnvStage("COMBINE", combine=TIMES_TWO),
+                            uv_set=1)
+    return Material((surface, baked), cull_back_faces=True)
 
 
 @memo(size=16)
