@@ -36,6 +36,17 @@ def box_chain(image: np.ndarray, srgb: bool = False) -> list[np.ndarray]:
     return _srgb_chain(image) if srgb else _linear_chain(image)
 
 
+def float_chain(level: np.ndarray) -> list[np.ndarray]:
+    """Levels 1 to q of an H x W x C float image, by the same 2 x 2 (and exact-area, on an
+    odd side) averages, kept in float32 with no rounding between levels."""
+    levels = []
+    current = level
+    while current.shape[:2] != (1, 1):
+        current = _float_half(current)
+        levels.append(current)
+    return levels
+
+
 def _linear_chain(image: np.ndarray) -> list[np.ndarray]:
     levels = []
     current = image

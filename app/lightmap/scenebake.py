@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import UsageError
+from app.imaging.mipmap import float_chain
 from app.imaging.uvraster import dilate, rasterise
 from app.lightmap import radiosity
 
@@ -198,19 +199,10 @@ def _pixels(texture) -> np.ndarray | None:
 
 def mip_levels(texture: np.ndarray) -> list[np.ndarray]:
     """The texture (bytes, or floats in 0..1) as floats and its box-filtered halvings down
-    to one texel (an odd side keeps its last row or column once more, so every texel
-    weighs in)."""
+    to one texel (app.imaging.mipmap's averages: every texel weighs in by its area)."""
     scale = np.float32(1 / 255.0) if texture.dtype == np.uint8 else np.float32(1.0)
-    levels = [texture.astype(np.float32) * scale]
-    while max(levels[-1].shape[:2]) > 1:
-        level = levels[-1]
-        pad = ((0, level.shape[0] % 2), (0, level.shape[1] % 2), (0, 0))
-        level = np.pad(level, pad, mode="edge")
-        height, width = max(1, level.shape[0] // 2), max(1, level.shape[1] // 2)
-        level = level.reshape(height, level.shape[0] // height, width, level.shape[1] // width,
-                              -1)
-        levels.append(level.mean(axis=(1, 3)))
-    return levels
+    base = texture.astype(np.float32) * scale
+    return [base, *float_chain(base)]
 
 
 def sample_texture(texture: np.ndarray, uv: np.ndarray, footprint: np.ndarray) -> np.ndarray:
