@@ -224,23 +224,25 @@ def compare_case(renderer, technique: Technique, state: State, size: tuple[int, 
 
 
 def judge(renderer, technique: Technique | str, state: State, frame, size, gpu, model: str,
-          read_back, textures: TextureStore | None = None):
+          read_back, textures: TextureStore | None = None, draw_reference=cpu.render):
     """(reference, bound, metrics) of the GPU's picture of `frame`. Under "conformance" (or
     "profile": this driver's card) every pixel must lie in its interval, the bound being the
     technique's Cap; under "spec" or "llvmpipe", and where a state has no interval model, the
     reference follows that arithmetic and the difference must be within the Tolerance.
-    `textures`: textures' levels kept between calls (the window's reference view)."""
+    `textures`: textures' levels kept between calls (the window's reference view);
+    `draw_reference`: cpu.render, or what draws the same picture with its arguments (the
+    reference view's two processes, app.ui.reference_helper)."""
     if MODELS[model].intervals and not judged_statistically(frame, renderer.max_anisotropy):
         precision = (driver_precision(renderer.gl.renderer) if model == "profile"
                      else conformance.SPEC_MINIMUM)
         device = cpu.Device(max_anisotropy=renderer.max_anisotropy, read_back=read_back,
                             precision=precision)
-        reference = cpu.render(frame, size, device, textures=textures)
+        reference = draw_reference(frame, size, device, textures=textures)
         cap = cap_for(technique, state)
         return reference, cap, measure_interval(gpu, reference, cap)
     arithmetic = arithmetic_of(model)
     device = cpu.Device(arithmetic, renderer.max_anisotropy, read_back)
-    reference = cpu.render(frame, size, device, textures=textures)
+    reference = draw_reference(frame, size, device, textures=textures)
     tolerance = tolerance_for(technique, state, arithmetic.name)
     return reference, tolerance, measure(gpu, reference, tolerance)
 

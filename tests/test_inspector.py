@@ -6,6 +6,7 @@ footprint inset, the reference view's size)."""
 import json
 import shutil
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -70,8 +71,28 @@ def test_a_click_shows_the_probe_s_trace_and_arrows_move_one_pixel(display, tmp_
         # minification's trilinear ground has an interval model: the window judges as
         # texlab compare's default does
         assert "GPU | interval middle | verdict at" in line and "PASS" in line
+        helpers = _helpers(window.process.pid)  # the reference's right half, from now on
+        assert len(helpers) == 1
+        window.key("f")  # another filter: an update drawn by both processes
+        assert "PASS" in window.expect("reference view: ")
+        window.key("Escape")
+        assert window.process.wait(timeout=20) == 0
+        assert "Traceback" not in window.process.stderr.read()
+        assert not Path(f"/proc/{helpers[0]}").exists() or _zombie(helpers[0])
     finally:
         window.close()
+
+
+def _helpers(pid: int) -> list[int]:
+    """The window's child processes that run a multiprocessing spawn (the reference view's
+    helper, app.ui.reference_helper)."""
+    children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    return [int(child) for child in children
+            if b"multiprocessing.spawn" in Path(f"/proc/{child}/cmdline").read_bytes()]
+
+
+def _zombie(pid: int) -> bool:
+    return Path(f"/proc/{pid}/stat").read_text().split(") ")[1].startswith("Z")
 
 
 def test_the_text_panel_folds_steps_open():

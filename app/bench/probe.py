@@ -19,6 +19,7 @@ from app.cpu import renderer as cpu
 from app.cpu.sampling import TextureStore
 from app.probe import probe_frame
 from app.techniques import TECHNIQUES, Inputs, get
+from app.ui.reference_helper import ReferenceHelper
 from app.ui.reference_view import (
     MODEL,
     REFERENCE_VIEW_SIZE,
@@ -31,6 +32,7 @@ WARM_TARGET_MS = 50.0
 COLD_TARGET_RATIO = 1.3
 VIEW_TARGET_MS = UPDATE_TARGET_MS
 COLD_RUNS = 3
+HELPER_START_S = 30.0  # the reference helper's imports, on a loaded machine
 # A minified, trilinear pixel: the longest story but for anisotropy.
 TECHNIQUE, SETTINGS = "minification", ("filter=LINEAR_MIPMAP_LINEAR",)
 
@@ -49,13 +51,18 @@ def probe(renderer, options=None) -> dict:
                                        MODEL, 0.0, gpu, textures))
     cold = _cold(size, pixel)
     views, sizes, showcase = {}, {}, {}
-    for t in TECHNIQUES:  # a store and a budget each, as the window keeps them
-        textures, budget = TextureStore(), Budget()
-        views[t.name] = timings(partial(_view, renderer, t, t.state(), textures, budget),
-                                repeats=3)["median_ms"]
-        sizes[t.name] = list(budget.drawn[t.name])  # the timed updates' last
-        showcase[t.name] = max(_showcase_ms(renderer, t, state, textures, budget)
-                               for state in t.showcase_states())
+    helper = ReferenceHelper()  # the window's second process, started when F3 is first on
+    helper.ready(timeout=HELPER_START_S)
+    try:
+        for t in TECHNIQUES:  # a store and a budget each, as the window keeps them
+            textures, budget = TextureStore(), Budget()
+            view = partial(_view, renderer, t, textures=textures, budget=budget, helper=helper)
+            views[t.name] = timings(partial(view, t.state()), repeats=3)["median_ms"]
+            sizes[t.name] = list(budget.drawn[t.name])  # the timed updates' last
+            showcase[t.name] = max(_showcase_ms(partial(view, state))
+                                   for state in t.showcase_states())
+    finally:
+        helper.close()
     return {"size": list(size), "pixel": list(pixel), "warm": warm, **cold,
             "reference_view_ms": views, "reference_view_sizes": sizes,
             "reference_view_showcase_ms": showcase,
@@ -79,18 +86,17 @@ def _cold(size, pixel) -> dict:
             "cold_ratio": cold_probe["median_ms"] / cold_shot["median_ms"]}
 
 
-def _view(renderer, technique, state, textures, budget):
-    """One update of the reference view, the textures' levels kept as the window keeps them
-    and at the size the window's budget gives."""
+def _view(renderer, technique, state, textures, budget, helper):
+    """One update of the reference view, the textures' levels kept as the window keeps them,
+    at the size the window's budget gives and with its helper process."""
     return reference_view(renderer, technique, state,
                           lambda at: technique.frame(state, Inputs(at, 0.0, None)),
-                          REFERENCE_VIEW_SIZE, textures, budget)
+                          REFERENCE_VIEW_SIZE, textures, budget, helper)
 
 
-def _showcase_ms(renderer, technique, state, textures, budget) -> float:
+def _showcase_ms(view) -> float:
     """A showcase state's update after one to warm it (its textures read back), once."""
-    return timings(partial(_view, renderer, technique, state, textures, budget),
-                   repeats=1)["median_ms"]
+    return timings(view, repeats=1)["median_ms"]
 
 
 def rows(figures: dict) -> list[str]:

@@ -41,6 +41,7 @@ from app.gpu.renderer import read_rgba
 from app.probe import Trace, probe_frame
 from app.ui.hud import GREY, MARGIN, WHITE, YELLOW, Hud, render_text
 from app.ui.keys import Binding, Layer
+from app.ui.reference_helper import ReferenceHelper
 from app.ui.reference_view import MODEL, Budget, reduced_size, reference_view
 
 INSET = 168  # the footprint inset's side in pixels
@@ -145,6 +146,7 @@ class Inspector:
         self.referenced, self.referenced_at = None, 0.0
         self.reference_textures = TextureStore()  # the reference view's textures, kept
         self.reference_budget = Budget()  # its size per technique, to keep to its target
+        self.reference_helper = None  # the process drawing its right half, from its first
         self.scene_footprint = None  # texture-mapping's last scene footprint, for its (u, v) view
         self.frame = None
         self.texture_space = False
@@ -160,6 +162,11 @@ class Inspector:
 
     def toggle_reference(self) -> None:
         self.reference_on = not self.reference_on
+
+    def close(self) -> None:
+        """Ends the reference view's helper process."""
+        if self.reference_helper is not None:
+            self.reference_helper.close()
 
     def move(self, dx: int, dy: int, size) -> None:
         """The crosshair by (dx, dy) pixels, kept inside the window."""
@@ -216,9 +223,11 @@ class Inspector:
                     [step.title, *step.lines] for step in self.trace.steps]}), flush=True)
         if refusal is None and self.reference_on and self.referenced != shown \
                 and not self._reference_fresh(shown):
+            if self.reference_helper is None:  # it starts while this first update draws alone
+                self.reference_helper = ReferenceHelper()
             self.reference = reference_view(renderer, technique, state, frame_at,
                                             reduced_size(size), self.reference_textures,
-                                            self.reference_budget)
+                                            self.reference_budget, self.reference_helper)
             self.referenced, self.referenced_at = shown, time.perf_counter()
             print(f"reference view: {self.reference[1]}", flush=True)
         renderer.ctx.screen.use()

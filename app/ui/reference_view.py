@@ -19,6 +19,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from app.compare import IntervalMetrics, hardware_mipmapped, heat_map, interval_heat_map, judge
+from app.cpu import renderer as cpu
 from app.cpu.sampling import TextureStore
 
 REFERENCE_VIEW_SIZE = (320, 200)  # at most this many pixels per picture (width x height)
@@ -77,32 +78,37 @@ def reduced_size(window: tuple[int, int], limit=REFERENCE_VIEW_SIZE) -> tuple[in
 
 
 def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
-                   textures: TextureStore | None = None, budget: Budget | None = None):
+                   textures: TextureStore | None = None, budget: Budget | None = None,
+                   helper=None):
     """(picture RGBA, caption): the three pictures of the state at `size`, drawn by
     `frame_at(size)`, with the verdict of texlab compare for them. `textures` keeps the
     textures' levels from one update to the next (a texture's key names its pixels, and the
     levels the GPU generates from them do not change), so only new textures are read back.
-    With a `budget`, at the size it gives the technique, and the update's time recorded."""
+    With a `budget`, at the size it gives the technique, and the update's time recorded;
+    with a `helper` (app.ui.reference_helper), the reference's right half drawn by its
+    process."""
     start = time.perf_counter()
     full = size
     if budget is not None:
         size = budget.size(technique.name, full)
     textures = TextureStore() if textures is None else textures
     built = textures.built
-    picture, caption = _view(renderer, technique, state, frame_at, size, full, textures)
+    draw_reference = cpu.render if helper is None else helper.render
+    picture, caption = _view(renderer, technique, state, frame_at, size, full, textures,
+                             draw_reference)
     if budget is not None:
         budget.record(technique.name, size, full, (time.perf_counter() - start) * 1000.0,
                       cold=textures.built != built)
     return picture, caption
 
 
-def _view(renderer, technique, state, frame_at, size, full, textures):
+def _view(renderer, technique, state, frame_at, size, full, textures, draw_reference):
     frame = frame_at(size)
     gpu = renderer.render(frame, size)
     read_back = {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)
                  if t not in textures}
     reference, bound, metrics = judge(renderer, technique.name, state, frame, size, gpu, MODEL,
-                                      read_back, textures)
+                                      read_back, textures, draw_reference)
     verdict, where = ("PASS" if metrics.passed else "FAIL"), f"at {size[0]}x{size[1]}"
     if size != full:
         where += f" (reduced from {full[0]}x{full[1]}: an update within {UPDATE_TARGET_MS:.0f} ms)"

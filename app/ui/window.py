@@ -371,6 +371,7 @@ class App:
 
     def release(self) -> None:
         warmup.stop(self.warmup)
+        self.session.inspector.close()
         if self.trace_panel is not None:
             self.trace_panel.release()
         if self.layer is not None:

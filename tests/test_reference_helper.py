@@ -1,0 +1,121 @@
+"""The reference view's helper process (app.ui.reference_helper): the picture it draws with
+this process, a half each, is the one cpu.render draws alone, every field bit for bit; where
+there is one core it starts nothing; where it has died the whole picture is drawn here and
+stdout says so once; an error in its half is raised here."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from app.compare import hardware_mipmapped
+from app.core.conformance import SPEC_MINIMUM
+from app.cpu import renderer as cpu
+from app.cpu.sampling import TextureStore
+from app.techniques import Inputs, get
+from app.ui import reference_helper
+from app.ui.reference_helper import ReferenceHelper
+
+
+@pytest.fixture(scope="module")
+def helper():
+    helper = ReferenceHelper()
+    if not helper.ready(timeout=60.0):
+        pytest.skip("one core: the reference view draws in one process")
+    yield helper
+    helper.close()
+
+
+def _frame_and_device(renderer, name, settings, size, precision):
+    technique = get(name)
+    frame = technique.frame(technique.state(settings), Inputs(size, 0.0, None))
+    read_back = {t.key: renderer.texture_levels(t) for t in hardware_mipmapped(frame)}
+    return frame, cpu.Device(max_anisotropy=renderer.max_anisotropy, read_back=read_back,
+                             precision=precision)
+
+
+def _assert_same(joined: cpu.Reference, alone: cpu.Reference) -> None:
+    for field in dataclasses.fields(cpu.Reference):
+        mine, theirs = getattr(joined, field.name), getattr(alone, field.name)
+        assert (mine is None) == (theirs is None), field.name
+        if mine is not None:
+            assert mine.shape == theirs.shape and np.array_equal(mine, theirs), field.name
+
+
+# The lightmapped room (two units, trilinear), an inset (minification's level strip),
+# blending, a procedural texture, the bump shader; odd widths cut off the quads' middle.
+CASES = [("lightmaps", {}, (160, 100)),
+         ("minification", {"filter": "LINEAR_MIPMAP_LINEAR"}, (130, 82)),
+         ("blend-modes", {}, (97, 61)),
+         ("texture-mapping", {"texture": "checker"}, (101, 64)),
+         ("bump-mapping", {}, (96, 60)),
+         ("seams", {}, (128, 80))]
+
+
+@pytest.mark.parametrize("name, settings, size", CASES)
+@pytest.mark.parametrize("precision", [SPEC_MINIMUM, None], ids=["intervals", "spec"])
+def test_the_halves_joined_are_the_whole_picture(renderer, helper, name, settings, size,
+                                                 precision):
+    frame, device = _frame_and_device(renderer, name, settings, size, precision)
+    alone = cpu.render(frame, size, device)
+    textures = TextureStore()
+    for _ in range(2):  # the second with the helper's levels kept and nothing sent again
+        _assert_same(helper.render(frame, size, device, textures=textures), alone)
+    assert set(device.read_back) <= helper._sent
+
+
+def test_a_narrow_picture_or_a_scissor_is_drawn_here(renderer, helper, monkeypatch):
+    frame, device = _frame_and_device(renderer, "seams", {}, (32, 20), SPEC_MINIMUM)
+    sent = []
+    monkeypatch.setattr(helper._connection, "send", sent.append)
+    _assert_same(helper.render(frame, (32, 20), device), cpu.render(frame, (32, 20), device))
+    box = (0, 0, 16, 20)
+    _assert_same(helper.render(frame, (32, 20), device, box),
+                 cpu.render(frame, (32, 20), device, box))
+    assert sent == []
+
+
+def test_one_core_starts_no_helper(monkeypatch):
+    monkeypatch.setattr(reference_helper, "default_jobs", lambda: 1)
+    lonely = ReferenceHelper()
+    assert lonely._process is None and not lonely.ready(timeout=0.1)
+
+
+@pytest.mark.parametrize("half", ["theirs", "both"])
+def test_an_error_in_a_half_is_raised_here_and_the_next_render_is_whole(renderer, helper,
+                                                                        half, monkeypatch):
+    """The helper's error is raised here; where this half raised too, the helper's reply is
+    read all the same, so the next render joins its own two halves."""
+    frame, device = _frame_and_device(renderer, "seams", {}, (128, 80), SPEC_MINIMUM)
+    broken = dataclasses.replace(frame, draws=[dataclasses.replace(
+        frame.draws[0], mesh=dataclasses.replace(frame.draws[0].mesh,
+                                                 indices=frame.draws[0].mesh.indices + 10**6))])
+    if half == "theirs":  # this process draws its left half of the whole frame
+        original = cpu.render
+        monkeypatch.setattr(cpu, "render", lambda f, *rest: original(
+            frame if f is broken else f, *rest))
+    with pytest.raises(IndexError):
+        helper.render(broken, (128, 80), device)
+    monkeypatch.undo()
+    assert helper.ready()  # still serving
+    other = _frame_and_device(renderer, "lightmaps", {}, (128, 80), SPEC_MINIMUM)
+    for frame, device in ((frame, device), other):
+        _assert_same(helper.render(frame, (128, 80), device),
+                     cpu.render(frame, (128, 80), device))
+
+
+def test_a_dead_helper_leaves_the_picture_whole_and_says_so_once(renderer, capsys):
+    dying = ReferenceHelper()
+    if not dying.ready(timeout=60.0):
+        pytest.skip("one core: the reference view draws in one process")
+    frame, device = _frame_and_device(renderer, "seams", {}, (128, 80), SPEC_MINIMUM)
+    dying._process.kill()
+    dying._process.join()
+    alone = cpu.render(frame, (128, 80), device)
+    for _ in range(2):
+        _assert_same(dying.render(frame, (128, 80), device), alone)
+    assert capsys.readouterr().out.count("helper process ended") == 1
+    assert not dying.ready()
+    dying.close()
