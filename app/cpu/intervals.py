@@ -395,8 +395,11 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
             else:  # in place: the same values, without a fresh pair of planes each time
                 np.minimum(lo, value, out=lo)
                 np.maximum(hi, value, out=hi)
-    crossing = np.flatnonzero((alpha < slack_u) | (alpha + slack_u > 1)
-                              | (beta < slack_v) | (beta + slack_v > 1))
+    # Boxes of half a texel or more are the block range's (_filter_span puts it in their
+    # place): only boxes narrower than a texel, which cross two cells at most, are worked on.
+    crossing = np.flatnonzero(((alpha < slack_u) | (alpha + slack_u > 1)
+                               | (beta < slack_v) | (beta + slack_v > 1))
+                              & (slack_u < 0.5) & (slack_v < 0.5))
     if len(crossing):
         cu, cv = u[crossing], v[crossing]
         su, sv = slack_u[crossing], slack_v[crossing]
@@ -422,20 +425,58 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
 def _points_range(texels, sampler, u, v, su, sv, knot_u, knot_v):
     """The least and greatest bilinear value over the box's corners, edge midlines and
     centre: columns u - su, u + knot_u, u + su by rows likewise (without a knot, its
-    column or row is left out: it would be an edge's again). Each column's (and row's)
-    texel indices and weight are found once, and each point is the bilinear surface of its
-    own cell there."""
-    columns = [_axis(u + d, texels.width, sampler.wrap_s)
-               for d in ((-su, su) if knot_u is None else (-su, knot_u, su))]
-    rows = [_axis(v + d, texels.height, sampler.wrap_t)
-            for d in ((-sv, sv) if knot_v is None else (-sv, knot_v, sv))]
+    column or row is left out: it would be an edge's again), each point the bilinear
+    surface of its own cell there. The points of a box reach a few texel columns and rows
+    (three where it is narrower than a texel, as every box asked is), so those texels are
+    gathered once and each column's lerps along u at those rows found once; a point takes
+    its cell's from them: the same texels and the same arithmetic as on its own."""
+    columns = _points_axis(u, (-su, su) if knot_u is None else (-su, knot_u, su),
+                           texels.width, sampler.wrap_s)
+    rows = _points_axis(v, (-sv, sv) if knot_v is None else (-sv, knot_v, sv),
+                        texels.height, sampler.wrap_t)
+    (texel_columns, steps_u, alphas), (texel_rows, steps_v, betas) = columns, rows
+    border = _border(sampler)
+    block = [[texels.gather64(i, j, border) for j in texel_rows] for i in texel_columns]
     least = greatest = None
-    for column in columns:
-        for row in rows:
-            value = _bilinear_on(texels, column, row, sampler)
+    for step_u, alpha in zip(steps_u, alphas):
+        # along u at each texel row j: t(i0, j) + (t(i1, j) - t(i0, j)) * alpha
+        along = []
+        for b in range(len(texel_rows)):
+            at_row = [column[b] for column in block]
+            t0, t1 = _pick(step_u, at_row, 0), _pick(step_u, at_row, 1)
+            along.append(t0 + (t1 - t0) * alpha)
+        for step_v, beta in zip(steps_v, betas):
+            bottom, top = _pick(step_v, along, 0), _pick(step_v, along, 1)
+            value = bottom + (top - bottom) * beta
             least, greatest = (value, value) if least is None else (
                 np.minimum(least, value), np.maximum(greatest, value))
     return least, greatest
+
+
+def _points_axis(u, offsets, size: int, mode: str):
+    """Along one axis, for the points u + d (d in `offsets`, increasing): the wrapped texel
+    indices of the first point's cell and the next one or two (as many as the points
+    reach), each point's cell as a step from the first (0 or 1 per sample, or one number
+    where every sample agrees), and each point's weight frac(u + d - 1/2), as `_axis`."""
+    firsts, weights = [], []
+    for d in offsets:
+        x = u + d - 0.5
+        x0 = np.floor(x)
+        firsts.append(x0.astype(np.intp))
+        weights.append(x - x0)
+    steps = [first - firsts[0] for first in firsts]
+    steps = [int(step[0]) if (step == step[0]).all() else step for step in steps]
+    reach = max(int(np.max(step)) for step in steps)  # 1 at most under half a texel's slack
+    indices = [wrap(firsts[0] + k, size, mode) for k in range(reach + 2)]
+    return indices, steps, weights
+
+
+def _pick(step, planes: list, offset: int):
+    """Per sample the plane `step + offset` of `planes` (a point's cell's texels or lerps,
+    its step counted from the first point's cell)."""
+    if isinstance(step, int):
+        return planes[step + offset]
+    return np.choose(step + offset, planes)
 
 
 def _axis(u, size: int, mode: str):
@@ -454,13 +495,6 @@ def _corners64(texels, column, row, sampler):
     border = _border(sampler)
     return ([texels.gather64(i, j, border) for i, j in ((i0, j0), (i1, j0), (i0, j1),
                                                          (i1, j1))], alpha, beta)
-
-
-def _bilinear_on(texels, column, row, sampler):
-    """The bilinear surface (float64, 0..255) at the points of one column and one row."""
-    (t00, t10, t01, t11), alpha, beta = _corners64(texels, column, row, sampler)
-    bottom, top = t00 + (t10 - t00) * alpha, t01 + (t11 - t01) * alpha
-    return bottom + (top - bottom) * beta
 
 
 def procedural_span(pattern_at, st, error, precision) -> Span:
