@@ -100,6 +100,29 @@ def test_the_bilinear_range_is_the_long_ways(wrap, size):
     assert np.array_equal(lo, long_lo) and np.array_equal(hi, long_hi)
 
 
+def test_points_whose_cells_differ_between_boxes_take_each_its_own_cell(monkeypatch):
+    """A box whose edge lies exactly on a texel centre (u + su - 1/2 whole: no knot inside,
+    but that column's cell is the next one) among boxes whose columns stay in one cell: the
+    points of one column then come from different cells box by box, and still match the
+    long way bit for bit."""
+    texels = _texels(8, 6, stored=3, seed=4)
+    rng = np.random.default_rng(5)
+    count = 400
+    u, v = rng.uniform(1, 7, count), rng.uniform(1, 5, count)
+    slack_u, slack_v = rng.uniform(0, 0.05, count), rng.uniform(0.2, 0.45, count)
+    u[::3] = np.floor(u[::3]) + 0.25  # with slack_u 1/4: the right edge on a texel centre
+    slack_u[::3] = 0.25
+    picked = []
+    original = intervals._pick
+    monkeypatch.setattr(intervals, "_pick", lambda step, planes, offset: (
+        picked.append(isinstance(step, np.ndarray)), original(step, planes, offset))[1])
+    sampler = _sampler("REPEAT", "CLAMP_TO_EDGE")
+    lo, hi = intervals._bilinear_range(texels, u, v, slack_u, slack_v, sampler)
+    long_lo, long_hi = _bilinear_range_long_way(texels, u, v, slack_u, slack_v, sampler)
+    assert np.array_equal(lo, long_lo) and np.array_equal(hi, long_hi)
+    assert any(picked) and not all(picked)  # some columns mixed their cells, most did not
+
+
 # -- constant channels (an opaque texture's alpha) ----------------------------------------
 
 def _filter_both_ways(texels, name, sampler, monkeypatch, count=3000, seed=5):
