@@ -1,5 +1,6 @@
 """The reference view's helper process (app.ui.reference_helper): the picture it draws with
-this process, a half each, is the one cpu.render draws alone, every field bit for bit; where
+this process, a part each, is the one cpu.render draws alone, every field bit for bit, wherever
+the cut; the cut follows the two sides' times; where
 there is one core it starts nothing; where it has died the whole picture is drawn here and
 stdout says so once; an error in its half is raised here."""
 
@@ -16,7 +17,7 @@ from app.cpu import renderer as cpu
 from app.cpu.sampling import TextureStore
 from app.techniques import Inputs, get
 from app.ui import reference_helper
-from app.ui.reference_helper import ReferenceHelper
+from app.ui.reference_helper import SHARE_RANGE, ReferenceHelper, balanced
 
 
 @pytest.fixture(scope="module")
@@ -61,9 +62,38 @@ def test_the_halves_joined_are_the_whole_picture(renderer, helper, name, setting
     frame, device = _frame_and_device(renderer, name, settings, size, precision)
     alone = cpu.render(frame, size, device)
     textures = TextureStore()
+    helper.share = 0.5
     for _ in range(2):  # the second with the helper's levels kept and nothing sent again
         _assert_same(helper.render(frame, size, device, textures=textures), alone)
     assert set(device.read_back) <= helper._sent
+
+
+@pytest.mark.parametrize("share", [0.3, 0.55, 0.7])
+def test_a_cut_anywhere_joins_to_the_whole_picture(renderer, helper, share):
+    frame, device = _frame_and_device(renderer, "lightmaps", {"mode": "both"}, (130, 80),
+                                      SPEC_MINIMUM)
+    helper.share = share
+    _assert_same(helper.render(frame, (130, 80), device), cpu.render(frame, (130, 80), device))
+
+
+def test_the_cut_moves_to_where_both_sides_finish_together():
+    assert balanced(0.5, 100.0, 100.0) == 0.5
+    slower_there = balanced(0.5, 100.0, 120.0)  # the helper took longer: more columns here
+    assert 0.5 < slower_there < 120.0 / 220.0
+    assert balanced(0.5, 120.0, 100.0) < 0.5
+    share = 0.5
+    for _ in range(12):  # sides whose time per column stays as it is: the cut settles
+        share = balanced(share, 100.0 * share / 0.5, 110.0 * (1.0 - share) / 0.5)
+    assert abs(share - 110.0 / 210.0) < 1e-3
+    assert balanced(0.7, 1.0, 500.0) == SHARE_RANGE[1]
+    assert balanced(0.3, 500.0, 1.0) == SHARE_RANGE[0]
+
+
+def test_the_helpers_times_move_the_cut(renderer, helper):
+    frame, device = _frame_and_device(renderer, "lightmaps", {}, (128, 80), SPEC_MINIMUM)
+    helper.share = SHARE_RANGE[1]  # most columns here: the helper finishes first
+    helper.render(frame, (128, 80), device)
+    assert helper.share < SHARE_RANGE[1]
 
 
 def test_a_narrow_picture_or_a_scissor_is_drawn_here(renderer, helper, monkeypatch):

@@ -1,9 +1,10 @@
-"""The reference view's second core: a helper process that draws the right half of the CPU
+"""The reference view's second core: a helper process that draws the right part of the CPU
 reference while this one draws the left, so an update takes about half the time on two cores.
+The cut moves to where both sides finish together (`balanced`).
 
 The reference draws a scissor box exactly as the whole picture has it there (cpu.render: the
-2 x 2 quads that give the derivatives stay whole, so each half is cut at an even column), so
-the two halves side by side are the whole picture, bit for bit
+2 x 2 quads that give the derivatives stay whole, so the cut is at an even column), so the
+two parts side by side are the whole picture, bit for bit
 (tests/test_reference_helper.py holds it). Threads would not do: the reference's remaining
 cost is numpy calls too small to release the interpreter for long.
 
@@ -17,25 +18,30 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
+import time
 
 import numpy as np
 
 from app.compare_jobs import default_jobs
 from app.cpu import renderer as cpu
 
-# Below this width each half's fixed costs (a rasterisation per draw, the messages) outweigh
+# Below this width each part's fixed costs (a rasterisation per draw, the messages) outweigh
 # what the second core saves.
 LEAST_WIDTH = 64
+# The share of the columns this process draws stays within these: the cut follows the two
+# sides' times (`balanced`), and a state whose cost sits on one side moves it only so far.
+SHARE_RANGE = (0.3, 0.7)
 
 
 class ReferenceHelper:
-    """cpu.render (the same arguments and Reference) with the right half drawn by a helper
+    """cpu.render (the same arguments and Reference) with the right part drawn by a helper
     process where this machine has a second core; `close` ends it."""
 
     def __init__(self):
         self._connection, self._process = None, None
         self._ready, self._dead = False, default_jobs() < 2
         self._sent: set = set()  # the texture keys whose read-back levels the helper has
+        self.share = 0.5  # of the columns, drawn here: the rest are the helper's
         if not self._dead:
             self._start()
 
@@ -48,7 +54,7 @@ class ReferenceHelper:
         theirs.close()
 
     def ready(self, timeout: float = 0.0) -> bool:
-        """Whether the helper is up and draws the next render's right half (waiting up to
+        """Whether the helper is up and draws the next render's right part (waiting up to
         `timeout` seconds for it to finish starting)."""
         if not self._ready and not self._dead:
             try:
@@ -62,8 +68,8 @@ class ReferenceHelper:
         width = size[0]
         if scissor is not None or width < LEAST_WIDTH or not self.ready():
             return cpu.render(frame, size, device, scissor, textures)
-        half = (width // 2) & ~1
-        left, right = (0, 0, half, size[1]), (half, 0, width - half, size[1])
+        cut = min(max(2, int(width * self.share) & ~1), width - 2)  # quads stay whole
+        left, right = (0, 0, cut, size[1]), (cut, 0, width - cut, size[1])
         fresh = {key: levels for key, levels in device.read_back.items()
                  if key not in self._sent}
         try:
@@ -73,22 +79,25 @@ class ReferenceHelper:
             self._died()
             return cpu.render(frame, size, device, None, textures)
         self._sent.update(fresh)
+        start = time.perf_counter()
         try:
             mine = cpu.render(frame, size, device, left, textures)
         except Exception:
             self._receive()  # its reply read all the same: the next one is the next render's
             raise
+        mine_ms = (time.perf_counter() - start) * 1000.0
         reply = self._receive()
-        if reply is None:  # it died: its half drawn here
+        if reply is None:  # it died: its part drawn here
             return _side_by_side(mine, cpu.render(frame, size, device, right, textures))
-        kind, theirs = reply
+        kind, theirs, their_ms = reply
         if kind == "error":
             raise theirs
+        self.share = balanced(self.share, mine_ms, their_ms)
         return _side_by_side(mine, theirs)
 
     def _receive(self):
-        """The helper's reply, ("reference", Reference) or ("error", exception), or None
-        where it has died."""
+        """The helper's reply, ("reference", Reference, its milliseconds) or ("error",
+        exception, None), or None where it has died."""
         try:
             return self._connection.recv()
         except (EOFError, OSError):
@@ -111,6 +120,18 @@ class ReferenceHelper:
             if self._process.is_alive():
                 self._process.terminate()
         self._dead, self._ready, self._process = True, False, None
+
+
+def balanced(share: float, mine_ms: float, their_ms: float) -> float:
+    """The share of the columns to draw here next: where both sides' time per column stays
+    as it was, the one at which they finish together (the helper's side also carries its
+    messages, and a process's time per column differs with the scene's left and right), taken
+    halfway from `share` so that one state's asymmetry does not swing it, within
+    SHARE_RANGE."""
+    mine_rate = share / max(mine_ms, 1e-3)  # columns per millisecond, as shares
+    their_rate = (1.0 - share) / max(their_ms, 1e-3)
+    even = mine_rate / (mine_rate + their_rate)
+    return min(max((share + even) / 2.0, SHARE_RANGE[0]), SHARE_RANGE[1])
 
 
 def _side_by_side(left: cpu.Reference, right: cpu.Reference) -> cpu.Reference:
@@ -136,11 +157,13 @@ def _serve(connection) -> None:
         if message is None:
             return
         frame, size, device, box = message
+        start = time.perf_counter()
         try:
-            reply = ("reference", cpu.render(frame, size, device, box, textures))
-        except Exception as error:  # raised in the window, as its own half's would be
-            reply = ("error", error)
+            reference = cpu.render(frame, size, device, box, textures)
+            reply = ("reference", reference, (time.perf_counter() - start) * 1000.0)
+        except Exception as error:  # raised in the window, as its own part's would be
+            reply = ("error", error, None)
         try:
             connection.send(reply)
         except Exception as error:  # an exception that does not pickle: its line
-            connection.send(("error", RuntimeError(f"{type(error).__name__}: {error}")))
+            connection.send(("error", RuntimeError(f"{type(error).__name__}: {error}"), None))
