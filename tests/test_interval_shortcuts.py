@@ -1,8 +1,8 @@
 """The conformance reference's shortcuts (what makes the window's reference view fit its
 150 ms, issue 13) give the intervals the long way gives, bit for bit: the float64 texel
 planes kept with a level, the bilinear range's 3 x 3 points found as three columns by three
-rows, each end of a *_MIPMAP_LINEAR lambda range set level by level, and the early depth
-test on ranges. The long ways are written out here as they were; and the reference view's
+rows, the levels a *_MIPMAP_LINEAR lambda range reaches kept side by side for its two ends
+and the whole levels between, and the early depth test on ranges. The long ways are written out here as they were; and the reference view's
 Budget, which draws a technique's next update on fewer pixels where one took too long."""
 
 from __future__ import annotations
@@ -246,38 +246,52 @@ def test_skipping_lambda_changes_no_interval_of_a_frame(name, monkeypatch):
 
 # -- *_MIPMAP_LINEAR: the ends of the lambda range --------------------------------------------
 
-class _BlendLongWay(intervals._Blend):
-    """app.cpu.intervals._Blend.add as it was: every level the sample's range reaches added
-    with its weight, 0 but for the floor and the ceiling level."""
-
-    def add(self, level, index, texel):
-        where = np.zeros(len(self.base), dtype=bool)
-        where[index] = True
-        base, fraction = self.base[where][:, None], self.fraction[where]
-        weight = np.where(base == level, 1.0 - fraction, 0.0) + \
-            np.where(base + 1 == level, fraction, 0.0)
-        self.span.lo[where] += weight * texel.lo
-        self.span.hi[where] += weight * texel.hi
+def _ends_long_way(lam, q, levels_reached):
+    """Each end's blend as it was once summed: every level the sample's range reaches
+    added with its weight, 0 but for the floor and the ceiling level."""
+    base = np.floor(lam).astype(int)[:, None]
+    fraction = np.where(base[:, 0] >= q, 0.0, lam - base[:, 0])[:, None]
+    channels = levels_reached[0][2].lo.shape[1]
+    lo, hi = np.zeros((len(lam), channels)), np.zeros((len(lam), channels))
+    for level, index, texel in levels_reached:
+        weight = np.where(base[index] == level, 1.0 - fraction[index], 0.0) + \
+            np.where(base[index] + 1 == level, fraction[index], 0.0)
+        lo[index] += weight * texel.lo
+        hi[index] += weight * texel.hi
+    return lo, hi
 
 
 def test_each_end_of_the_lambda_range_sums_its_two_levels_as_the_long_way():
+    """The levels a sample reaches kept side by side (_Reached): each end's blend and the
+    knots between are what adding every level with its weight, and the hull of the whole
+    levels inside (a, b) one by one, give."""
     rng = np.random.default_rng(4)
     count, channels, q = 3000, 4, 5
-    lam = rng.uniform(0, q, count)
-    lam[:100] = np.round(lam[:100])  # whole levels, the last one included
-    other = np.clip(lam + rng.uniform(0, 2, count), 0, q)  # the other end, as _minify_span
-    first = np.floor(lam).astype(int)
-    last = np.minimum(np.floor(other).astype(int) + 1, q)
-    short, long = intervals._Blend(lam, q, count, channels), _BlendLongWay(lam, q, count,
-                                                                            channels)
+    a = rng.uniform(0, q, count)
+    a[:100] = np.round(a[:100])  # whole levels, the last one included
+    b = np.clip(a + rng.uniform(0, 2.5, count), 0, q)  # the other end, as _minify_span
+    b[100:150] = a[100:150]  # a range of one lambda
+    first = np.floor(a).astype(int)
+    last = np.minimum(np.floor(b).astype(int) + 1, q)
+    reached, levels_reached = intervals._Reached(first, last, channels), []
     for level in range(q + 1):
         index = np.flatnonzero((first <= level) & (level <= last))
         low = rng.uniform(0, 1, (len(index), channels))
         texel = Span(low, low + rng.uniform(0, 0.1, low.shape))
-        short.add(level, index, texel)
-        long.add(level, index, texel)
-    assert np.array_equal(short.span.lo, long.span.lo)
-    assert np.array_equal(short.span.hi, long.span.hi)
+        reached.put(level, index, texel)
+        levels_reached.append((level, index, texel))
+    for end in (a, b):
+        blend = reached.blend(end, q)
+        long_lo, long_hi = _ends_long_way(end, q, levels_reached)
+        assert np.array_equal(blend.lo, long_lo) and np.array_equal(blend.hi, long_hi)
+    knots = reached.knots(a, b)
+    long_lo, long_hi = np.full((count, channels), np.inf), np.full((count, channels), -np.inf)
+    for level, index, texel in levels_reached:
+        inner = (a[index] < level) & (level < b[index])
+        long_lo[index[inner]] = np.minimum(long_lo[index[inner]], texel.lo[inner])
+        long_hi[index[inner]] = np.maximum(long_hi[index[inner]], texel.hi[inner])
+    assert np.array_equal(knots.lo, long_lo) and np.array_equal(knots.hi, long_hi)
+    assert np.isfinite(knots.lo).any() and not np.isfinite(knots.lo).all()
 
 
 # -- the early depth test on ranges -----------------------------------------------------------

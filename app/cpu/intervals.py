@@ -183,21 +183,14 @@ def _minify_span(levels, sampler, spans: _LevelSpans, samples, lod: LodRange,
     weight_error = 2.0 ** -precision.mipmap_bits
     a = np.clip(lam_lo - weight_error, 0.0, q)
     b = np.clip(lam_hi + weight_error, 0.0, q)
-    ends = [_Blend(a, q, count, levels.channels), _Blend(b, q, count, levels.channels)]
-    knots = Span(np.full((count, levels.channels), np.inf),
-                 np.full((count, levels.channels), -np.inf))
     first, last = np.floor(a).astype(int), np.minimum(np.floor(b).astype(int) + 1, q)
+    reached = _Reached(first, last, levels.channels)
     for level in range(first.min(), last.max() + 1):
         index = np.flatnonzero((first <= level) & (level <= last))
-        if not len(index):
-            continue
-        texel = spans(level, within, samples[index])
-        for end in ends:
-            end.add(level, index, texel)
-        inner = (a[index] < level) & (level < b[index])
-        if inner.any():
-            _hull_into(knots, index[inner], texel[inner])
-    return ends[0].span.hull(ends[1].span).hull(_finite(knots, ends[0].span))
+        if len(index):
+            reached.put(level, index, spans(level, within, samples[index]))
+    at_a = reached.blend(a, q)
+    return at_a.hull(reached.blend(b, q)).hull(_finite(reached.knots(a, b), at_a))
 
 
 def _finite(knots: Span, fallback: Span) -> Span:
@@ -207,33 +200,52 @@ def _finite(knots: Span, fallback: Span) -> Span:
                                                                      knots.hi))
 
 
-class _Blend:
-    """(1 - f) tau(d) + f tau(d + 1) at a lambda per sample (d = floor, f = frac; at the last
-    level q, tau(q) alone), accumulated level by level; the weights are not negative, so the
-    ranges add as lows and highs."""
+class _Reached:
+    """The levels each sample's lambda range reaches, `first` to `last`, kept side by side as
+    steps from its first (step x sample x channel, lows and highs), so that each end's blend
+    and the knots between read them as planes; the step past a sample's last holds 0, what a
+    weight of 0 reads at the last level q."""
 
-    def __init__(self, lam, q, count, channels):
-        self.base = np.floor(lam).astype(int)
-        self.fraction = np.where(self.base >= q, 0.0, lam - self.base)[:, None]
-        self.span = Span(np.zeros((count, channels)), np.zeros((count, channels)))
+    def __init__(self, first, last, channels):
+        self.first = first
+        steps = int((last - first).max()) + 2
+        self.lo = np.zeros((steps, len(first), channels))
+        self.hi = np.zeros_like(self.lo)
 
-    def add(self, level, index, texel: Span) -> None:
-        """Level `level`'s texels of the samples `index` (in their order), for those whose d
-        or d + 1 it is (every other sample's weight for it is 0). Levels come in increasing
-        order, so a sample's d comes first, onto its sum of 0: it is set, not added."""
-        base = self.base[index]
-        at = np.flatnonzero(base == level)  # positions in `index`, found once for lo and hi
-        if len(at):
-            rows = index[at]
-            weight = 1.0 - self.fraction[rows]
-            self.span.lo[rows] = weight * texel.lo[at]
-            self.span.hi[rows] = weight * texel.hi[at]
-        above = np.flatnonzero(base == level - 1)
-        if len(above):
-            rows = index[above]
-            weight = self.fraction[rows]
-            self.span.lo[rows] += weight * texel.lo[above]
-            self.span.hi[rows] += weight * texel.hi[above]
+    def put(self, level, index, texel: Span) -> None:
+        """Level `level`'s ranges of the samples `index` (in their order)."""
+        step = level - self.first[index]
+        self.lo[step, index] = texel.lo
+        self.hi[step, index] = texel.hi
+
+    def blend(self, lam, q) -> Span:
+        """(1 - f) tau(d) + f tau(d + 1) at a lambda per sample (d = floor, f = frac; at the
+        last level q, tau(q) alone); the weights are not negative, so the ranges add as lows
+        and highs."""
+        base = np.floor(lam).astype(int)
+        fraction = np.where(base >= q, 0.0, lam - base)[:, None]
+        step = base - self.first
+        return Span(*((1.0 - fraction) * _step(planes, step) + fraction * _step(planes, step + 1)
+                      for planes in (self.lo, self.hi)))
+
+    def knots(self, a, b) -> Span:
+        """The hull of the whole levels strictly inside each sample's (a, b); +-inf where
+        there is none (a sample's first level, floor(a), never is)."""
+        lo, hi = np.full(self.lo.shape[1:], np.inf), np.full(self.lo.shape[1:], -np.inf)
+        for step in range(1, len(self.lo) - 1):
+            level = self.first + step
+            inner = ((a < level) & (level < b))[:, None]
+            if inner.any():
+                np.minimum(lo, np.where(inner, self.lo[step], np.inf), out=lo)
+                np.maximum(hi, np.where(inner, self.hi[step], -np.inf), out=hi)
+        return Span(lo, hi)
+
+
+def _step(planes, step):
+    """Per sample its plane at `step` (one plane where every sample's step is the same)."""
+    if (step == step[0]).all():
+        return planes[step[0]]
+    return np.take_along_axis(planes, step[None, :, None], axis=0)[0]
 
 
 def _filter_span(levels: Levels, level: int, name: str, sampler, coordinates: Footprint,
