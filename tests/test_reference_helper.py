@@ -89,11 +89,16 @@ def test_the_cut_moves_to_where_both_sides_finish_together():
     assert balanced(0.3, 500.0, 1.0) == SHARE_RANGE[0]
 
 
-def test_the_helpers_times_move_the_cut(renderer, helper):
+def test_the_helpers_times_move_the_cut(renderer, helper, monkeypatch):
+    """The helper reports its part's time: against a part here that took a second (a clock
+    that says so), the next cut gives this process fewer columns."""
     frame, device = _frame_and_device(renderer, "lightmaps", {}, (128, 80), SPEC_MINIMUM)
-    helper.share = SHARE_RANGE[1]  # most columns here: the helper finishes first
+    ticks = iter([0.0, 1.0])
+    monkeypatch.setattr(reference_helper, "time",
+                        type("Clock", (), {"perf_counter": staticmethod(lambda: next(ticks))}))
+    helper.share = 0.5
     helper.render(frame, (128, 80), device)
-    assert helper.share < SHARE_RANGE[1]
+    assert SHARE_RANGE[0] <= helper.share < 0.5
 
 
 def test_a_narrow_picture_or_a_scissor_is_drawn_here(renderer, helper, monkeypatch):
