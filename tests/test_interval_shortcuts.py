@@ -369,8 +369,10 @@ def test_the_budget_keeps_the_whole_size_while_updates_are_within_the_target():
     assert budget.size("seams", FULL) == FULL
 
 
-def test_the_budget_reduces_an_update_over_the_target_and_grows_back():
+def test_the_budget_reduces_updates_over_the_target_and_grows_back():
     budget = Budget(150.0)
+    budget.record("lightmaps", FULL, FULL, 300.0)
+    assert budget.size("lightmaps", FULL) == FULL  # once may be the machine's noise
     budget.record("lightmaps", FULL, FULL, 300.0)
     width, height = budget.size("lightmaps", FULL)
     assert width % 2 == 0 and height % 2 == 0 and width / height == pytest.approx(1.6, 0.05)
@@ -386,13 +388,26 @@ def test_the_budget_reduces_an_update_over_the_target_and_grows_back():
 
 def test_the_budget_returns_to_the_whole_size_once_its_time_per_pixel_fits():
     budget = Budget(150.0)
-    budget.record("seams", FULL, FULL, 400.0)  # a first update that read textures back
+    for _ in range(2):
+        budget.record("seams", FULL, FULL, 400.0)
     size = budget.size("seams", FULL)
     share = size[0] * size[1] / (FULL[0] * FULL[1])
     budget.record("seams", size, FULL, 140.0 * share)  # 140 ms at the whole size
     assert budget.size("seams", FULL) == FULL
     budget.record("seams", FULL, FULL, 160.0)
+    assert budget.size("seams", FULL) == FULL
+    budget.record("seams", FULL, FULL, 160.0)
     assert budget.size("seams", FULL) != FULL
+
+
+def test_one_update_over_the_target_between_updates_within_it_changes_nothing():
+    """On a shared machine one update now and then runs long: the view keeps its size."""
+    budget = Budget(150.0)
+    for elapsed in (140.0, 165.0, 140.0, 170.0, 145.0, 158.0):
+        budget.record("lightmaps", FULL, FULL, elapsed)
+        assert budget.size("lightmaps", FULL) == FULL
+    budget.record("lightmaps", FULL, FULL, 158.0)  # two in a row: this machine is slower
+    assert budget.size("lightmaps", FULL) != FULL
 
 
 def test_a_reduced_update_is_drawn_at_the_budgets_size_and_its_caption_says_so(renderer):
@@ -419,7 +434,8 @@ def test_a_cold_update_leaves_the_share_as_it_was():
     budget = Budget(150.0)
     budget.record("seams", FULL, FULL, 400.0, cold=True)  # textures read back and built
     assert budget.size("seams", FULL) == FULL and budget.drawn["seams"] == FULL
-    budget.record("seams", FULL, FULL, 400.0)  # the same time, warm: reduced
+    budget.record("seams", FULL, FULL, 400.0)  # the same time, warm, twice: reduced
+    budget.record("seams", FULL, FULL, 400.0)
     size = budget.size("seams", FULL)
     assert size != FULL
     budget.record("seams", size, FULL, 1000.0, cold=True)
@@ -429,7 +445,7 @@ def test_a_cold_update_leaves_the_share_as_it_was():
 def test_the_reference_views_first_update_of_a_store_is_cold_and_the_next_is_not(renderer,
                                                                                   monkeypatch):
     """An update that builds a texture's levels does not shrink the view (however long it
-    took); the next, with the levels kept, is measured."""
+    took); the next ones, with the levels kept, are measured."""
     from app.cpu.sampling import TextureStore
     from app.ui import reference_view as view
 
@@ -448,7 +464,9 @@ def test_the_reference_views_first_update_of_a_store_is_cold_and_the_next_is_not
     assert store.built > 0 and budget.size("seams", full) == full
     built = store.built
     update()
-    assert store.built == built and budget.size("seams", full) != full
+    assert store.built == built and budget.size("seams", full) == full  # one: noise, maybe
+    update()
+    assert budget.size("seams", full) != full
 
 
 # -- the rasteriser's grid: each batch's largest box, not its power of two --------------------

@@ -5,7 +5,7 @@ the middle of each pixel's interval and the difference is the verdict per pixel
 normals) keep the spec model's tolerance and heat map. The reference costs
 tens of milliseconds per 10,000 pixels, so the three are drawn at a reduced size when the
 window is larger than REFERENCE_VIEW_SIZE, and the caption says so. An update should take
-at most UPDATE_TARGET_MS: where one took longer (the lightmap room's intervals on a slow
+at most UPDATE_TARGET_MS: where they take longer (the lightmap room's intervals on a slow
 machine), `Budget` draws the technique's next ones on fewer pixels, and the caption says
 that too; an update that first built a texture's levels (read back from the GPU, once per
 texture while the store lives: a technique's first) is not taken as the measure of the
@@ -32,16 +32,19 @@ HEADROOM = 0.85
 
 
 class Budget:
-    """Per technique, the share of the view's area its updates are drawn at: 1 until an
-    update takes longer than UPDATE_TARGET_MS, then the area that time per pixel allows
-    (with HEADROOM), taken again after each update, so it grows back on a faster machine or
-    a cheaper state, never past the whole size; the whole size again as soon as the last
-    update's time per pixel says it fits (an update's time grows less than its pixels)."""
+    """Per technique, the share of the view's area its updates are drawn at: 1 until updates
+    take longer than UPDATE_TARGET_MS, then the area that time per pixel allows (with
+    HEADROOM), taken again after each update, so it grows back on a faster machine or a
+    cheaper state, never past the whole size; the whole size again as soon as the last
+    update's time per pixel says it fits (an update's time grows less than its pixels). One
+    whole-size update over the target after one within it is taken for the machine's noise
+    (another program's moment on a shared core): the view shrinks when the next is over too."""
 
     def __init__(self, target_ms: float = UPDATE_TARGET_MS):
         self.target_ms = target_ms
         self.shares: dict[str, float] = {}
         self.drawn: dict[str, tuple[int, int]] = {}  # the size of each one's last update
+        self.over: set[str] = set()  # those whose last update at the whole size was over
 
     def size(self, name: str, full: tuple[int, int]) -> tuple[int, int]:
         """The size to draw technique `name` at: `full` scaled to its share of the area
@@ -64,6 +67,9 @@ class Budget:
         drawn = size[0] * size[1] / (full[0] * full[1])
         if elapsed_ms / drawn <= self.target_ms:  # the whole size in time, were the whole
             self.shares[name] = 1.0  # time in proportion to the pixels (it is less)
+            self.over.discard(name)
+        elif drawn >= 1.0 and name not in self.over:  # once: perhaps the machine's noise
+            self.over.add(name)
         else:
             self.shares[name] = min(1.0, drawn * self.target_ms * HEADROOM / elapsed_ms)
 
