@@ -110,14 +110,15 @@ class IntervalMetrics:
 
 def measure_interval(gpu: np.ndarray, reference: Reference, cap: Cap) -> IntervalMetrics:
     passed, outside = conformance.verdict(gpu, reference.lo, reference.hi)
-    below = reference.lo.astype(np.int16) - gpu
-    above = gpu.astype(np.int16) - reference.hi
-    distance = np.maximum(np.maximum(below, above), 0)
+    furthest = np.zeros(4, dtype=np.int16)  # a pixel inside its interval is 0 from it
+    if not passed:
+        shown, lo, hi = gpu[outside].astype(np.int16), reference.lo[outside], reference.hi[outside]
+        furthest = np.maximum(np.maximum(lo - shown, shown - hi), 0).max(axis=0)
     width = (reference.hi.astype(np.int16) - reference.lo).max(axis=-1)
     share = float(reference.unconstrained.mean())
-    return IntervalMetrics(tuple(int(v) for v in distance.reshape(-1, 4).max(axis=0)),
-                           int(outside.sum()), float(outside.mean()), share,
-                           float(width.mean()), passed and share <= cap.max_unconstrained)
+    return IntervalMetrics(tuple(int(v) for v in furthest), int(outside.sum()),
+                           float(outside.mean()), share, float(width.mean()),
+                           passed and share <= cap.max_unconstrained)
 
 
 def interval_heat_map(gpu: np.ndarray, reference: Reference) -> np.ndarray:

@@ -157,3 +157,29 @@ def _json_documents(capsys):
     out = capsys.readouterr().out
     split = out.index("\n}\n") + 3
     return out[:split], out[split:]
+
+
+def test_interval_metrics_give_each_channels_furthest_distance_outside():
+    """compare's figures of an interval verdict: per channel the furthest a pixel lies
+    outside its interval (0 where every pixel is inside), how many pixels do, and the mean
+    width, each as its definition gives them over every pixel."""
+    from app.compare import measure_interval
+    from app.techniques.tolerances import Cap
+    from app.cpu.renderer import Reference
+
+    rng = np.random.default_rng(7)
+    lo = rng.integers(0, 200, (20, 32, 4)).astype(np.uint8)
+    hi = (lo + rng.integers(0, 40, lo.shape)).astype(np.uint8)
+    reference = Reference(lo, np.zeros(lo.shape[:2], bool), lo, hi,
+                          conformance.unconstrained_mask(lo, hi))
+    cap = Cap(1.0, "any share: this test reads the distances")
+    inside = measure_interval(lo, reference, cap)
+    assert inside.passed and inside.max_lsb == (0, 0, 0, 0) and inside.pixels_over == 0
+    gpu = np.clip(lo.astype(int) + rng.integers(-9, 50, lo.shape), 0, 255).astype(np.uint8)
+    metrics = measure_interval(gpu, reference, cap)
+    below, above = lo.astype(int) - gpu, gpu.astype(int) - hi
+    distance = np.maximum(np.maximum(below, above), 0)
+    assert metrics.max_lsb == tuple(distance.reshape(-1, 4).max(axis=0))
+    assert metrics.pixels_over == int((distance.max(axis=-1) > 0).sum()) > 0
+    assert not metrics.passed
+    assert metrics.mean_width_lsb == pytest.approx((hi.astype(int) - lo).max(axis=-1).mean())
