@@ -389,12 +389,47 @@ def _nearest_range(texels, u, v, slack_u, slack_v, sampler):
 def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
     """Channel planes (0..255): the bilinear surface's least and greatest value over the box
     (u, v) +- slack. Inside one cell of four texels the surface is bilinear, so its extremes
-    are at the box's corners (clamped to the cell); a box that crosses a texel centre is
-    evaluated afresh on the 3 x 3 points of its corners, edge midlines and that centre."""
-    (t00, t10, t01, t11), alpha, beta = _corners64(texels, _axis(u, texels.width,
-                                                                  sampler.wrap_s),
-                                                   _axis(v, texels.height, sampler.wrap_t),
-                                                   sampler)
+    are at the box's corners; a box that crosses a texel centre spans cells, and the
+    surface's extremes there are at the corners of its part in each: the 3 x 3 points of its
+    corners, edge midlines and that centre (`_points_range`)."""
+    column = _axis(u, texels.width, sampler.wrap_s)
+    row = _axis(v, texels.height, sampler.wrap_t)
+    alpha, beta = column[2], row[2]
+    # Boxes of half a texel or more are the block range's (_filter_span puts it in their
+    # place): they are taken as boxes in one cell, clamped to it. Only boxes narrower than a
+    # texel, which cross two cells at most, are worked on across cells.
+    crossing = (((alpha < slack_u) | (alpha + slack_u > 1) | (beta < slack_v)
+                 | (beta + slack_v > 1)) & (slack_u < 0.5) & (slack_v < 0.5))
+    if not crossing.any():
+        return _cell_range(texels, column, row, slack_u, slack_v, sampler)
+    lo, hi = np.empty((2, texels.channels, len(u)))
+    within = np.flatnonzero(~crossing)
+    if len(within):
+        lo[:, within], hi[:, within] = _cell_range(
+            texels, tuple(part[within] for part in column), tuple(part[within] for part in row),
+            slack_u[within], slack_v[within], sampler)
+    crossing = np.flatnonzero(crossing)
+    cu, cv = u[crossing], v[crossing]
+    su, sv = slack_u[crossing], slack_v[crossing]
+    knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
+    knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
+    # A knot clipped to the box's edge is that edge's points again, bit for bit: only the
+    # boxes whose knot lies inside need its column (or row).
+    inner_u, inner_v = (-su < knot_u) & (knot_u < su), (-sv < knot_v) & (knot_v < sv)
+    for has_u in (False, True):
+        for has_v in (False, True):
+            group = np.flatnonzero((inner_u == has_u) & (inner_v == has_v))
+            if len(group):
+                lo[:, crossing[group]], hi[:, crossing[group]] = _points_range(
+                    texels, sampler, cu[group], cv[group], su[group], sv[group],
+                    knot_u[group] if has_u else None, knot_v[group] if has_v else None)
+    return lo, hi
+
+
+def _cell_range(texels, column, row, slack_u, slack_v, sampler):
+    """The bilinear surface's extremes over boxes inside the cell of (u, v) (`_axis`'s
+    column and row): at the box's corners, clamped to the cell."""
+    (t00, t10, t01, t11), alpha, beta = _corners64(texels, column, row, sampler)
     across_bottom, across_top = t10 - t00, t11 - t01
     lo = hi = None
     for a in (np.clip(alpha - slack_u, 0, 1), np.clip(alpha + slack_u, 0, 1)):
@@ -407,30 +442,6 @@ def _bilinear_range(texels, u, v, slack_u, slack_v, sampler):
             else:  # in place: the same values, without a fresh pair of planes each time
                 np.minimum(lo, value, out=lo)
                 np.maximum(hi, value, out=hi)
-    # Boxes of half a texel or more are the block range's (_filter_span puts it in their
-    # place): only boxes narrower than a texel, which cross two cells at most, are worked on.
-    crossing = np.flatnonzero(((alpha < slack_u) | (alpha + slack_u > 1)
-                               | (beta < slack_v) | (beta + slack_v > 1))
-                              & (slack_u < 0.5) & (slack_v < 0.5))
-    if len(crossing):
-        cu, cv = u[crossing], v[crossing]
-        su, sv = slack_u[crossing], slack_v[crossing]
-        knot_u = np.clip(np.round(cu - 0.5) + 0.5 - cu, -su, su)
-        knot_v = np.clip(np.round(cv - 0.5) + 0.5 - cv, -sv, sv)
-        # A knot clipped to the box's edge is that edge's points again, bit for bit: only
-        # the boxes whose knot lies inside need its column (or row).
-        inner_u, inner_v = (-su < knot_u) & (knot_u < su), (-sv < knot_v) & (knot_v < sv)
-        for has_u in (False, True):
-            for has_v in (False, True):
-                group = np.flatnonzero((inner_u == has_u) & (inner_v == has_v))
-                if not len(group):
-                    continue
-                at = crossing[group]
-                least, greatest = _points_range(
-                    texels, sampler, cu[group], cv[group], su[group], sv[group],
-                    knot_u[group] if has_u else None, knot_v[group] if has_v else None)
-                lo[:, at] = np.minimum(lo[:, at], least)
-                hi[:, at] = np.maximum(hi[:, at], greatest)
     return lo, hi
 
 
