@@ -112,6 +112,22 @@ def test_a_narrow_picture_or_a_scissor_is_drawn_here(renderer, helper, monkeypat
     assert sent == []
 
 
+def test_a_frame_that_cannot_be_sent_is_drawn_here_and_the_helper_stays(renderer, helper,
+                                                                       monkeypatch):
+    import pickle
+
+    frame, device = _frame_and_device(renderer, "seams", {}, (128, 80), SPEC_MINIMUM)
+
+    def refuse(message):
+        raise pickle.PicklingError("a frame with something that does not pickle")
+
+    monkeypatch.setattr(helper._connection, "send", refuse)
+    _assert_same(helper.render(frame, (128, 80), device), cpu.render(frame, (128, 80), device))
+    monkeypatch.undo()
+    assert helper.ready()
+    _assert_same(helper.render(frame, (128, 80), device), cpu.render(frame, (128, 80), device))
+
+
 def test_one_core_starts_no_helper(monkeypatch):
     monkeypatch.setattr(reference_helper, "default_jobs", lambda: 1)
     lonely = ReferenceHelper()

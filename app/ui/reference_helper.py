@@ -10,8 +10,9 @@ cost is numpy calls too small to release the interpreter for long.
 
 The helper is spawned, not forked: a forked child would inherit this process's GL context
 and driver threads. It keeps its own TextureStore, so it is sent each texture's read-back
-levels once. Where it is still starting, or has died, the whole picture is drawn here; a
-helper that died says so once on stdout and is not started again.
+levels once. Where it is still starting, or has died, or a frame cannot be sent (one that
+does not pickle), the whole picture is drawn here; a helper that died says so once on stdout
+and is not started again.
 """
 
 from __future__ import annotations
@@ -78,6 +79,8 @@ class ReferenceHelper:
         except OSError:
             self._died()
             return cpu.render(frame, size, device, None, textures)
+        except Exception:  # a frame that does not pickle (nothing was sent): drawn here
+            return cpu.render(frame, size, device, None, textures)
         self._sent.update(fresh)
         start = time.perf_counter()
         try:
@@ -135,7 +138,7 @@ def balanced(share: float, mine_ms: float, their_ms: float) -> float:
 
 
 def _side_by_side(left: cpu.Reference, right: cpu.Reference) -> cpu.Reference:
-    """The two halves' pictures joined along their columns (every field is per pixel)."""
+    """The two parts' pictures joined along their columns (every field is per pixel)."""
     return cpu.Reference(**{field.name: None if getattr(left, field.name) is None else
                             np.concatenate([getattr(left, field.name),
                                             getattr(right, field.name)], axis=1)
@@ -143,7 +146,7 @@ def _side_by_side(left: cpu.Reference, right: cpu.Reference) -> cpu.Reference:
 
 
 def _serve(connection) -> None:
-    """The helper: right halves drawn, one per message, until None (or the pipe closes)."""
+    """The helper: right parts drawn, one per message, until None (or the pipe closes)."""
     import app.shading  # noqa: F401  the shading models register here, as in the window
     from app.cpu.sampling import TextureStore
 
