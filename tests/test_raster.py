@@ -116,3 +116,29 @@ def test_snap_ambiguity_marks_the_pixels_that_could_change():
     clip = _ortho_clip([(2.5 + half_step, 2.5), (12.5, 2.5), (2.5, 12.5)], size)
     fragments = raster.rasterize(clip, {"k": np.zeros((3, 1))}, np.array([(0, 1, 2)]), size)
     assert len(fragments.tie_pixels[0]) > 0
+
+
+def test_selected_fragments_take_each_varying_s_rows_as_one_by_one_would():
+    """select on the rasteriser's side-by-side varyings (one take per plane) gives every
+    field the per-varying selection gives, and the selection of a selection too."""
+    from dataclasses import replace
+
+    size = (24, 16)
+    clip = _ortho_clip([(1.3, 0.7), (22.6, 2.1), (9.4, 15.2), (20.0, 14.0)], size)
+    rng = np.random.default_rng(2)
+    varyings = {"color": rng.random((4, 4)), "coord0": rng.random((4, 2)),
+                "coord1": rng.random((4, 2))}
+    fragments = raster.rasterize(clip, varyings, np.array([(0, 1, 2), (1, 3, 2)]), size,
+                                 band=0.1)
+    assert fragments.stacked is not None and len(fragments) > 100
+    mask = rng.random(len(fragments)) < 0.7
+    fast = fragments.select(mask)
+    slow = replace(fragments, stacked=None).select(mask)
+    for taken in (fast, fast.select([0, 3, 5])):
+        one_by_one = slow if taken is fast else slow.select([0, 3, 5])
+        for name in ("x", "y", "depth", "primitive", "ulps", "covered", "certain"):
+            assert np.array_equal(getattr(taken, name), getattr(one_by_one, name)), name
+        for name in ("values", "ddx", "ddy", "other_ddx", "other_ddy"):
+            mine, theirs = getattr(taken, name), getattr(one_by_one, name)
+            assert mine.keys() == theirs.keys() == varyings.keys()
+            assert all(np.array_equal(mine[k], theirs[k]) for k in mine), name

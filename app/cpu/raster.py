@@ -21,7 +21,7 @@ The stages, in pipeline order:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -115,6 +115,10 @@ class Fragments:
     # covers the fragment, and whether every implementation does (else it may or may not).
     covered: np.ndarray
     certain: np.ndarray
+    # The varyings side by side as the rasteriser interpolated them: (_Layout, values, ddx,
+    # ddy, other_ddx, other_ddy), F x K each, whose columns the dicts above are. `select`
+    # takes their rows at once, not each varying's strided columns apart.
+    stacked: tuple | None = field(default=None, repr=False)
 
     def __len__(self) -> int:
         return len(self.x)
@@ -124,14 +128,21 @@ class Fragments:
         which = np.asarray(which)
         if which.dtype == bool:  # the mask's indices found once, not once per array
             which = np.flatnonzero(which)
-
-        def part(arrays):
-            return {name: values[which] for name, values in arrays.items()}
-
+        if self.stacked is not None:
+            layout, *planes = self.stacked
+            taken = [plane.take(which, axis=0) for plane in planes]
+            values, ddx, ddy, other_ddx, other_ddy = (layout.split(plane) for plane in taken)
+            stacked = (layout, *taken)
+        else:
+            values, ddx, ddy, other_ddx, other_ddy = (
+                {name: part[which] for name, part in arrays.items()}
+                for arrays in (self.values, self.ddx, self.ddy, self.other_ddx,
+                               self.other_ddy))
+            stacked = None
         return Fragments(self.x[which], self.y[which], self.depth[which],
-                         self.primitive[which], part(self.values), part(self.ddx),
-                         part(self.ddy), self.tie_pixels, self.ulps[which], part(self.other_ddx),
-                         part(self.other_ddy), self.covered[which], self.certain[which])
+                         self.primitive[which], values, ddx, ddy, self.tie_pixels,
+                         self.ulps[which], other_ddx, other_ddy, self.covered[which],
+                         self.certain[which], stacked)
 
     def error_bound(self, name: str, relative: float | None = None) -> np.ndarray:
         """How far a float32 GPU's value of varying `name` may lie from these exact values:
@@ -549,4 +560,5 @@ def _concatenate(pieces, layout: _Layout) -> Fragments:
      covered, certain) = joined
     return Fragments(x, y, depth, primitive, layout.split(values), layout.split(ddx),
                      layout.split(ddy), (tie_x, tie_y), ulps, layout.split(other_ddx),
-                     layout.split(other_ddy), covered, certain)
+                     layout.split(other_ddy), covered, certain,
+                     (layout, values, ddx, ddy, other_ddx, other_ddy))
