@@ -68,6 +68,28 @@ def test_the_halves_joined_are_the_whole_picture(renderer, helper, name, setting
     assert set(device.read_back) <= helper._sent
 
 
+def test_levels_read_back_before_the_helper_was_up_reach_it(renderer):
+    """The window's first update is drawn here alone while the helper starts; its store
+    keeps the levels the GPU generated, and the next updates read back none (the store has
+    them). The helper is sent them from the store: its part samples the GPU's levels, not
+    ones it would build itself, which differ (the room's textures: the driver's own box
+    filter)."""
+    frame, device = _frame_and_device(renderer, "lightmaps", {"mode": "texture"}, (128, 80),
+                                      SPEC_MINIMUM)
+    assert device.read_back  # the GPU generates this state's mipmaps
+    textures = TextureStore()
+    alone = cpu.render(frame, (128, 80), device, textures=textures)  # the first update
+    fresh = ReferenceHelper()  # one that has been sent nothing yet
+    if not fresh.ready(timeout=60.0):
+        pytest.skip("one core: the reference view draws in one process")
+    try:
+        later = dataclasses.replace(device, read_back={})  # nothing new to read back
+        _assert_same(fresh.render(frame, (128, 80), later, textures=textures), alone)
+        assert set(device.read_back) <= fresh._sent
+    finally:
+        fresh.close()
+
+
 @pytest.mark.parametrize("share", [0.3, 0.55, 0.7])
 def test_a_cut_anywhere_joins_to_the_whole_picture(renderer, helper, share):
     frame, device = _frame_and_device(renderer, "lightmaps", {"mode": "both"}, (130, 80),

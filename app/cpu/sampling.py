@@ -817,6 +817,12 @@ class TextureStore:
         for key, images in read_back.items():
             self._read_back.setdefault(key, images)
 
+    @property
+    def read_back(self) -> dict:
+        """Every texture's levels a GPU generated that this store was given (key -> images):
+        what another store needs to build the same levels."""
+        return dict(self._read_back)
+
     def __contains__(self, texture: ImageTexture) -> bool:
         """Whether the texture's levels are built (a caller need not read them back)."""
         return (texture.key, None) in self._levels

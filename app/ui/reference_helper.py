@@ -10,7 +10,8 @@ cost is numpy calls too small to release the interpreter for long.
 
 The helper is spawned, not forked: a forked child would inherit this process's GL context
 and driver threads. It keeps its own TextureStore, so it is sent each texture's read-back
-levels once. Where it is still starting, or has died, or a frame cannot be sent (one that
+levels once: those of the render, and those this process's store holds from renders drawn
+before the helper was up. Where it is still starting, or has died, or a frame cannot be sent (one that
 does not pickle), the whole picture is drawn here; a helper that died says so once on stdout
 and is not started again.
 """
@@ -71,8 +72,11 @@ class ReferenceHelper:
             return cpu.render(frame, size, device, scissor, textures)
         cut = min(max(2, int(width * self.share) & ~1), width - 2)  # quads stay whole
         left, right = (0, 0, cut, size[1]), (cut, 0, width - cut, size[1])
-        fresh = {key: levels for key, levels in device.read_back.items()
-                 if key not in self._sent}
+        # The levels the GPU generated that the helper lacks: this render's, and those this
+        # process's store took from earlier ones (an update drawn here alone, before the
+        # helper was up, read them back once; the next updates read back nothing).
+        known = {**(textures.read_back if textures is not None else {}), **device.read_back}
+        fresh = {key: levels for key, levels in known.items() if key not in self._sent}
         try:
             self._connection.send((frame, size, dataclasses.replace(device, read_back=fresh),
                                    right))
