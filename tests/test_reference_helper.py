@@ -90,6 +90,40 @@ def test_levels_read_back_before_the_helper_was_up_reach_it(renderer):
         fresh.close()
 
 
+def test_an_update_whose_helper_built_levels_is_cold(renderer, monkeypatch):
+    """The helper builds a texture's levels the first time its part samples it, which in the
+    window is after this process built them (its first update, drawn alone): that update is
+    cold too, and the budget does not take it as the measure of the next ones."""
+    from app.ui import reference_view as view
+
+    clock = iter(range(0, 10_000))  # every update takes a second
+    monkeypatch.setattr(view.time, "perf_counter", lambda: float(next(clock)))
+    technique, full = get("seams"), (96, 60)
+    state, textures, budget = technique.state(), TextureStore(), view.Budget(150.0)
+    fresh = ReferenceHelper()
+    if not fresh.ready(timeout=60.0):
+        pytest.skip("one core: the reference view draws in one process")
+
+    def update(helper):
+        view.reference_view(renderer, technique, state,
+                            lambda at: technique.frame(state, Inputs(at, 0.0, None)), full,
+                            textures, budget, helper)
+
+    try:
+        update(None)  # drawn alone while the helper starts: this process builds the levels
+        update(fresh)  # the helper builds them: cold, so not even once over
+        assert fresh.built > 0 and "seams" not in budget.over
+        assert budget.size("seams", full) == full
+        for _ in range(4):  # until its part (the cut moves) has sampled every texture
+            built = fresh.built
+            update(fresh)
+            if fresh.built == built:
+                break
+        assert "seams" in budget.over  # a warm update over the target
+    finally:
+        fresh.close()
+
+
 @pytest.mark.parametrize("share", [0.3, 0.55, 0.7])
 def test_a_cut_anywhere_joins_to_the_whole_picture(renderer, helper, share):
     frame, device = _frame_and_device(renderer, "lightmaps", {"mode": "both"}, (130, 80),

@@ -44,6 +44,7 @@ class ReferenceHelper:
         self._ready, self._dead = False, default_jobs() < 2
         self._sent: set = set()  # the texture keys whose read-back levels the helper has
         self.share = 0.5  # of the columns, drawn here: the rest are the helper's
+        self.built = 0  # textures whose levels the helper built so far (as TextureStore.built)
         if not self._dead:
             self._start()
 
@@ -96,15 +97,17 @@ class ReferenceHelper:
         reply = self._receive()
         if reply is None:  # it died: its part drawn here
             return _side_by_side(mine, cpu.render(frame, size, device, right, textures))
-        kind, theirs, their_ms = reply
+        kind, theirs, their_ms, built = reply
         if kind == "error":
             raise theirs
+        self.built += built
         self.share = balanced(self.share, mine_ms, their_ms)
         return _side_by_side(mine, theirs)
 
     def _receive(self):
-        """The helper's reply, ("reference", Reference, its milliseconds) or ("error",
-        exception, None), or None where it has died."""
+        """The helper's reply, ("reference", Reference, its milliseconds, the textures whose
+        levels it built for it) or ("error", exception, None, 0), or None where it has
+        died."""
         try:
             return self._connection.recv()
         except (EOFError, OSError):
@@ -164,13 +167,15 @@ def _serve(connection) -> None:
         if message is None:
             return
         frame, size, device, box = message
-        start = time.perf_counter()
+        start, built = time.perf_counter(), textures.built
         try:
             reference = cpu.render(frame, size, device, box, textures)
-            reply = ("reference", reference, (time.perf_counter() - start) * 1000.0)
+            reply = ("reference", reference, (time.perf_counter() - start) * 1000.0,
+                     textures.built - built)
         except Exception as error:  # raised in the window, as its own part's would be
-            reply = ("error", error, None)
+            reply = ("error", error, None, 0)
         try:
             connection.send(reply)
         except Exception as error:  # an exception that does not pickle: its line
-            connection.send(("error", RuntimeError(f"{type(error).__name__}: {error}"), None))
+            connection.send(("error", RuntimeError(f"{type(error).__name__}: {error}"), None,
+                             0))

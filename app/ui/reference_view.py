@@ -3,13 +3,14 @@ by side, judged as `texlab compare` judges it: under the conformance model the r
 the middle of each pixel's interval and the difference is the verdict per pixel
 (app.compare.interval_heat_map); states without an interval model (anisotropy, perturbed
 normals) keep the spec model's tolerance and heat map. The reference costs
-tens of milliseconds per 10,000 pixels, so the three are drawn at a reduced size when the
-window is larger than REFERENCE_VIEW_SIZE, and the caption says so. An update should take
+tens of milliseconds per 10,000 pixels (its right part drawn by a second process,
+app.ui.reference_helper), so the three are drawn at a reduced size when the window is larger
+than REFERENCE_VIEW_SIZE, and the caption says so. An update should take
 at most UPDATE_TARGET_MS: where they take longer (the lightmap room's intervals on a slow
 machine), `Budget` draws the technique's next ones on fewer pixels, and the caption says
 that too; an update that first built a texture's levels (read back from the GPU, once per
-texture while the store lives: a technique's first) is not taken as the measure of the
-next ones."""
+texture while the store lives: a technique's first; in the helper process, the first to
+sample it there) is not taken as the measure of the next ones."""
 
 from __future__ import annotations
 
@@ -98,14 +99,21 @@ def reference_view(renderer, technique, state, frame_at, size: tuple[int, int],
     if budget is not None:
         size = budget.size(technique.name, full)
     textures = TextureStore() if textures is None else textures
-    built = textures.built
+    built = _built(textures, helper)
     draw_reference = cpu.render if helper is None else helper.render
     picture, caption = _view(renderer, technique, state, frame_at, size, full, textures,
                              draw_reference)
     if budget is not None:
         budget.record(technique.name, size, full, (time.perf_counter() - start) * 1000.0,
-                      cold=textures.built != built)
+                      cold=_built(textures, helper) != built)
     return picture, caption
+
+
+def _built(textures, helper) -> tuple[int, int]:
+    """How many textures' levels each process has built: an update that built some, in
+    this process or in the helper (which builds its own, the first time its part samples
+    a texture), is cold."""
+    return textures.built, 0 if helper is None else helper.built
 
 
 def _view(renderer, technique, state, frame_at, size, full, textures, draw_reference):
