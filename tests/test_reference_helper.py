@@ -1,8 +1,10 @@
 """The reference view's helper process (app.ui.reference_helper): the picture it draws with
-this process, a part each, is the one cpu.render draws alone, every field bit for bit, wherever
-the cut; the cut follows the two sides' times; where
-there is one core it starts nothing; where it has died the whole picture is drawn here and
-stdout says so once; an error in its half is raised here."""
+this process, a part each, is the one cpu.render draws alone, every field bit for bit,
+wherever the cut; it gets the GPU's levels however this process came by them; the cut
+follows the two sides' times; an update in which it built levels is cold; where there is one
+core it starts nothing; a frame that does not pickle, a narrow picture or a scissor box is
+drawn here; where it has died the whole picture is drawn here and stdout says so once; an
+error in either part is raised here, and the next render is whole."""
 
 from __future__ import annotations
 
@@ -57,7 +59,7 @@ CASES = [("lightmaps", {}, (160, 100)),
 
 @pytest.mark.parametrize("name, settings, size", CASES)
 @pytest.mark.parametrize("precision", [SPEC_MINIMUM, None], ids=["intervals", "spec"])
-def test_the_halves_joined_are_the_whole_picture(renderer, helper, name, settings, size,
+def test_the_parts_joined_are_the_whole_picture(renderer, helper, name, settings, size,
                                                  precision):
     frame, device = _frame_and_device(renderer, name, settings, size, precision)
     alone = cpu.render(frame, size, device)
