@@ -1,9 +1,10 @@
 """Bench items of the pixel inspector: one probe warm in process, a cold `texlab probe`
 against a cold `texlab shot` of the same state (interleaved, in fresh processes), and the
 window's reference view at 320 x 200 per update, every technique's default state and each
-of its showcase states, as the window makes it: the textures' levels kept, and the size its
-Budget gives the technique (below 320 x 200 only where an update at it took over the
-target; the row says so)."""
+of its showcase states, as the window makes it: its helper process drawing the reference's
+right part (started, and waited for, before the first update), the textures' levels kept,
+and the size its Budget gives the technique (below 320 x 200 only where updates at it took
+over the target; the row says so)."""
 
 from __future__ import annotations
 
