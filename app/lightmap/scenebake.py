@@ -218,20 +218,8 @@ def sample_texture(texture: np.ndarray, uv: np.ndarray, footprint: np.ndarray) -
     result = np.zeros((len(uv), 3))
     for index in np.unique(level).astype(int):
         chosen = level == index
-        result[chosen] = _bilinear_clamped(levels[index], uv[chosen])
+        result[chosen] = bilinear(levels[index], uv[chosen])
     return result
-
-
-def _bilinear_clamped(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    height, width = image.shape[:2]
-    x = np.clip(uv[:, 0] * width - 0.5, 0, width - 1)
-    y = np.clip((1.0 - uv[:, 1]) * height - 0.5, 0, height - 1)
-    x0, y0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
-    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
-    x1, y1 = np.minimum(x0 + 1, width - 1), np.minimum(y0 + 1, height - 1)
-    top = image[y0, x0] * (1 - fx) + image[y0, x1] * fx
-    bottom = image[y1, x0] * (1 - fx) + image[y1, x1] * fx
-    return top * (1 - fy) + bottom * fy
 
 
 @dataclass(frozen=True)
