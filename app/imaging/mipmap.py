@@ -39,19 +39,19 @@ def box_chain(image: np.ndarray, srgb: bool = False) -> list[np.ndarray]:
 def float_chain(level: np.ndarray) -> list[np.ndarray]:
     """Levels 1 to q of an H x W x C float image, by the same 2 x 2 (and exact-area, on an
     odd side) averages, kept in float32 with no rounding between levels."""
-    levels = []
-    current = level
-    while current.shape[:2] != (1, 1):
-        current = _float_half(current)
-        levels.append(current)
-    return levels
+    return _halvings(level, _float_half)
 
 
 def _linear_chain(image: np.ndarray) -> list[np.ndarray]:
+    return _halvings(image, _linear_half)
+
+
+def _halvings(image: np.ndarray, half) -> list[np.ndarray]:
+    """`half` applied again and again down to 1 x 1: levels 1 to q."""
     levels = []
     current = image
     while current.shape[:2] != (1, 1):
-        current = _linear_half(current)
+        current = half(current)
         levels.append(current)
     return levels
 
