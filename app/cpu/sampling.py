@@ -110,17 +110,10 @@ class Texels:
         """The texels at wrapped integer coordinates as channel planes (channels x N) of
         0..255 values in FILTER_FLOAT. With a `border` colour (CLAMP_TO_BORDER), coordinates
         outside the image read as that colour."""
-        if border is None:
-            index = j * self.width + i
-        else:
-            outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
-            index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
+        index, outside = self._index(i, j, border)
         words = np.take(self.words, index)
         planes = words.view(np.uint8).reshape(-1, 4)[:, :self.channels].T.astype(FILTER_FLOAT)
-        if border is not None and outside.any():
-            border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
-            planes = np.where(outside, border, planes)
-        return planes
+        return self._bordered(planes, outside, border)
 
     def gather64(self, i: np.ndarray, j: np.ndarray, border=None) -> np.ndarray:
         """`gather` in float64 (the same 0..255 values), taken from the level's float64
@@ -136,17 +129,25 @@ class Texels:
         if narrow is None:  # rows of just the channels read: their planes stay unstrided
             narrow = self._narrow64[self.channels] = np.ascontiguousarray(
                 planes[:, :self.channels])
-        if border is None:
-            index = j * self.width + i
-        else:
-            outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
-            index = np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1)
+        index, outside = self._index(i, j, border)
         # texel by texel (a row of its channels is one read), then as channel planes
-        gathered = np.take(narrow, index, axis=0).T
-        if border is not None and outside.any():
-            border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
-            gathered = np.where(outside, border, gathered)
-        return gathered
+        return self._bordered(np.take(narrow, index, axis=0).T, outside, border)
+
+    def _index(self, i, j, border):
+        """The texels' flat indices, and with a `border`, which coordinates lie outside the
+        image (those read a clamped texel here, replaced by the border in `_bordered`)."""
+        if border is None:
+            return j * self.width + i, None
+        outside = (i < 0) | (i >= self.width) | (j < 0) | (j >= self.height)
+        return np.clip(j, 0, self.height - 1) * self.width + np.clip(i, 0, self.width - 1), \
+            outside
+
+    def _bordered(self, planes, outside, border):
+        """The gathered planes with the border colour (0..255) where a coordinate is outside."""
+        if border is None or not outside.any():
+            return planes
+        border = np.asarray(border, dtype=np.float64)[:self.channels, None] * 255.0
+        return np.where(outside, border, planes)
 
 
 class Levels:
