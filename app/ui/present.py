@@ -41,6 +41,20 @@ def release_screen_texture(gl, texture: moderngl.Texture) -> None:
     gl.gl.delete_texture(glo)
 
 
+def screen_target(gl, size: tuple[int, int]) -> moderngl.Framebuffer:
+    """The window's offscreen target: a screen_texture and a 24-bit depth renderbuffer (what
+    the window draws the scene into, and the shader cache warm-up draws as the window does).
+    Release it with release_screen_target."""
+    return gl.ctx.framebuffer([screen_texture(gl, size)], gl.ctx.depth_renderbuffer(size))
+
+
+def release_screen_target(gl, target: moderngl.Framebuffer) -> None:
+    colour, depth = target.color_attachments[0], target.depth_attachment
+    target.release()
+    release_screen_texture(gl, colour)
+    depth.release()
+
+
 class Presenter:
     """The offscreen target (8-bit RGBA stored as BGRA + 24-bit depth, single-sampled) and its
     copy to the screen. It has its own shader library, like the HUD: the renderer's release
@@ -58,8 +72,7 @@ class Presenter:
         """The framebuffer of `size`; a new size (the window resized) replaces it."""
         if self.framebuffer is None or self.framebuffer.size != tuple(size):
             self._release_target()
-            color = screen_texture(self.gl, size)
-            self.framebuffer = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer(size))
+            self.framebuffer = screen_target(self.gl, size)
         return self.framebuffer
 
     def show(self) -> None:
@@ -74,10 +87,7 @@ class Presenter:
 
     def _release_target(self) -> None:
         if self.framebuffer is not None:
-            color, depth = self.framebuffer.color_attachments[0], self.framebuffer.depth_attachment
-            self.framebuffer.release()
-            release_screen_texture(self.gl, color)
-            depth.release()
+            release_screen_target(self.gl, self.framebuffer)
             self.framebuffer = None
 
     def release(self) -> None:

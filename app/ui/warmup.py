@@ -10,8 +10,8 @@ headless EGL context of the same driver. llvmpipe's cache key of a shader varian
 shader (its NIR) and the variant's state (the colour and depth formats, the samplers',
 blending's and depth test's settings), not the framebuffer's size nor the kind of context,
 so what the child compiles is what the window's next state change finds in the cache. The
-child draws into a framebuffer like the window's own (app.ui.present: an 8-bit RGBA texture
-stored B8G8R8A8, made by the same screen_texture, and a 24-bit depth renderbuffer), since
+child draws into a framebuffer like the window's own (app.ui.present.screen_target: an 8-bit
+RGBA texture stored B8G8R8A8 and a 24-bit depth renderbuffer), since
 the formats are in the key, and of the window's size:
 not for the key's sake, but because a frame's content depends on it (the blend-modes
 table's labels and bump-mapping's legend are drawn only where there is room, with programs
@@ -97,11 +97,10 @@ def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
     technique's GL objects released after it as a technique switch releases them; how many
     states were drawn (at most `states` where given)."""
     from app.techniques import Inputs
-    from app.ui.present import release_screen_texture, screen_texture
+    from app.ui.present import release_screen_target, screen_target
 
     ctx = renderer.ctx
-    colour = screen_texture(renderer.gl, size)  # the window's target's format: in the key
-    target = ctx.framebuffer([colour], ctx.depth_renderbuffer(size))
+    target = screen_target(renderer.gl, size)  # the window's target's formats: in the key
     drawn = 0
     try:
         for technique in order(technique_name):
@@ -116,10 +115,7 @@ def warm(technique_name: str, renderer, size, states: int | None = None) -> int:
             renderer.release_all()
     finally:
         renderer.release_all()
-        depth = target.depth_attachment
-        target.release()
-        release_screen_texture(renderer.gl, colour)
-        depth.release()
+        release_screen_target(renderer.gl, target)
     return drawn
 
 
