@@ -164,8 +164,8 @@ def test_interval_metrics_give_each_channels_furthest_distance_outside():
     outside its interval (0 where every pixel is inside), how many pixels do, and the mean
     width, each as its definition gives them over every pixel."""
     from app.compare import measure_interval
-    from app.techniques.tolerances import Cap
     from app.cpu.renderer import Reference
+    from app.techniques.tolerances import Cap
 
     rng = np.random.default_rng(7)
     lo = rng.integers(0, 200, (20, 32, 4)).astype(np.uint8)

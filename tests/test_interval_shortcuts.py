@@ -2,8 +2,9 @@
 150 ms, issue 13) give the intervals the long way gives, bit for bit: the float64 texel
 planes kept with a level, the bilinear range's 3 x 3 points found as three columns by three
 rows (its floats to the last bits: a point on a texel centre line is worked out in one cell,
-where the long way also took it in the other), the levels a *_MIPMAP_LINEAR lambda range reaches kept side by side for its two ends
-and the whole levels between, and the early depth test on ranges. The long ways are written out here as they were; and the reference view's
+where the long way also took it in the other), the levels a *_MIPMAP_LINEAR lambda range
+reaches kept side by side for its two ends and the whole levels between, and the early depth
+test on ranges. The long ways are written out here as they were; and the reference view's
 Budget, which draws a technique's next update on fewer pixels where one took too long."""
 
 from __future__ import annotations

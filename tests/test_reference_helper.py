@@ -210,9 +210,9 @@ def test_an_error_in_a_half_is_raised_here_and_the_next_render_is_whole(renderer
     monkeypatch.undo()
     assert helper.ready()  # still serving
     other = _frame_and_device(renderer, "lightmaps", {}, (128, 80), SPEC_MINIMUM)
-    for frame, device in ((frame, device), other):
-        _assert_same(helper.render(frame, (128, 80), device),
-                     cpu.render(frame, (128, 80), device))
+    for whole, its_device in ((frame, device), other):
+        _assert_same(helper.render(whole, (128, 80), its_device),
+                     cpu.render(whole, (128, 80), its_device))
 
 
 def test_a_dead_helper_leaves_the_picture_whole_and_says_so_once(renderer, capsys):

@@ -461,14 +461,14 @@ def _points_range(texels, sampler, u, v, su, sv, knot_u, knot_v):
     border = _border(sampler)
     block = [[texels.gather64(i, j, border) for j in texel_rows] for i in texel_columns]
     least = greatest = None
-    for step_u, alpha in zip(steps_u, alphas):
+    for step_u, alpha in zip(steps_u, alphas, strict=True):
         # along u at each texel row j: t(i0, j) + (t(i1, j) - t(i0, j)) * alpha
         along = []
         for b in range(len(texel_rows)):
             at_row = [column[b] for column in block]
             t0, t1 = _pick(step_u, at_row, 0), _pick(step_u, at_row, 1)
             along.append(t0 + (t1 - t0) * alpha)
-        for step_v, beta in zip(steps_v, betas):
+        for step_v, beta in zip(steps_v, betas, strict=True):
             bottom, top = _pick(step_v, along, 0), _pick(step_v, along, 1)
             value = bottom + (top - bottom) * beta
             least, greatest = (value, value) if least is None else (

@@ -11,9 +11,9 @@ cost is numpy calls too small to release the interpreter for long.
 The helper is spawned, not forked: a forked child would inherit this process's GL context
 and driver threads. It keeps its own TextureStore, so it is sent each texture's read-back
 levels once: those of the render, and those this process's store holds from renders drawn
-before the helper was up. Where it is still starting, or has died, or a frame cannot be sent (one that
-does not pickle), the whole picture is drawn here; a helper that died says so once on stdout
-and is not started again.
+before the helper was up. Where it is still starting, or has died, or a frame cannot be sent
+(one that does not pickle), the whole picture is drawn here; a helper that died says so once
+on stdout and is not started again.
 """
 
 from __future__ import annotations
